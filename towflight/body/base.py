@@ -1,0 +1,70 @@
+"""The interface between the towed body and the per-step nonlinear system.
+
+The solver knows a body only through this protocol. The body owns ``n_states`` unknowns of the
+global system (0 for a point drogue, 9 for the six-degree-of-freedom module) and contributes
+``n_states + 3`` equations: its equations of motion and the matching of its velocity to the
+cable end (for the drogue the three rows are its momentum balance, since its velocity *is* the
+cable end's).
+
+All vectors are in the paper's fixed frame (x along the initial heading, y right, z down).
+"""
+
+from dataclasses import dataclass
+from typing import Protocol
+
+import numpy as np
+
+
+@dataclass(frozen=True)
+class BodyEquilibrium:
+    """Steady towed flight of the body.
+
+    Attributes:
+        state: the body's unknowns in steady flight, shape (n_states,).
+        cable_force: the force the cable exerts on the body, N, fixed frame. The cable's
+            tension at the body end is its norm and the cable tangent t(0) = -force / |force|.
+    """
+
+    state: np.ndarray
+    cable_force: np.ndarray
+
+
+class TowedBody(Protocol):
+    """What the simulation needs from a towed body."""
+
+    #: number of body unknowns in the global system
+    n_states: int
+
+    def state_scales(self) -> np.ndarray:
+        """Typical magnitude of each body unknown, shape (n_states,), for convergence tests."""
+        ...
+
+    def equilibrium(self, velocity: np.ndarray) -> BodyEquilibrium:
+        """Steady flight at the given constant velocity (fixed frame, relative to the ground)."""
+        ...
+
+    def residual(
+        self,
+        state_new: np.ndarray,
+        state_old: np.ndarray,
+        cable_force_new: np.ndarray,
+        cable_force_old: np.ndarray,
+        end_velocity_new: np.ndarray,
+        end_velocity_old: np.ndarray,
+        dt: float,
+    ) -> np.ndarray:
+        """The body's ``n_states + 3`` equations for one time step, zero when satisfied.
+
+        ``cable_force`` is -T t at s = 0 (the cable's pull on the body) and ``end_velocity`` the
+        cable's velocity at s = 0, both at the old and new time levels. Rows are scaled to the
+        units of the body state (a rate equation times dt), velocity matching in m/s.
+        """
+        ...
+
+    def position(self, state: np.ndarray, end_position: np.ndarray) -> np.ndarray:
+        """Centre of mass of the body given the cable end (attachment point) position."""
+        ...
+
+    def outputs(self, state: np.ndarray) -> dict[str, float]:
+        """Extra per-step outputs for timeseries.csv (attitude, rates); {} for a drogue."""
+        ...
