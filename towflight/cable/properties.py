@@ -1,0 +1,43 @@
+"""Cable properties (section 4 of the paper gives the defaults)."""
+
+from dataclasses import dataclass
+
+#: how the inertia term of (1)-(6) is written (see docs/derivation.md)
+INERTIA_FORMS = {
+    # mu dV/dt: momentum balance of a material element of fixed mass mu ds (the derivation)
+    "material": 0.0,
+    # (1 + eT) d/dt(mu V / (1 + eT)): the printed equations, with the extra mu e T_t terms
+    "printed": 1.0,
+}
+
+
+@dataclass(frozen=True)
+class CableProperties:
+    """A homogeneous elastic cable of constant unstretched diameter.
+
+    Attributes:
+        length: unstretched length L, m.
+        diameter: unstretched diameter d_0, m.
+        mass_per_length: mu, kg per metre of unstretched cable.
+        compliance: e = 1/(EA), 1/N.
+        drag_coeff_tangential: c_t (skin friction, on the area pi d per unit length).
+        drag_coeff_normal: c_n (cross-flow, on the projected diameter d).
+        inertia_form: "material" (default) or "printed"; see ``INERTIA_FORMS``.
+    """
+
+    length: float = 500.0
+    diameter: float = 0.002
+    mass_per_length: float = 0.030
+    compliance: float = 1.516e-6
+    drag_coeff_tangential: float = 0.01
+    drag_coeff_normal: float = 0.5
+    inertia_form: str = "material"
+
+    @property
+    def extra_inertia(self) -> float:
+        """1 to keep the printed mu e dT/dt terms of (1)-(6), 0 to drop them."""
+        return INERTIA_FORMS[self.inertia_form]
+
+    def axial_wave_speed(self, tension: float = 0.0) -> float:
+        """Speed of longitudinal waves, sqrt((1 + eT) / (e mu)) per unstretched length, m/s."""
+        return ((1.0 + self.compliance * tension) / (self.compliance * self.mass_per_length)) ** 0.5
