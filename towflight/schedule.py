@@ -74,35 +74,44 @@ class Schedule:
         return v0 + (v1 - v0) * w
 
     def integral(self, t0: float, t1: float) -> float:
-        """Exact integral of the schedule from t0 to t1 (t1 >= t0)."""
-        if t1 < t0:
-            return -self.integral(t1, t0)
-        edges = [t0, *[b for b in self.breakpoints if t0 < b < t1], t1]
-        total = 0.0
-        for a, b in zip(edges, edges[1:], strict=False):
-            total += self._segment_integral(a, b)
-        return total
+        """Exact integral of the schedule from t0 to t1."""
+        return self.antiderivative(t1) - self.antiderivative(t0)
 
-    def _segment_integral(self, a: float, b: float) -> float:
-        """Integral over [a, b], an interval on which the schedule is one smooth piece."""
-        mid = 0.5 * (a + b)
+    def antiderivative(self, t: float) -> float:
+        """Exact integral of the schedule from 0 to t (negative for t < 0)."""
+        return self._from_first_breakpoint(t) - self._from_first_breakpoint(0.0)
+
+    def _from_first_breakpoint(self, t: float) -> float:
         times, values = self.times, self.values
-        if mid < times[0] or mid >= times[-1]:
-            return self(mid) * (b - a)
-        k = int(np.searchsorted(times, mid, side="right")) - 1
-        t0, t1 = times[k], times[k + 1]
-        v0, v1 = values[k], values[k + 1]
+        at_breaks = self._at_breakpoints
+        if t < times[0]:
+            return values[0] * (t - times[0])
+        if t >= times[-1]:
+            return at_breaks[-1] + values[-1] * (t - times[-1])
+        k = int(np.searchsorted(times, t, side="right")) - 1
+        return at_breaks[k] + self._piece_integral(k, t)
+
+    def _piece_integral(self, k: int, t: float) -> float:
+        """Integral from breakpoint k to t, within the piece between breakpoints k and k+1."""
+        t0, t1 = self.times[k], self.times[k + 1]
+        v0, v1 = self.values[k], self.values[k + 1]
         span = t1 - t0
+        x = t - t0
         if self.interp == "linear":
+            return v0 * x + (v1 - v0) * 0.5 * x * x / span
+        return v0 * x + (v1 - v0) * 0.5 * (x - span / math.pi * math.sin(math.pi * x / span))
 
-            def primitive(t: float) -> float:
-                return v0 * t + (v1 - v0) * 0.5 * (t - t0) ** 2 / span
-
-        else:
-
-            def primitive(t: float) -> float:
-                return v0 * t + (v1 - v0) * 0.5 * (
-                    t - span / math.pi * math.sin(math.pi * (t - t0) / span)
+    @property
+    def _at_breakpoints(self) -> tuple[float, ...]:
+        """Integral from the first breakpoint to each breakpoint (computed once)."""
+        cached = self.__dict__.get("_at_breakpoints_cache")
+        if cached is None:
+            totals = [0.0]
+            for k in range(len(self.times) - 1):
+                jump = self.times[k + 1] == self.times[k]
+                totals.append(
+                    totals[-1] + (0.0 if jump else self._piece_integral(k, self.times[k + 1]))
                 )
-
-        return primitive(b) - primitive(a)
+            cached = tuple(totals)
+            object.__setattr__(self, "_at_breakpoints_cache", cached)
+        return cached

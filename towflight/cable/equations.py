@@ -45,7 +45,9 @@ def triad(azimuth: np.ndarray, depression: np.ndarray) -> tuple[np.ndarray, ...]
 def to_triad(vector: np.ndarray, azimuth: np.ndarray, depression: np.ndarray) -> np.ndarray:
     """Components (along t, n, b) of fixed-frame vectors of shape (3, ...)."""
     t, n, b = triad(azimuth, depression)
-    return np.array([np.sum(vector * t, axis=0), np.sum(vector * n, axis=0), np.sum(vector * b, axis=0)])
+    return np.array(
+        [np.sum(vector * t, axis=0), np.sum(vector * n, axis=0), np.sum(vector * b, axis=0)]
+    )
 
 
 def from_triad(components: np.ndarray, azimuth: np.ndarray, depression: np.ndarray) -> np.ndarray:
@@ -79,7 +81,7 @@ def loads(
     diameter scaled by sqrt(1 + eT). f_t = F.t, f_n = -F.n, f_b = -F.b with F the external
     force per unstretched length. Drag uses the velocity relative to the air (wind removed).
     """
-    tension, azimuth, depression = y[0], y[1], y[2]
+    tension, depression = y[0], y[2]
     ut, un, ub = _air_relative(y, env)
     cp, sp = np.cos(depression), np.sin(depression)
     mu, g, rho = cable.mass_per_length, env.gravity, env.air_density
@@ -100,9 +102,7 @@ def _air_relative(y: np.ndarray, env: Environment) -> tuple[np.ndarray, ...]:
     return ut - wt, un - wn, ub - wb
 
 
-def slope(
-    y: np.ndarray, y_t: np.ndarray, cable: CableProperties, env: Environment
-) -> np.ndarray:
+def slope(y: np.ndarray, y_t: np.ndarray, cable: CableProperties, env: Environment) -> np.ndarray:
     """y_s from equations (1)-(6), for states y and time derivatives y_t of shape (6, ...).
 
     The terms multiplied by ``k`` are the printed mu e (...) T_t / (1 + eT) terms; k is
@@ -122,11 +122,13 @@ def slope(
     extra = k * mu * e * inv_T / stretch
     w = ut - un * tp  # the combination u_t - u_n tan(phi) of (2), (6)
 
-    T_s = k * mu * e * ut / stretch * T_t - mu * ut_t - mu * ub * cp * theta_t + mu * un * phi_t + f_t
-    theta_s = (
-        -extra * ub / cp * T_t + mu_T / cp * ub_t - mu_T * w * theta_t + f_b * inv_T / cp
+    T_s = (
+        k * mu * e * ut / stretch * T_t - mu * ut_t - mu * ub * cp * theta_t + mu * un * phi_t + f_t
     )
-    phi_s = extra * un * T_t + mu_T * ub * sp * theta_t - mu_T * un_t - mu_T * ut * phi_t - f_n * inv_T
+    theta_s = -extra * ub / cp * T_t + mu_T / cp * ub_t - mu_T * w * theta_t + f_b * inv_T / cp
+    phi_s = (
+        extra * un * T_t + mu_T * ub * sp * theta_t - mu_T * un_t - mu_T * ut * phi_t - f_n * inv_T
+    )
     ut_s = (
         (extra * (un * un + ub * ub) - e) * T_t
         - mu_T * un * un_t

@@ -1,0 +1,71 @@
+"""The point drogue: a mass with a drag area at the cable's lower end (issue 2's body).
+
+Its velocity is the cable end's, so it adds no unknowns: its three rows are its momentum
+balance, m dV/dt = -T t(0) + m g k - 1/2 rho CdA |V - w| (V - w), discretised by the
+trapezoidal rule so that it is centred in time like the box scheme (second order).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from towflight.body.base import BodyEquilibrium
+from towflight.environment import Environment
+
+DOWN = np.array([0.0, 0.0, 1.0])
+
+
+@dataclass(frozen=True)
+class Drogue:
+    """A point mass with drag.
+
+    Attributes:
+        mass: kg.
+        drag_area: C_D times reference area, m^2.
+        env: the air it flies in.
+    """
+
+    mass: float
+    drag_area: float
+    env: Environment = field(default_factory=Environment)
+    n_states: int = 0
+
+    def state_scales(self) -> np.ndarray:
+        return np.zeros(0)
+
+    def drag(self, velocity: np.ndarray) -> np.ndarray:
+        """Aerodynamic force, N: -1/2 rho CdA |v| v with v relative to the air."""
+        air = velocity - self.env.wind
+        return -0.5 * self.env.air_density * self.drag_area * np.sqrt(air @ air) * air
+
+    def acceleration(self, cable_force: np.ndarray, velocity: np.ndarray) -> np.ndarray:
+        return (cable_force + self.drag(velocity)) / self.mass + self.env.gravity * DOWN
+
+    def equilibrium(self, velocity: np.ndarray) -> BodyEquilibrium:
+        """The cable force balancing weight and drag in steady flight at ``velocity``."""
+        cable_force = -self.drag(velocity) - self.mass * self.env.gravity * DOWN
+        return BodyEquilibrium(state=np.zeros(0), cable_force=cable_force)
+
+    def residual(
+        self,
+        state_new: np.ndarray,
+        state_old: np.ndarray,
+        cable_force_new: np.ndarray,
+        cable_force_old: np.ndarray,
+        end_velocity_new: np.ndarray,
+        end_velocity_old: np.ndarray,
+        dt: float,
+    ) -> np.ndarray:
+        mean_acceleration = 0.5 * (
+            self.acceleration(cable_force_new, end_velocity_new)
+            + self.acceleration(cable_force_old, end_velocity_old)
+        )
+        return end_velocity_new - end_velocity_old - dt * mean_acceleration
+
+    def position(self, state: np.ndarray, end_position: np.ndarray) -> np.ndarray:
+        return end_position
+
+    def outputs(self, state: np.ndarray) -> dict[str, float]:
+        return {}

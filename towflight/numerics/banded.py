@@ -1,0 +1,108 @@
+"""Banded Jacobians by coloured finite differences, and their LU factors (LAPACK gbtrf).
+
+Nothing here knows about cables: a ``BandedPattern`` says which rows each unknown enters, the
+columns are grouped into colours that share no row, and one residual evaluation per colour
+gives every entry of those columns. For the box scheme that is 12 evaluations (6 unknowns per
+node, nodes of alternate parity) plus one per body unknown, whatever the number of nodes, so a
+Jacobian costs O(nodes) work. The LU of a band of half-widths (kl, ku) also costs O(n).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.linalg import lapack
+
+
+@dataclass(frozen=True)
+class BandedPattern:
+    """Sparsity of a banded Jacobian and a column colouring for finite differences.
+
+    Attributes:
+        size: number of unknowns (= number of equations).
+        kl, ku: lower and upper half-bandwidths.
+        colours: for each colour, the columns perturbed together.
+        rows, cols: for each colour, the (row, column) pairs its evaluation determines.
+    """
+
+    size: int
+    kl: int
+    ku: int
+    colours: tuple[np.ndarray, ...]
+    rows: tuple[np.ndarray, ...]
+    cols: tuple[np.ndarray, ...]
+
+    @classmethod
+    def from_columns(cls, column_rows: Sequence[np.ndarray], colour: np.ndarray) -> BandedPattern:
+        """Build from the rows each column enters and a colour per column.
+
+        Raises ValueError if two columns of one colour share a row (the colouring would mix
+        their derivatives).
+        """
+        size = len(column_rows)
+        kl = max(int(np.max(r)) - j for j, r in enumerate(column_rows))
+        ku = max(j - int(np.min(r)) for j, r in enumerate(column_rows))
+        colours, rows, cols = [], [], []
+        for c in np.unique(colour):
+            members = np.flatnonzero(colour == c)
+            r = np.concatenate([column_rows[j] for j in members])
+            if np.unique(r).size != r.size:
+                raise ValueError(f"colour {c} has columns sharing a row")
+            colours.append(members)
+            rows.append(r)
+            cols.append(np.concatenate([np.full(len(column_rows[j]), j) for j in members]))
+        return cls(size, max(kl, 0), max(ku, 0), tuple(colours), tuple(rows), tuple(cols))
+
+    def to_dense(self, ab: np.ndarray) -> np.ndarray:
+        """The full matrix from LAPACK band storage (for tests and diagnostics only)."""
+        dense = np.zeros((self.size, self.size))
+        for r, c in zip(self.rows, self.cols, strict=True):
+            dense[r, c] = ab[self.kl + self.ku + r - c, c]
+        return dense
+
+
+def finite_difference_jacobian(
+    fun: Callable[[np.ndarray], np.ndarray],
+    x: np.ndarray,
+    f0: np.ndarray,
+    pattern: BandedPattern,
+    scales: np.ndarray,
+) -> np.ndarray:
+    """Forward-difference Jacobian of ``fun`` at ``x`` in LAPACK band storage for gbtrf.
+
+    ``scales`` are typical magnitudes of the unknowns; the step is sqrt(eps) times the larger of
+    |x| and the scale, which balances truncation and rounding to ~1e-8 relative.
+    """
+    kl, ku = pattern.kl, pattern.ku
+    ab = np.zeros((2 * kl + ku + 1, pattern.size))
+    step = 1.49e-8 * np.maximum(np.abs(x), scales)
+    for members, rows, cols in zip(pattern.colours, pattern.rows, pattern.cols, strict=True):
+        xp = x.copy()
+        xp[members] += step[members]
+        # the representable step, so the quotient uses the perturbation actually applied
+        h = xp[members] - x[members]
+        hcol = np.empty(pattern.size)
+        hcol[members] = h
+        df = fun(xp) - f0
+        ab[kl + ku + rows - cols, cols] = df[rows] / hcol[cols]
+    return ab
+
+
+class BandedLU:
+    """LU factors of a band matrix (LAPACK dgbtrf), reusable for many right-hand sides."""
+
+    def __init__(self, ab: np.ndarray, kl: int, ku: int) -> None:
+        if not np.all(np.isfinite(ab)):
+            raise FloatingPointError("the Jacobian has non-finite entries")
+        self.kl, self.ku = kl, ku
+        self.lu, self.piv, info = lapack.dgbtrf(ab, kl, ku)
+        if info > 0:
+            raise np.linalg.LinAlgError(f"singular Jacobian (zero pivot at unknown {info - 1})")
+
+    def solve(self, rhs: np.ndarray, transposed: bool = False) -> np.ndarray:
+        x, info = lapack.dgbtrs(self.lu, self.kl, self.ku, rhs, self.piv, trans=int(transposed))
+        if info != 0:
+            raise np.linalg.LinAlgError(f"dgbtrs failed (info {info})")
+        return x

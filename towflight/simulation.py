@@ -1,0 +1,196 @@
+"""The time loop: tow point, then one nonlinear solve of cable and body per step.
+
+The simulation knows its parts through small interfaces: a ``TowedBody`` (body/base.py), a
+``TowPoint`` (towpoint/base.py) and the ``StepSystem`` of the cable's box scheme. It starts at
+the discrete equilibrium, advances the tow point with the cable force of the last step
+(staggered co-simulation: exact for a prescribed path), solves the step, checks the cable is
+still in the model's domain and hands a ``StepRecord`` to every observer. A failure part-way
+keeps the records computed so far and says why.
+"""
+
+from __future__ import annotations
+
+import time as wallclock
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from towflight.body.base import TowedBody
+from towflight.cable.box_scheme import node_positions, node_velocities
+from towflight.cable.properties import CableProperties
+from towflight.environment import Environment
+from towflight.equilibrium import discrete_equilibrium
+from towflight.errors import CableStateError, SolverError, TowflightError
+from towflight.numerics.broyden import ConvergenceError, QuasiNewtonSolver, SolverOptions
+from towflight.results import StepObserver, StepRecord
+from towflight.solver import StepSystem
+from towflight.towpoint.base import TowPoint, TowPointState
+
+#: below this |cos(phi)| the cable counts as vertical: (2), (5), (6) divide by cos(phi)
+VERTICAL_COS_LIMIT = 1e-3
+
+
+@dataclass
+class Simulation:
+    """Everything a run needs.
+
+    Attributes:
+        cable: cable properties (its ``length`` is the initial unstretched length).
+        arc_length: initial node positions along the unstretched cable, body end first.
+        body: the towed body.
+        tow_point: the aircraft end's driver.
+        env: the air.
+        dt: time step, s.
+        duration: simulated time, s.
+        solver: per-step nonlinear solver settings.
+    """
+
+    cable: CableProperties
+    arc_length: np.ndarray
+    body: TowedBody
+    tow_point: TowPoint
+    env: Environment
+    dt: float
+    duration: float
+    solver: SolverOptions = field(default_factory=SolverOptions)
+
+
+@dataclass
+class RunOutcome:
+    """What a run produced: every time level reached, and how it ended."""
+
+    records: list[StepRecord]
+    status: str  # "completed" or "failed"
+    message: str
+    wall_time: float
+    iterations: list[int]
+    jacobians: int
+
+    @property
+    def steps(self) -> int:
+        return len(self.records) - 1
+
+
+def check_cable_state(y: np.ndarray, arc_length: np.ndarray, time: float) -> None:
+    """Raise CableStateError if the cable is slack or vertical anywhere."""
+    tension, depression = y[0], y[2]
+    if np.min(tension) <= 0.0:
+        j = int(np.argmin(tension))
+        raise CableStateError(
+            f"the cable went slack at t = {time:.3f} s, node {j} (s = {arc_length[j]:.1f} m, "
+            f"T = {tension[j]:.3g} N): equations (1)-(6) divide by the tension, so a slack cable "
+            "is outside the model; a gentler manoeuvre, a slower retrieval or a draggier body "
+            "keeps it taut"
+        )
+    cos_phi = np.abs(np.cos(depression))
+    if np.min(cos_phi) < VERTICAL_COS_LIMIT:
+        j = int(np.argmin(cos_phi))
+        raise CableStateError(
+            f"the cable became vertical at t = {time:.3f} s, node {j} (s = {arc_length[j]:.1f} m, "
+            f"phi = {np.degrees(depression[j]):.2f} deg): equations (2), (5), (6) divide by "
+            "cos(phi); the tow is too slow for this cable and body"
+        )
+
+
+class Run:
+    """One simulation in progress; ``run()`` drives it to the end or to a failure."""
+
+    def __init__(self, sim: Simulation, observers: Sequence[StepObserver] = ()) -> None:
+        self.sim = sim
+        self.observers = list(observers)
+        self.system = StepSystem(sim.cable, np.asarray(sim.arc_length, float), sim.body, sim.env)
+        self.records: list[StepRecord] = []
+        self.iterations: list[int] = []
+        self.jacobians = 0
+
+    def _record(self, x: np.ndarray, tow: TowPointState, iterations: int) -> StepRecord:
+        system = self.system
+        body_state, y = system.split(x)
+        positions = node_positions(y, system.ds, system.cable.compliance, tow.position)
+        record = StepRecord(
+            time=tow.time,
+            arc_length=system.arc_length.copy(),
+            position=positions,
+            tension=y[0].copy(),
+            azimuth=y[1].copy(),
+            depression=y[2].copy(),
+            velocity_tnb=y[3:6].T.copy(),
+            velocity=node_velocities(y),
+            cable_length=float(system.arc_length[-1]),
+            body_position=np.asarray(system.body.position(body_state, positions[0]), float),
+            aircraft_position=np.asarray(tow.position, float),
+            aircraft_velocity=np.asarray(tow.velocity, float),
+            payout_speed=float(tow.payout_speed),
+            iterations=iterations,
+            body_outputs=dict(system.body.outputs(body_state)),
+            aircraft_outputs=dict(tow.outputs),
+        )
+        self.records.append(record)
+        for observer in self.observers:
+            observer(record)
+        return record
+
+    def _start(self) -> tuple[np.ndarray, TowPointState]:
+        system, tow_point = self.system, self.sim.tow_point
+        velocity = np.asarray(tow_point.initial_velocity(), float)
+        x = discrete_equilibrium(system, velocity)
+        tow = tow_point.start(system.tension_on_aircraft(x))
+        if not np.allclose(tow.velocity, velocity, rtol=1e-12, atol=1e-12):
+            # a flown aircraft trims to a slightly different velocity: re-balance the cable
+            x = discrete_equilibrium(system, np.asarray(tow.velocity, float))
+        return x, tow
+
+    def run(self) -> RunOutcome:
+        sim, system = self.sim, self.system
+        started = wallclock.perf_counter()
+        status, message = "completed", ""
+        solver = None
+        try:
+            x, tow = self._start()
+            self._record(x, tow, 0)
+            _, y0 = system.split(x)
+            speed = max(float(np.linalg.norm(tow.velocity)), 1.0)
+            unknown_scales, row_scales = system.scales(float(np.max(y0[0])), speed)
+            solver = QuasiNewtonSolver(system.pattern, unknown_scales, row_scales, sim.solver)
+            steps = int(round(sim.duration / sim.dt))
+            x_previous = None
+            for n in range(1, steps + 1):
+                t_new = n * sim.dt
+                tow_new = sim.tow_point.advance(t_new, system.tension_on_aircraft(x))
+                guess = x if x_previous is None else 2.0 * x - x_previous
+                step_residual = system.step_equations(
+                    x, tow_new.velocity, tow_new.payout_speed, sim.dt
+                )
+
+                try:
+                    x_new, stats = solver.solve(step_residual, guess)
+                except (ConvergenceError, np.linalg.LinAlgError, FloatingPointError) as exc:
+                    residual = getattr(exc, "residual", float("nan"))
+                    raise SolverError(
+                        f"the step to t = {t_new:.3f} s (step {n}) did not converge: {exc} "
+                        f"(scaled residual {residual:.3g}). Try a smaller dt_s, a smoother "
+                        'schedule, or solver.method = "newton"'
+                    ) from exc
+                _, y_new = system.split(x_new)
+                check_cable_state(y_new, system.arc_length, t_new)
+                x_previous, x = x, x_new
+                self.iterations.append(stats.iterations)
+                self._record(x, tow_new, stats.iterations)
+        except TowflightError as exc:
+            status, message = "failed", str(exc)
+        finally:
+            self.jacobians = solver.total_jacobians if solver is not None else 0
+        return RunOutcome(
+            records=self.records,
+            status=status,
+            message=message,
+            wall_time=wallclock.perf_counter() - started,
+            iterations=self.iterations,
+            jacobians=self.jacobians,
+        )
+
+
+def simulate(sim: Simulation, observers: Sequence[StepObserver] = ()) -> RunOutcome:
+    """Run the simulation to the end (or to the first failure, keeping what was computed)."""
+    return Run(sim, observers).run()

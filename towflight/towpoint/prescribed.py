@@ -1,0 +1,93 @@
+"""The prescribed path of the paper: the aircraft's velocity as functions of time.
+
+Speed V(t), turn rate Omega(t) and climb rate c(t) are schedules. The heading is
+psi(t) = integral of Omega (exact for the schedules' pieces), the horizontal speed
+sqrt(V^2 - c^2), and the velocity in the fixed frame (z down)
+
+    (U, V, W) = (sqrt(V^2 - c^2) cos psi, sqrt(V^2 - c^2) sin psi, -c).
+
+Positive turn rate turns right (towards +y), positive climb rate climbs. The position is the
+integral of the velocity, by 5-point Gauss-Legendre on each smooth piece of every step
+(error far below the cable's, ~(Omega dt)^10).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from towflight.errors import ScenarioError
+from towflight.schedule import Schedule
+from towflight.towpoint.base import TowPointState
+
+_GAUSS_NODES, _GAUSS_WEIGHTS = np.polynomial.legendre.leggauss(5)
+
+
+class PrescribedPath:
+    """A tow point flying given speed, turn-rate, climb-rate and payout schedules."""
+
+    def __init__(
+        self,
+        speed: Schedule,
+        turn_rate: Schedule,
+        climb_rate: Schedule,
+        payout_speed: Schedule,
+        start_position: np.ndarray | None = None,
+    ) -> None:
+        self.speed = speed
+        self.turn_rate = turn_rate
+        self.climb_rate = climb_rate
+        self.payout_speed = payout_speed
+        self._breaks = sorted(
+            set(speed.breakpoints + turn_rate.breakpoints + climb_rate.breakpoints)
+        )
+        self._time = 0.0
+        self._position = (
+            np.zeros(3) if start_position is None else np.asarray(start_position, float)
+        )
+
+    def heading(self, time: float) -> float:
+        return self.turn_rate.integral(0.0, time)
+
+    def velocity(self, time: float) -> np.ndarray:
+        speed, climb = self.speed(time), self.climb_rate(time)
+        if speed <= 0.0:
+            raise ScenarioError(f"tow.speed_m_s must be positive; it is {speed} at t = {time} s")
+        if abs(climb) >= speed:
+            raise ScenarioError(
+                f"tow.climb_rate_m_s ({climb} m/s at t = {time} s) must be smaller than the "
+                f"speed ({speed} m/s): the speed is the flight-path speed"
+            )
+        horizontal = math.sqrt(speed * speed - climb * climb)
+        psi = self.heading(time)
+        return np.array([horizontal * math.cos(psi), horizontal * math.sin(psi), -climb])
+
+    def _displacement(self, t0: float, t1: float) -> np.ndarray:
+        edges = [t0, *[b for b in self._breaks if t0 < b < t1], t1]
+        total = np.zeros(3)
+        for a, b in zip(edges, edges[1:], strict=False):
+            half = 0.5 * (b - a)
+            for node, weight in zip(_GAUSS_NODES, _GAUSS_WEIGHTS, strict=True):
+                total += weight * half * self.velocity(a + half * (node + 1.0))
+        return total
+
+    def state(self) -> TowPointState:
+        return TowPointState(
+            time=self._time,
+            position=self._position.copy(),
+            velocity=self.velocity(self._time),
+            payout_speed=self.payout_speed(self._time),
+        )
+
+    # --- TowPoint protocol --------------------------------------------------------------
+    def initial_velocity(self) -> np.ndarray:
+        return self.velocity(0.0)
+
+    def start(self, tow_force: np.ndarray) -> TowPointState:
+        return self.state()
+
+    def advance(self, time: float, tow_force: np.ndarray) -> TowPointState:
+        self._position = self._position + self._displacement(self._time, time)
+        self._time = time
+        return self.state()
