@@ -1,0 +1,602 @@
+"""The six-degree-of-freedom towed module (issue 3): Chin, May and Connell, (7)-(15).
+
+``ModuleBody`` implements ``TowedBody`` with nine unknowns in the order
+
+    u, v, w, p, q, r, psi, vartheta, varphi
+
+(velocity of the centre of mass relative to the ground in body axes, body rates, 3-2-1 Euler
+angles yaw, pitch, roll; see rigid_body.py for the frames). Per time step it contributes the
+nine discretised equations of motion (backward Euler as in the paper, or the trapezoidal rule)
+and three velocity-matching rows: the velocity of the attachment point in the fixed frame must
+equal the cable's velocity at s = 0. With the attachment at the centre of mass these rows are
+the paper's matrix equation of section 3.
+
+The cable's pull on the body, -T t(0), arrives in the fixed frame and is rotated into body
+axes; the paper's planar X = ... + T cos(theta(0, t) - vartheta) is its x' component in level
+flight. An attachment offset r_att from the centre of mass adds the moment r_att x F.
+
+The default parameters (``ModuleParameters``) describe a finned cylindrical target with a drag
+skirt; docs/module-default.md derives every number.
+"""
+
+import math
+from dataclasses import dataclass, fields
+
+import numpy as np
+import scipy.optimize
+
+from towflight.body.aerodynamics import AerodynamicModel, LinearAerodynamics
+from towflight.body.base import BodyEquilibrium
+from towflight.body.rigid_body import (
+    Inertia,
+    body_to_fixed,
+    body_to_fixed_rows,
+    euler_angle_rates,
+    rotational_rates,
+    translational_rates,
+)
+from towflight.environment import Environment
+from towflight.errors import ScenarioError, SolverError, TowflightError
+
+#: the paper's under-relaxation parameter for the equilibrium fixed-point iteration (section 3)
+PAPER_RELAXATION = 0.38
+
+TIME_SCHEMES = ("backward_euler", "trapezoidal")
+
+#: names of the nine unknowns, in order
+STATE_NAMES = ("u", "v", "w", "p", "q", "r", "psi", "vartheta", "varphi")
+
+
+@dataclass(frozen=True)
+class ModuleParameters:
+    """Physical and aerodynamic parameters of the towed module (SI, angles in rad).
+
+    Every field can be overridden (scenario ``[body] model = "module"`` plus these keys). The
+    defaults are a 31 kg finned cylinder, 2.8 m long and 0.2 m in diameter, with a 0.5 m drag
+    skirt at the tail (docs/module-default.md). The fields are independent: changing
+    ``length_m`` does not recompute the inertia or the coefficients derived from it.
+
+    Aerodynamic coefficients are Etkin's body-axis coefficients on ``reference_area_m2`` and
+    ``reference_length_m`` (the length serves as both chord and span); rate coefficients are
+    per unit of (rate) l / (2 U1). Dimensional derivatives are formed at
+    ``reference_speed_m_s`` and the environment's air density (``LinearAerodynamics``).
+
+    Attributes:
+        mass_kg: m (the paper's 31 kg).
+        length_m, diameter_m: overall size (informative, used by viewers).
+        ixx_kg_m2, iyy_kg_m2, izz_kg_m2: moments of inertia about the centre of mass.
+        ixz_kg_m2: product of inertia (integral of x z dm), zero for the symmetric body.
+        reference_area_m2: S (body cross-section pi d^2 / 4).
+        reference_length_m: l.
+        reference_speed_m_s: U1, the steady speed of the linear model.
+        drag_coefficient: C_D1 on S at U1.
+        cz_alpha_per_rad: C_Z_alpha (minus the normal-force slope), < 0.
+        cm_alpha_per_rad: C_m_alpha, < 0 for static stability in pitch (M_w < 0).
+        cz_q, cm_q: C_Z_q, C_m_q (pitch-rate derivatives).
+        cy_beta_per_rad: C_Y_beta, < 0.
+        cn_beta_per_rad: C_n_beta, > 0 for static stability in yaw (N_v > 0).
+        cy_r, cn_r: C_Y_r, C_n_r (yaw-rate derivatives).
+        cl_p: C_l_p, roll damping.
+        added_mass_kg: apparent mass of the body in cross-flow (-Z_wdot = -Y_vdot).
+        cm_alpha_dot: C_m_alphadot (downwash lag; zero: no lifting surface ahead of the fins).
+        attachment_x_m, attachment_y_m, attachment_z_m: cable attachment point relative to
+            the centre of mass, body axes (x forward, y right, z down).
+        time_scheme: "backward_euler" (the paper) or "trapezoidal".
+    """
+
+    mass_kg: float = 31.0
+    length_m: float = 2.8
+    diameter_m: float = 0.2
+    ixx_kg_m2: float = 0.155
+    iyy_kg_m2: float = 20.33
+    izz_kg_m2: float = 20.33
+    ixz_kg_m2: float = 0.0
+    reference_area_m2: float = 0.031416
+    reference_length_m: float = 2.8
+    reference_speed_m_s: float = 150.0
+    drag_coefficient: float = 5.19
+    cz_alpha_per_rad: float = -19.72
+    cm_alpha_per_rad: float = -6.12
+    cz_q: float = -12.24
+    cm_q: float = -6.34
+    cy_beta_per_rad: float = -19.72
+    cn_beta_per_rad: float = 6.12
+    cy_r: float = 12.24
+    cn_r: float = -6.34
+    cl_p: float = -0.155
+    added_mass_kg: float = 0.177
+    cm_alpha_dot: float = 0.0
+    attachment_x_m: float = 0.0
+    attachment_y_m: float = 0.0
+    attachment_z_m: float = 0.0
+    time_scheme: str = "backward_euler"
+
+    def __post_init__(self) -> None:
+        positive = (
+            "mass_kg",
+            "length_m",
+            "diameter_m",
+            "ixx_kg_m2",
+            "iyy_kg_m2",
+            "izz_kg_m2",
+            "reference_area_m2",
+            "reference_length_m",
+            "reference_speed_m_s",
+        )
+        for name in positive:
+            value = getattr(self, name)
+            if not (isinstance(value, int | float) and math.isfinite(value) and value > 0):
+                raise ScenarioError(f"[body] {name} = {value!r}: must be a positive number")
+        for item in fields(self):
+            value = getattr(self, item.name)
+            if item.name != "time_scheme" and not (
+                isinstance(value, int | float) and math.isfinite(value)
+            ):
+                raise ScenarioError(f"[body] {item.name} = {value!r}: must be a finite number")
+        if self.ixx_kg_m2 * self.izz_kg_m2 <= self.ixz_kg_m2**2:
+            raise ScenarioError(
+                "[body] ixz_kg_m2 too large: the inertia tensor must be positive definite "
+                "(ixx_kg_m2 * izz_kg_m2 > ixz_kg_m2^2)"
+            )
+        if self.time_scheme not in TIME_SCHEMES:
+            raise ScenarioError(
+                f"[body] time_scheme = {self.time_scheme!r}: use one of {', '.join(TIME_SCHEMES)}"
+            )
+        if self.added_mass_kg < 0 or self.added_mass_kg >= self.mass_kg:
+            raise ScenarioError("[body] added_mass_kg must lie in [0, mass_kg)")
+
+    @property
+    def inertia(self) -> Inertia:
+        """The inertia as used by (10)-(12)."""
+        return Inertia(self.ixx_kg_m2, self.iyy_kg_m2, self.izz_kg_m2, self.ixz_kg_m2)
+
+    @property
+    def attachment(self) -> np.ndarray:
+        """r_att, the attachment point relative to the centre of mass, body axes, m."""
+        return np.array([self.attachment_x_m, self.attachment_y_m, self.attachment_z_m])
+
+    def linear_aerodynamics(self, air_density: float) -> LinearAerodynamics:
+        """The paper's linear aerodynamic model for these coefficients at ``air_density``."""
+        return LinearAerodynamics.from_coefficients(
+            air_density=air_density,
+            reference_speed=self.reference_speed_m_s,
+            reference_area=self.reference_area_m2,
+            reference_length=self.reference_length_m,
+            drag_coefficient=self.drag_coefficient,
+            cz_alpha=self.cz_alpha_per_rad,
+            cm_alpha=self.cm_alpha_per_rad,
+            cz_q=self.cz_q,
+            cm_q=self.cm_q,
+            cy_beta=self.cy_beta_per_rad,
+            cn_beta=self.cn_beta_per_rad,
+            cy_r=self.cy_r,
+            cn_r=self.cn_r,
+            cl_p=self.cl_p,
+            added_mass=self.added_mass_kg,
+            cm_alpha_dot=self.cm_alpha_dot,
+        )
+
+
+class ModuleBody:
+    """The six-degree-of-freedom towed module, a ``TowedBody`` with ``n_states = 9``."""
+
+    n_states = 9
+
+    def __init__(
+        self,
+        parameters: ModuleParameters | None = None,
+        environment: Environment | None = None,
+        aerodynamics: AerodynamicModel | None = None,
+    ) -> None:
+        """Build the module.
+
+        Args:
+            parameters: the body; ``ModuleParameters()`` (the documented default) if None.
+            environment: air density, gravity and wind; ``Environment()`` if None.
+            aerodynamics: the aerodynamic model; the paper's linear model built from the
+                parameters' coefficients if None. Any ``AerodynamicModel`` (e.g. a nonlinear
+                coefficient table) can be given instead.
+        """
+        self.parameters = parameters if parameters is not None else ModuleParameters()
+        self.environment = environment if environment is not None else Environment()
+        self.aerodynamics: AerodynamicModel = (
+            aerodynamics
+            if aerodynamics is not None
+            else self.parameters.linear_aerodynamics(self.environment.air_density)
+        )
+        p = self.parameters
+        # Plain floats and tuples for the residual's fast path.
+        self._mass = float(p.mass_kg)
+        self._inertia = p.inertia
+        self._gravity = float(self.environment.gravity)
+        self._wind = tuple(float(x) for x in np.asarray(self.environment.wind, dtype=float))
+        self._has_wind = any(x != 0.0 for x in self._wind)
+        self._attachment = (
+            float(p.attachment_x_m),
+            float(p.attachment_y_m),
+            float(p.attachment_z_m),
+        )
+        self._trapezoidal = p.time_scheme == "trapezoidal"
+        self._loads = self.aerodynamics.forces_and_moments
+
+    # ----------------------------------------------------------------------------------
+    # equations of motion
+    def _air_velocity(self, x: list[float], rot: tuple[float, ...]) -> tuple[float, float, float]:
+        """Velocity of the centre of mass relative to the air, body axes: v - C^T wind."""
+        u, v, w = x[0], x[1], x[2]
+        if not self._has_wind:
+            return u, v, w
+        wx, wy, wz = self._wind
+        c00, c01, c02, c10, c11, c12, c20, c21, c22 = rot
+        return (
+            u - (c00 * wx + c10 * wy + c20 * wz),
+            v - (c01 * wx + c11 * wy + c21 * wz),
+            w - (c02 * wx + c12 * wy + c22 * wz),
+        )
+
+    def _rates(
+        self,
+        x: list[float],
+        rot: tuple[float, ...],
+        air: tuple[float, float, float],
+        force: list[float],
+        air_rate: tuple[float, float, float],
+        extra: tuple[float, float, float] = (0.0, 0.0, 0.0),
+    ) -> tuple[float, ...]:
+        """Right-hand sides of (7)-(15) with the cable force ``force`` (fixed frame)."""
+        _, _, _, p, q, r, _, pitch, roll = x
+        c00, c01, c02, c10, c11, c12, c20, c21, c22 = rot
+        fx, fy, fz = force
+        # the cable's pull -T t(0) in body axes: C^T F
+        cable_x = c00 * fx + c10 * fy + c20 * fz + extra[0]
+        cable_y = c01 * fx + c11 * fy + c21 * fz + extra[1]
+        cable_z = c02 * fx + c12 * fy + c22 * fz + extra[2]
+        ax, ay, az, al, am, an = self._loads(air, (p, q, r), air_rate)
+        # moment of the cable force about the centre of mass: r_att x F (zero at the c.g.)
+        rx, ry, rz = self._attachment
+        moment_l = al + ry * cable_z - rz * cable_y
+        moment_m = am + rz * cable_x - rx * cable_z
+        moment_n = an + rx * cable_y - ry * cable_x
+        u_dot, v_dot, w_dot = translational_rates(
+            x[0],
+            x[1],
+            x[2],
+            p,
+            q,
+            r,
+            pitch,
+            roll,
+            ax + cable_x,
+            ay + cable_y,
+            az + cable_z,
+            self._mass,
+            self._gravity,
+        )
+        p_dot, q_dot, r_dot = rotational_rates(p, q, r, moment_l, moment_m, moment_n, self._inertia)
+        psi_dot, theta_dot, phi_dot = euler_angle_rates(p, q, r, pitch, roll)
+        return u_dot, v_dot, w_dot, p_dot, q_dot, r_dot, psi_dot, theta_dot, phi_dot
+
+    def state_derivative(
+        self,
+        state: np.ndarray,
+        cable_force: np.ndarray | None = None,
+        extra_body_force: np.ndarray | None = None,
+    ) -> np.ndarray:
+        """Time derivative of the nine unknowns, (7)-(15), in continuous time.
+
+        The acceleration-dependent aerodynamic terms (Z_wdot, M_wdot, ...) make (7)-(9)
+        implicit in the acceleration; since the loads are affine in it (Etkin), it is found by
+        one 3x3 solve. For simulations outside the global solver (tests, the free body).
+
+        Args:
+            state: the nine unknowns.
+            cable_force: the cable's pull on the body, fixed frame, N (zero if None).
+            extra_body_force: an extra force at the centre of mass in body axes, N (e.g. a
+                thrust holding the speed in the free-body analysis).
+        """
+        x = [float(v) for v in state]
+        force = [0.0, 0.0, 0.0] if cable_force is None else [float(v) for v in cable_force]
+        extra = (
+            (0.0, 0.0, 0.0)
+            if extra_body_force is None
+            else tuple(float(v) for v in extra_body_force)
+        )
+        rot = body_to_fixed_rows(x[6], x[7], x[8])
+        air = self._air_velocity(x, rot)
+        base = np.array(self._rates(x, rot, air, force, (0.0, 0.0, 0.0), extra))
+        sensitivity = np.empty((9, 3))
+        for k in range(3):
+            unit = [0.0, 0.0, 0.0]
+            unit[k] = 1.0
+            sensitivity[:, k] = np.array(self._rates(x, rot, air, force, tuple(unit), extra)) - base
+        # With constant wind, d/dt (v - C^T wind) = vdot + omega x (C^T wind); the small
+        # rotation term is kept so the acceleration is the air-relative one.
+        omega = np.array(x[3:6])
+        wind_body = np.array(x[:3]) - np.array(air)
+        coriolis = np.cross(omega, wind_body)
+        matrix = np.eye(3) - sensitivity[:3, :]
+        accel = np.linalg.solve(matrix, base[:3] + sensitivity[:3, :] @ coriolis)
+        air_rate = accel + coriolis
+        return base + sensitivity @ air_rate
+
+    def residual(
+        self,
+        state_new: np.ndarray,
+        state_old: np.ndarray,
+        cable_force_new: np.ndarray,
+        cable_force_old: np.ndarray,
+        end_velocity_new: np.ndarray,
+        end_velocity_old: np.ndarray,
+        dt: float,
+    ) -> np.ndarray:
+        """The 12 equations of one step: 9 discretised (7)-(15), then 3 velocity matching.
+
+        Rows 0-8: (x_new - x_old) - dt f(x_new) (backward Euler, the paper's section 3) or
+        (x_new - x_old) - dt (f(x_new) + f(x_old)) / 2 (trapezoidal), in state units. The
+        air-relative acceleration needed by Z_wdot, M_wdot is the step's difference quotient,
+        consistent with both schemes. Rows 9-11: C_b2f (v + omega x r_att) minus the cable end
+        velocity at the new level, m/s (the section 3 matrix equation generalised to an offset
+        attachment).
+        """
+        xn = state_new.tolist()
+        xo = state_old.tolist()
+        rot_n = body_to_fixed_rows(xn[6], xn[7], xn[8])
+        air_n = self._air_velocity(xn, rot_n)
+        if self._has_wind or self._trapezoidal:
+            rot_o = body_to_fixed_rows(xo[6], xo[7], xo[8])
+            air_o = self._air_velocity(xo, rot_o)
+        else:
+            rot_o = rot_n  # unused: without wind the air-relative velocity is the state's
+            air_o = (xo[0], xo[1], xo[2])
+        inv_dt = 1.0 / dt
+        air_rate = (
+            (air_n[0] - air_o[0]) * inv_dt,
+            (air_n[1] - air_o[1]) * inv_dt,
+            (air_n[2] - air_o[2]) * inv_dt,
+        )
+        f_new = self._rates(xn, rot_n, air_n, cable_force_new.tolist(), air_rate)
+        if self._trapezoidal:
+            f_old = self._rates(xo, rot_o, air_o, cable_force_old.tolist(), air_rate)
+            half = 0.5 * dt
+            rows = [xn[i] - xo[i] - half * (f_new[i] + f_old[i]) for i in range(9)]
+        else:
+            rows = [xn[i] - xo[i] - dt * f_new[i] for i in range(9)]
+        # velocity matching: the attachment point moves with the cable end
+        u, v, w, p, q, r = xn[0], xn[1], xn[2], xn[3], xn[4], xn[5]
+        rx, ry, rz = self._attachment
+        vx = u + q * rz - r * ry
+        vy = v + r * rx - p * rz
+        vz = w + p * ry - q * rx
+        c00, c01, c02, c10, c11, c12, c20, c21, c22 = rot_n
+        ex, ey, ez = end_velocity_new.tolist()
+        rows.append(c00 * vx + c01 * vy + c02 * vz - ex)
+        rows.append(c10 * vx + c11 * vy + c12 * vz - ey)
+        rows.append(c20 * vx + c21 * vy + c22 * vz - ez)
+        return np.array(rows)
+
+    # ----------------------------------------------------------------------------------
+    # steady towed flight
+    def _steady_balance(
+        self, pitch: float, yaw: float, velocity: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """At a trial wings-level attitude in steady flight at ``velocity`` (fixed frame):
+        the body-axis velocity, the cable force (fixed frame) that balances weight and the
+        aerodynamic force ((7)-(9) with zero rates and derivatives), and the residual moment
+        (L, M, N) of the aerodynamic and cable loads about the centre of mass ((10)-(12))."""
+        rot = body_to_fixed(yaw, pitch, 0.0)
+        body_velocity = rot.T @ velocity
+        air = rot.T @ (velocity - np.asarray(self.environment.wind, dtype=float))
+        loads = self._loads(tuple(air.tolist()), (0.0, 0.0, 0.0), (0.0, 0.0, 0.0))
+        weight_body = self._mass * self._gravity * rot.T[:, 2]
+        cable_body = -np.array(loads[:3]) - weight_body
+        moment = np.array(loads[3:]) + np.cross(np.array(self._attachment), cable_body)
+        return body_velocity, rot @ cable_body, moment
+
+    def equilibrium(self, velocity: np.ndarray, method: str = "fixed_point") -> BodyEquilibrium:
+        """Steady towed flight at constant ground velocity ``velocity`` (fixed frame, m/s).
+
+        Rates are zero; the body flies wings level (varphi = 0, the paper's definition of the
+        body axes at equilibrium; the roll moment is checked afterwards). Pitch and yaw make
+        the pitching and yawing moments of the aerodynamic and cable loads vanish; the cable
+        force follows from the force balance (7)-(9) at that attitude.
+
+        Args:
+            velocity: ground velocity of the body, m/s.
+            method: "fixed_point", the paper's iteration with under-relaxation 0.38 (section
+                3): each pass takes the cable force from the force balance at the current
+                attitude, solves the linearised moment balance for the incidence it needs, and
+                moves 0.38 of the way there; or "newton", scipy's hybrid Newton method on the
+                same two moment equations.
+
+        Raises:
+            TowflightError: no airflow, a statically unstable body, or a roll moment that a
+                wings-level attitude cannot balance (a lateral attachment offset).
+            SolverError: the iteration did not converge.
+        """
+        velocity = np.asarray(velocity, dtype=float)
+        air = velocity - np.asarray(self.environment.wind, dtype=float)
+        speed = float(np.linalg.norm(air))
+        if speed < 1.0:
+            raise TowflightError(
+                f"steady towed flight needs airflow over the module; air speed {speed:.3g} m/s"
+            )
+        # Start aligned with the relative wind (zero incidence and sideslip).
+        pitch = math.atan2(-air[2], math.hypot(air[0], air[1]))
+        yaw = math.atan2(air[1], air[0])
+        stiffness_pitch, stiffness_yaw = self._static_stiffness(pitch, yaw, velocity, speed)
+        if method == "fixed_point":
+            pitch, yaw = self._fixed_point(pitch, yaw, velocity, stiffness_pitch, stiffness_yaw)
+        elif method == "newton":
+            pitch, yaw = self._newton(pitch, yaw, velocity, stiffness_pitch, stiffness_yaw)
+        else:
+            raise ValueError(f"unknown equilibrium method {method!r}: use fixed_point or newton")
+        body_velocity, cable_force, moment = self._steady_balance(pitch, yaw, velocity)
+        scale = abs(stiffness_pitch) * 1e-6 + 1e-9
+        if abs(moment[0]) > scale:
+            raise TowflightError(
+                f"no wings-level steady flight: roll moment {moment[0]:.3g} N m remains (a "
+                "lateral attachment offset attachment_y_m makes the cable roll the module); "
+                "use attachment_y_m = 0"
+            )
+        state = np.concatenate([body_velocity, np.zeros(3), [yaw, pitch, 0.0]])
+        return BodyEquilibrium(state=state, cable_force=cable_force)
+
+    def _static_stiffness(
+        self, pitch: float, yaw: float, velocity: np.ndarray, speed: float
+    ) -> tuple[float, float]:
+        """dM/dpitch and dN/dyaw of the aerodynamic loads at zero incidence, N m/rad.
+
+        Raising the pitch by dtheta raises w by about speed dtheta; turning right by dpsi lowers
+        v by about speed dpsi. Taken from the aerodynamic model by a finite difference so any
+        ``AerodynamicModel`` works; the cable's own contribution is left to the iteration.
+        """
+        rot = body_to_fixed(yaw, pitch, 0.0)
+        air = rot.T @ (velocity - np.asarray(self.environment.wind, dtype=float))
+        step = 1e-4 * speed
+        zero = (0.0, 0.0, 0.0)
+        base = self._loads(tuple(air.tolist()), zero, zero)
+        plus_w = self._loads((air[0], air[1], air[2] + step), zero, zero)
+        plus_v = self._loads((air[0], air[1] + step, air[2]), zero, zero)
+        stiffness_pitch = (plus_w[4] - base[4]) / step * speed
+        stiffness_yaw = -(plus_v[5] - base[5]) / step * speed
+        if not (stiffness_pitch < 0 and stiffness_yaw < 0):
+            raise TowflightError(
+                "the module is not statically stable (need M_w < 0 and N_v > 0, i.e. "
+                "cm_alpha_per_rad < 0 and cn_beta_per_rad > 0); no steady towed flight"
+            )
+        return stiffness_pitch, stiffness_yaw
+
+    def _fixed_point(
+        self,
+        pitch: float,
+        yaw: float,
+        velocity: np.ndarray,
+        stiffness_pitch: float,
+        stiffness_yaw: float,
+        relaxation: float = PAPER_RELAXATION,
+        tolerance: float = 1e-13,
+        max_iterations: int = 1000,
+    ) -> tuple[float, float]:
+        for _ in range(max_iterations):
+            _, _, moment = self._steady_balance(pitch, yaw, velocity)
+            # attitude at which the linearised aerodynamic moment cancels the present one
+            pitch_target = pitch - moment[1] / stiffness_pitch
+            yaw_target = yaw - moment[2] / stiffness_yaw
+            step_pitch = relaxation * (pitch_target - pitch)
+            step_yaw = relaxation * (yaw_target - yaw)
+            pitch += step_pitch
+            yaw += step_yaw
+            if not (math.isfinite(pitch) and math.isfinite(yaw)):
+                break
+            if max(abs(step_pitch), abs(step_yaw)) < tolerance:
+                return pitch, yaw
+        raise SolverError(
+            "the module's equilibrium fixed-point iteration did not converge; try "
+            "equilibrium(..., method='newton') or check the attachment offset"
+        )
+
+    def _newton(
+        self,
+        pitch: float,
+        yaw: float,
+        velocity: np.ndarray,
+        stiffness_pitch: float,
+        stiffness_yaw: float,
+    ) -> tuple[float, float]:
+        def moments(angles: np.ndarray) -> np.ndarray:
+            _, _, moment = self._steady_balance(float(angles[0]), float(angles[1]), velocity)
+            # scaled to radians of attitude error so the tolerance is an angle
+            return np.array([moment[1] / stiffness_pitch, moment[2] / stiffness_yaw])
+
+        solution = scipy.optimize.root(moments, [pitch, yaw], method="hybr", tol=1e-14)
+        if not solution.success or np.max(np.abs(moments(solution.x))) > 1e-10:
+            raise SolverError(f"the module's equilibrium Newton solve failed: {solution.message}")
+        return float(solution.x[0]), float(solution.x[1])
+
+    # ----------------------------------------------------------------------------------
+    # the rest of the protocol
+    def state_scales(self) -> np.ndarray:
+        """Typical magnitudes: the reference speed for u, v, w; 1 rad/s; 1 rad."""
+        speed = self.parameters.reference_speed_m_s
+        return np.array([speed, speed, speed, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0])
+
+    def position(self, state: np.ndarray, end_position: np.ndarray) -> np.ndarray:
+        """Centre of mass: the attachment point (cable end) minus C_b2f r_att."""
+        rot = body_to_fixed(float(state[6]), float(state[7]), float(state[8]))
+        return np.asarray(end_position, dtype=float) - rot @ self.parameters.attachment
+
+    def outputs(self, state: np.ndarray) -> dict[str, float]:
+        """Attitude and rates for timeseries.csv."""
+        return {
+            "body_roll_rad": float(state[8]),
+            "body_pitch_rad": float(state[7]),
+            "body_yaw_rad": float(state[6]),
+            "body_p_rad_s": float(state[3]),
+            "body_q_rad_s": float(state[4]),
+            "body_r_rad_s": float(state[5]),
+        }
+
+
+#: indices of the longitudinal (u, w, q, vartheta) and lateral (v, p, r, varphi, psi) unknowns
+LONGITUDINAL = (0, 2, 4, 7)
+LATERAL = (1, 3, 5, 8, 6)
+
+
+def free_body_matrices(
+    parameters: ModuleParameters | None = None,
+    environment: Environment | None = None,
+    aerodynamics: AerodynamicModel | None = None,
+    speed: float | None = None,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Linearised free-body (no cable) equations (7)-(15): longitudinal and lateral matrices.
+
+    Linearised about straight flight along x' at ``speed`` (default U1) with zero incidence,
+    rates and attitude. A body without a cable can only fly that way steadily if its weight and
+    drag are held: gravity is switched off and a thrust along x' equal to the drag is applied
+    (the standard frame for the short-period and Dutch-roll modes, which gravity barely
+    touches). Central finite differences of ``ModuleBody.state_derivative``, so any
+    aerodynamic model works.
+
+    Returns:
+        (A_long, A_lat): d/dt of (du, w, q, vartheta) = A_long (du, w, q, vartheta) and of
+        (v, p, r, varphi, psi) = A_lat (v, p, r, varphi, psi).
+    """
+    parameters = parameters if parameters is not None else ModuleParameters()
+    environment = environment if environment is not None else Environment()
+    free = ModuleBody(
+        parameters,
+        Environment(air_density=environment.air_density, gravity=0.0, wind=np.zeros(3)),
+        aerodynamics,
+    )
+    speed = parameters.reference_speed_m_s if speed is None else float(speed)
+    reference = np.zeros(9)
+    reference[0] = speed
+    loads = free.aerodynamics.forces_and_moments(
+        (speed, 0.0, 0.0), (0.0, 0.0, 0.0), (0.0, 0.0, 0.0)
+    )
+    thrust = np.array([-loads[0], 0.0, 0.0])
+    steps = np.array([1e-4 * speed] * 3 + [1e-4] * 6)
+    jacobian = np.empty((9, 9))
+    for k in range(9):
+        plus, minus = reference.copy(), reference.copy()
+        plus[k] += steps[k]
+        minus[k] -= steps[k]
+        jacobian[:, k] = (
+            free.state_derivative(plus, extra_body_force=thrust)
+            - free.state_derivative(minus, extra_body_force=thrust)
+        ) / (2 * steps[k])
+    return jacobian[np.ix_(LONGITUDINAL, LONGITUDINAL)], jacobian[np.ix_(LATERAL, LATERAL)]
+
+
+def oscillatory_mode(matrix: np.ndarray) -> tuple[float, float]:
+    """Natural frequency (rad/s) and damping ratio of the matrix's complex eigenvalue pair.
+
+    For ``free_body_matrices``: the short period from A_long, the Dutch roll from A_lat.
+    """
+    eigenvalues = np.linalg.eigvals(matrix)
+    complex_ones = eigenvalues[eigenvalues.imag > 1e-9]
+    if complex_ones.size != 1:
+        raise TowflightError(f"expected one oscillatory mode, eigenvalues {eigenvalues}")
+    pole = complex_ones[0]
+    natural = abs(pole)
+    return float(natural), float(-pole.real / natural)
