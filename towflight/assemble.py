@@ -1,0 +1,81 @@
+"""From a validated scenario to the objects of a simulation (the one place that knows both)."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from towflight import scenario as scenario_io
+from towflight.body.base import TowedBody
+from towflight.body.drogue import Drogue
+from towflight.cable.mesh import graded_arc_lengths
+from towflight.cable.properties import CableProperties
+from towflight.environment import Environment
+from towflight.errors import ScenarioError
+from towflight.numerics.broyden import SolverOptions
+from towflight.simulation import Simulation
+from towflight.towpoint.base import TowPoint
+from towflight.towpoint.prescribed import PrescribedPath
+
+
+def environment(sc: dict[str, Any]) -> Environment:
+    env = sc["environment"]
+    return Environment(
+        air_density=env["air_density_kg_m3"],
+        gravity=env["gravity_m_s2"],
+        wind=np.array(env["wind_m_s"], dtype=float),
+    )
+
+
+def cable(sc: dict[str, Any]) -> CableProperties:
+    c = sc["cable"]
+    return CableProperties(
+        length=c["length_m"],
+        diameter=c["diameter_m"],
+        mass_per_length=c["mass_per_length_kg_m"],
+        compliance=c["compliance_1_N"],
+        drag_coeff_tangential=c["drag_coeff_tangential"],
+        drag_coeff_normal=c["drag_coeff_normal"],
+        inertia_form=c["inertia_form"],
+    )
+
+
+def body(sc: dict[str, Any], env: Environment) -> TowedBody:
+    b = sc["body"]
+    if b["model"] == "drogue":
+        return Drogue(mass=b["mass_kg"], drag_area=b["drag_area_m2"], env=env)
+    raise ScenarioError(f"[body] model: {b['model']!r} has no builder")
+
+
+def tow_point(sc: dict[str, Any]) -> TowPoint:
+    tow = sc["tow"]
+    if tow["mode"] == "prescribed":
+        return PrescribedPath(
+            speed=scenario_io.schedule(tow["speed_m_s"]),
+            turn_rate=scenario_io.schedule(tow["turn_rate_rad_s"]),
+            climb_rate=scenario_io.schedule(tow["climb_rate_m_s"]),
+            payout_speed=scenario_io.schedule(tow["payout_speed_m_s"]),
+        )
+    raise ScenarioError(f"[tow] mode: {tow['mode']!r} has no builder")
+
+
+def simulation(sc: dict[str, Any]) -> Simulation:
+    """The simulation a validated scenario describes."""
+    env = environment(sc)
+    c = sc["cable"]
+    solver = sc["solver"]
+    return Simulation(
+        cable=cable(sc),
+        arc_length=graded_arc_lengths(c["length_m"], c["nodes"], c["grading_ratio"]),
+        body=body(sc, env),
+        tow_point=tow_point(sc),
+        env=env,
+        dt=sc["dt_s"],
+        duration=sc["duration_s"],
+        solver=SolverOptions(
+            method=solver["method"],
+            tolerance=solver["tolerance"],
+            max_iterations=solver["max_iterations"],
+        ),
+    )

@@ -1,0 +1,57 @@
+"""Run a simulation and write its results folder (the glue between the loop and the files)."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from towflight import __version__
+from towflight.results import StepObserver, write_run
+from towflight.simulation import RunOutcome, Simulation, simulate
+
+
+def summary(outcome: RunOutcome, scenario_name: str) -> dict[str, Any]:
+    iterations = np.asarray(outcome.iterations, dtype=float)
+    return {
+        "status": outcome.status,
+        "message": outcome.message,
+        "wall_time_s": round(outcome.wall_time, 4),
+        "steps": outcome.steps,
+        "simulated_time_s": outcome.records[-1].time if outcome.records else 0.0,
+        "solver_iterations_mean": float(iterations.mean()) if iterations.size else 0.0,
+        "solver_iterations_max": int(iterations.max()) if iterations.size else 0,
+        "jacobian_evaluations": outcome.jacobians,
+        "scenario": scenario_name,
+        "towflight_version": __version__,
+    }
+
+
+def run_scenario(
+    sim: Simulation,
+    scenario: dict[str, Any],
+    out_dir: Path | str,
+    observers: Sequence[StepObserver] = (),
+    quiet: bool = True,
+) -> RunOutcome:
+    """Simulate and write timeseries.csv, cable.npz, scenario.toml and summary.json.
+
+    The files are written whether the run completes or fails part-way.
+    """
+    observers = list(observers)
+    if not quiet:
+        try:
+            from towflight.viz.progress import Progress
+        except ImportError:
+            pass
+        else:
+            observers.append(Progress(sim.duration))
+    outcome = simulate(sim, observers)
+    for observer in observers:
+        close = getattr(observer, "close", None)
+        if close is not None:
+            close()
+    write_run(out_dir, outcome.records, scenario, summary(outcome, scenario["name"]))
+    return outcome

@@ -1,0 +1,326 @@
+"""Scenario files: TOML in, a validated plain dictionary out.
+
+Every key is declared below with its type, default, allowed range and meaning; an unknown key,
+a wrong type or a value out of range raises ``ScenarioError`` naming the key and what is
+allowed (a typo must not pass silently). The result has every key filled in, so it can be
+written back as the resolved scenario of a run. This module knows nothing of the models:
+``towflight.assemble`` turns a validated scenario into a simulation.
+"""
+
+from __future__ import annotations
+
+import copy
+import difflib
+import math
+import tomllib
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from towflight.errors import ScenarioError
+from towflight.schedule import INTERPOLATIONS, Schedule
+
+
+@dataclass(frozen=True)
+class Field:
+    """One scenario key.
+
+    kind: "number", "integer", "string", "schedule" (a number or a breakpoint table) or
+    "vector" (three numbers). ``check`` returns an error text for a bad value, or "".
+    """
+
+    kind: str
+    default: Any
+    doc: str
+    check: Callable[[Any], str] | None = None
+    choices: tuple[str, ...] = ()
+
+
+def positive(value: float) -> str:
+    return "" if value > 0 else "must be positive"
+
+
+def non_negative(value: float) -> str:
+    return "" if value >= 0 else "must be zero or positive"
+
+
+def at_least(limit: float) -> Callable[[float], str]:
+    def check(value: float) -> str:
+        return "" if value >= limit else f"must be at least {limit}"
+
+    return check
+
+
+def between(low: float, high: float) -> Callable[[float], str]:
+    def check(value: float) -> str:
+        return "" if low <= value <= high else f"must be between {low} and {high}"
+
+    return check
+
+
+TOP_LEVEL: dict[str, Field] = {
+    "name": Field("string", "", "a short name for the run (default: the file name)"),
+    "description": Field("string", "", "what the scenario is"),
+    "duration_s": Field("number", 150.0, "simulated time, s", positive),
+    "dt_s": Field("number", 0.1, "time step, s (the paper: 0.1 s)", positive),
+}
+
+SECTIONS: dict[str, dict[str, Field]] = {
+    "environment": {
+        "air_density_kg_m3": Field("number", 1.22, "air density rho, kg/m^3", non_negative),
+        "gravity_m_s2": Field("number", 9.81, "gravitational acceleration g, m/s^2", non_negative),
+        "wind_m_s": Field("vector", [0.0, 0.0, 0.0], "uniform wind (x, y, z), m/s, fixed frame"),
+    },
+    "cable": {
+        "length_m": Field("number", 500.0, "unstretched length L at t = 0, m", positive),
+        "diameter_m": Field("number", 0.002, "unstretched diameter d_0, m", positive),
+        "mass_per_length_kg_m": Field(
+            "number", 0.030, "mass per unstretched length mu, kg/m", positive
+        ),
+        "compliance_1_N": Field(
+            "number", 1.516e-6, "e = 1/(EA), 1/N (steel: 1.516e-6)", non_negative
+        ),
+        "drag_coeff_tangential": Field(
+            "number", 0.01, "tangential drag coefficient c_t", non_negative
+        ),
+        "drag_coeff_normal": Field("number", 0.5, "normal drag coefficient c_n", non_negative),
+        "nodes": Field(
+            "integer", 31, "nodes on the cable at t = 0 (the paper: 31 at 500 m)", at_least(3)
+        ),
+        "grading_ratio": Field(
+            "number",
+            1.15,
+            "length ratio of adjacent elements, from the body end",
+            between(1.0, 2.0),
+        ),
+        "inertia_form": Field(
+            "string",
+            "material",
+            "inertia of (1)-(6): material (mu dV/dt, the derivation) or printed (the paper)",
+            choices=("material", "printed"),
+        ),
+    },
+    "tow": {
+        "mode": Field("string", "prescribed", "tow point driver", choices=("prescribed",)),
+        "speed_m_s": Field("schedule", 150.0, "flight-path speed of the tow point, m/s"),
+        "turn_rate_rad_s": Field("schedule", 0.0, "turn rate, rad/s (positive turns right)"),
+        "climb_rate_m_s": Field("schedule", 0.0, "climb rate, m/s (positive climbs)"),
+        "payout_speed_m_s": Field("schedule", 0.0, "winch speed u_c, m/s (positive pays out)"),
+    },
+    "solver": {
+        "method": Field(
+            "string", "broyden", "per-step nonlinear solver", choices=("broyden", "newton")
+        ),
+        "tolerance": Field("number", 1e-10, "scaled residual at convergence", between(1e-14, 1e-3)),
+        "max_iterations": Field("integer", 60, "iterations allowed per step", at_least(1)),
+    },
+}
+
+#: body keys depend on the body model
+BODY_MODELS: dict[str, dict[str, Field]] = {
+    "drogue": {
+        "mass_kg": Field("number", 31.0, "mass, kg (the paper's module: 31 kg)", positive),
+        "drag_area_m2": Field(
+            "number", 0.05, "drag coefficient times reference area C_D S, m^2", positive
+        ),
+    },
+}
+
+
+def register_body_model(name: str, fields: dict[str, Field]) -> None:
+    """Declare the scenario keys of a body model (``[body] model = name``)."""
+    BODY_MODELS[name] = fields
+
+
+def _describe(kind: str) -> str:
+    return {
+        "number": "a number",
+        "integer": "an integer",
+        "string": "a string",
+        "schedule": "a number or a table {times_s = [...], values = [...], interp = ...}",
+        "vector": "a list of three numbers",
+    }[kind]
+
+
+def _is_number(value: Any) -> bool:
+    return isinstance(value, int | float) and not isinstance(value, bool) and math.isfinite(value)
+
+
+def _unknown_key(where: str, key: str, allowed: Mapping[str, Any]) -> ScenarioError:
+    close = difflib.get_close_matches(key, list(allowed), n=1)
+    hint = f" (did you mean {close[0]!r}?)" if close else ""
+    return ScenarioError(f"{where}{key}: unknown key{hint}; allowed keys are: {', '.join(allowed)}")
+
+
+def _validate_schedule(label: str, value: Any) -> Any:
+    if _is_number(value):
+        return float(value)
+    if not isinstance(value, dict):
+        raise ScenarioError(f"{label}: must be {_describe('schedule')}, not {value!r}")
+    allowed = {"times_s": None, "values": None, "interp": None}
+    for key in value:
+        if key not in allowed:
+            raise _unknown_key(f"{label}.", key, allowed)
+    for key in ("times_s", "values"):
+        if key not in value:
+            raise ScenarioError(f"{label}: a schedule table needs {key} (a list of numbers)")
+        items = value[key]
+        if not isinstance(items, list) or not items or not all(_is_number(v) for v in items):
+            raise ScenarioError(f"{label}.{key}: must be a non-empty list of numbers")
+    interp = value.get("interp", "linear")
+    if interp not in INTERPOLATIONS:
+        raise ScenarioError(
+            f"{label}.interp: {interp!r} is not allowed; use one of {', '.join(INTERPOLATIONS)}"
+        )
+    try:
+        Schedule(tuple(map(float, value["times_s"])), tuple(map(float, value["values"])), interp)
+    except ValueError as exc:
+        raise ScenarioError(f"{label}: {exc}") from exc
+    return {
+        "times_s": [float(v) for v in value["times_s"]],
+        "values": [float(v) for v in value["values"]],
+        "interp": interp,
+    }
+
+
+def _validate_value(label: str, spec: Field, value: Any) -> Any:
+    kind = spec.kind
+    if kind == "schedule":
+        resolved = _validate_schedule(label, value)
+        values = [resolved] if _is_number(resolved) else resolved["values"]
+        if spec.check:
+            for v in values:
+                problem = spec.check(v)
+                if problem:
+                    raise ScenarioError(f"{label}: {problem} (got {v})")
+        return resolved
+    if kind == "number":
+        if not _is_number(value):
+            raise ScenarioError(f"{label}: must be {_describe(kind)}, not {value!r}")
+        value = float(value)
+    elif kind == "integer":
+        if isinstance(value, float) and value.is_integer():
+            value = int(value)
+        if not isinstance(value, int) or isinstance(value, bool):
+            raise ScenarioError(f"{label}: must be {_describe(kind)}, not {value!r}")
+    elif kind == "string":
+        if not isinstance(value, str):
+            raise ScenarioError(f"{label}: must be {_describe(kind)}, not {value!r}")
+        if spec.choices and value not in spec.choices:
+            raise ScenarioError(
+                f"{label}: {value!r} is not allowed; use one of {', '.join(spec.choices)}"
+            )
+    elif kind == "vector":
+        if not (isinstance(value, list) and len(value) == 3 and all(_is_number(v) for v in value)):
+            raise ScenarioError(f"{label}: must be {_describe(kind)}, not {value!r}")
+        value = [float(v) for v in value]
+    if spec.check:
+        problem = spec.check(value)
+        if problem:
+            raise ScenarioError(f"{label}: {problem} (got {value})")
+    return value
+
+
+def _fill_section(label: str, fields: dict[str, Field], given: Any) -> dict[str, Any]:
+    if not isinstance(given, dict):
+        raise ScenarioError(f"[{label}]: must be a table of keys, not {given!r}")
+    for key in given:
+        if key not in fields:
+            raise _unknown_key(f"[{label}] ", key, fields)
+    return {
+        key: _validate_value(f"[{label}] {key}", spec, given.get(key, copy.deepcopy(spec.default)))
+        for key, spec in fields.items()
+    }
+
+
+def validate(raw: Mapping[str, Any]) -> dict[str, Any]:
+    """Check every key of a parsed scenario and fill in the defaults."""
+    allowed = {**TOP_LEVEL, **SECTIONS, "body": None}
+    for key in raw:
+        if key not in allowed:
+            raise _unknown_key("", key, allowed)
+    resolved: dict[str, Any] = {}
+    for key, spec in TOP_LEVEL.items():
+        resolved[key] = _validate_value(key, spec, raw.get(key, spec.default))
+    for section, fields in SECTIONS.items():
+        resolved[section] = _fill_section(section, fields, raw.get(section, {}))
+    body = raw.get("body", {})
+    if not isinstance(body, dict):
+        raise ScenarioError(f"[body]: must be a table of keys, not {body!r}")
+    model = body.get("model", "drogue")
+    if model not in BODY_MODELS:
+        raise ScenarioError(
+            f"[body] model: {model!r} is not allowed; use one of {', '.join(BODY_MODELS)}"
+        )
+    fields = {"model": Field("string", "drogue", "towed body model"), **BODY_MODELS[model]}
+    resolved["body"] = _fill_section("body", fields, body)
+    if resolved["dt_s"] > resolved["duration_s"]:
+        raise ScenarioError(
+            f"dt_s ({resolved['dt_s']}) is longer than duration_s ({resolved['duration_s']})"
+        )
+    return resolved
+
+
+def parse_override(text: str) -> tuple[list[str], Any]:
+    """``section.key=value`` -> (["section", "key"], value); the value read as TOML.
+
+    A value that is not valid TOML (a bare word) is taken as a string, so
+    ``--set body.model=drogue`` works without quotes.
+    """
+    if "=" not in text:
+        raise ScenarioError(f"--set {text!r}: expected section.key=value, e.g. cable.nodes=41")
+    path, value_text = text.split("=", 1)
+    keys = [k.strip() for k in path.strip().split(".")]
+    if not all(keys):
+        raise ScenarioError(f"--set {text!r}: the key {path!r} is malformed")
+    try:
+        value = tomllib.loads(f"value = {value_text.strip()}")["value"]
+    except tomllib.TOMLDecodeError:
+        value = value_text.strip()
+    return keys, value
+
+
+def apply_overrides(raw: dict[str, Any], overrides: list[str]) -> dict[str, Any]:
+    """Apply ``--set`` overrides to a parsed (not yet validated) scenario."""
+    raw = copy.deepcopy(raw)
+    for text in overrides:
+        keys, value = parse_override(text)
+        node = raw
+        for key in keys[:-1]:
+            child = node.setdefault(key, {})
+            if not isinstance(child, dict):
+                raise ScenarioError(f"--set {text!r}: {key} is not a section")
+            node = child
+        node[keys[-1]] = value
+    return raw
+
+
+def load(path: str | Path, overrides: list[str] | None = None) -> dict[str, Any]:
+    """Read, override and validate a scenario file."""
+    path = Path(path)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise ScenarioError(f"{path}: no such scenario file") from None
+    except (OSError, UnicodeDecodeError) as exc:
+        raise ScenarioError(f"{path}: cannot be read ({exc})") from None
+    try:
+        raw = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise ScenarioError(f"{path}: not valid TOML: {exc}") from None
+    raw = apply_overrides(raw, overrides or [])
+    try:
+        scenario = validate(raw)
+    except ScenarioError as exc:
+        raise ScenarioError(f"{path}: {exc}") from None
+    if not scenario["name"]:
+        scenario["name"] = path.stem
+    return scenario
+
+
+def schedule(value: Any) -> Schedule:
+    """A ``Schedule`` from a validated scenario value."""
+    if _is_number(value):
+        return Schedule.constant(float(value))
+    return Schedule(tuple(value["times_s"]), tuple(value["values"]), value["interp"])
