@@ -1,0 +1,220 @@
+"""The towing aircraft's autopilot: it flies the speed, turn-rate and climb-rate schedules.
+
+Four loops, each run once per JSBSim step (a discrete-time controller at the flight model's rate):
+
+- Speed hold: airspeed error -> throttle, proportional-integral (PI).
+- Altitude and climb-rate hold: the altitude reference integrates the climb-rate schedule
+  exactly (``Schedule.integral``); the climb-rate demand is the schedule plus a proportional
+  correction towards that reference, and the climb-rate error drives the elevator through a PI
+  law, with pitch-rate feedback for damping.
+- Turn-rate hold: a coordinated turn at rate w and true airspeed V needs the bank angle
+  atan(w V / g). That bank angle, plus a slow integral correction on the measured turn rate,
+  is the bank demand; the bank command follows it at a bounded roll rate (12 deg/s by
+  default), so a step in the commanded turn rate is flown as a pilot or a real autopilot would:
+  a roll-in of a few seconds, not an instantaneous bank. Bank error and roll rate -> aileron.
+- Turn coordination: sideslip -> rudder, PI, so the turn stays balanced (sideslip near zero).
+
+Sign conventions are JSBSim's normalised controls as used by its bundled jets: positive elevator
+pitches the nose down, positive aileron rolls right, positive rudder yaws the nose left.
+Positive turn rate turns right (towards +y of the fixed frame), positive climb rate climbs.
+
+The controller has no dependence on JSBSim: it maps ``FlightMeasurement`` to
+``ControlCommands``, so it can be tested or reused with another flight model.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from towflight.schedule import Schedule
+
+STANDARD_GRAVITY = 9.80665  # m/s^2
+
+
+@dataclass(frozen=True)
+class AutopilotGains:
+    """Loop gains and limits. Controls are normalised (-1..1, throttle 0..1).
+
+    The defaults were tuned on the learjet35 model (7 t) at 150 m/s and 3000 m with a 1 kN tow
+    force: a 0.0748 rad/s level turn is flown with the altitude within 1 m and the radius within
+    0.1 %, a 5 m/s climb with the altitude within 3.3 m of the reference (the lag behind a
+    step), 0.03 m after 30 s. They act on normalised controls; other aircraft may need their
+    own (``jsbsim_aircraft.GAINS_FOR_AIRCRAFT``): with these, the bundled global5000's pitch
+    loop oscillates in a climb.
+    """
+
+    speed_p: float = 0.10  # throttle per m/s of airspeed error
+    speed_i: float = 0.02  # throttle per (m/s s)
+    altitude_p: float = 0.25  # m/s of climb-rate demand per m of altitude error
+    climb_rate_correction_limit: float = 5.0  # m/s, bound on the altitude correction
+    climb_p: float = 0.03  # elevator per m/s of climb-rate error
+    climb_i: float = 0.015  # elevator per (m/s s)
+    pitch_rate_damping: float = 0.4  # elevator per rad/s of pitch attitude rate
+    # elevator (nose up) per unit of 1/cos(bank) - 1, the extra load factor of a level turn:
+    # a feedforward so the altitude does not sag while the integrator finds the turn's trim
+    turn_compensation: float = 0.15
+    turn_rate_i: float = 2.0  # rad of bank per (rad/s s) of turn-rate error
+    bank_limit_rad: float = math.radians(60.0)
+    roll_rate_limit_rad_s: float = math.radians(12.0)  # bound on the bank command's rate
+    bank_p: float = 1.5  # aileron per rad of bank error
+    bank_i: float = 0.3  # aileron per (rad s)
+    roll_rate_damping: float = 0.4  # aileron per rad/s of roll rate
+    sideslip_p: float = 2.0  # rudder per rad of sideslip
+    sideslip_i: float = 2.0  # rudder per (rad s)
+
+
+@dataclass(frozen=True)
+class FlightMeasurement:
+    """What the autopilot senses at one instant (SI units, radians).
+
+    Attributes:
+        time: s.
+        airspeed_m_s: true airspeed.
+        altitude_m: height above sea level.
+        climb_rate_m_s: rate of climb (minus the down velocity).
+        roll_rad: bank angle, positive right wing down.
+        roll_rate_rad_s, pitch_rate_rad_s, yaw_rate_rad_s: body rates p, q and r.
+        turn_rate_rad_s: rate of change of heading, positive turning right.
+        sideslip_rad: beta, positive with the relative wind from the right.
+    """
+
+    time: float
+    airspeed_m_s: float
+    altitude_m: float
+    climb_rate_m_s: float
+    roll_rad: float
+    roll_rate_rad_s: float
+    pitch_rate_rad_s: float
+    yaw_rate_rad_s: float
+    turn_rate_rad_s: float
+    sideslip_rad: float
+
+
+@dataclass(frozen=True)
+class ControlCommands:
+    """Normalised control commands: throttle 0..1, the surfaces -1..1."""
+
+    throttle: float
+    elevator: float
+    aileron: float
+    rudder: float
+
+
+def _clip(value: float, low: float, high: float) -> float:
+    return min(max(value, low), high)
+
+
+class Autopilot:
+    """Flies three schedules of time: airspeed, turn rate and climb rate.
+
+    Call ``reset`` once at the trimmed start (bumpless transfer: the integrators start at the
+    trimmed control positions), then ``update`` once per flight-model step.
+    """
+
+    def __init__(
+        self,
+        speed_m_s: Schedule,
+        turn_rate_rad_s: Schedule,
+        climb_rate_m_s: Schedule,
+        gains: AutopilotGains | None = None,
+    ) -> None:
+        self.speed_m_s = speed_m_s
+        self.turn_rate_rad_s = turn_rate_rad_s
+        self.climb_rate_m_s = climb_rate_m_s
+        self.gains = gains or AutopilotGains()
+        self._time = 0.0
+        self.altitude_reference_m = 0.0
+        self.bank_command_rad = 0.0
+        self._throttle_integral = 0.0
+        self._elevator_integral = 0.0
+        self._aileron_integral = 0.0
+        self._rudder_integral = 0.0
+        self._bank_correction = 0.0
+
+    def reset(self, time: float, altitude_m: float, trim: ControlCommands, roll_rad: float) -> None:
+        """Start at ``time`` from a trimmed state with the trimmed controls ``trim``."""
+        self._time = time
+        self.altitude_reference_m = altitude_m
+        self.bank_command_rad = roll_rad
+        self._throttle_integral = trim.throttle
+        self._elevator_integral = trim.elevator
+        self._aileron_integral = trim.aileron
+        self._rudder_integral = trim.rudder
+        self._bank_correction = 0.0
+
+    def update(self, m: FlightMeasurement) -> ControlCommands:
+        """The commands to hold until the next call (at ``m.time``)."""
+        g = self.gains
+        dt = m.time - self._time
+        self._time = m.time
+        self.altitude_reference_m += self.climb_rate_m_s.integral(m.time - dt, m.time)
+
+        throttle = self._speed_loop(m, dt, g)
+        elevator = self._climb_loop(m, dt, g)
+        aileron = self._roll_loop(m, dt, g)
+        rudder = self._sideslip_loop(m, dt, g)
+        return ControlCommands(throttle, elevator, aileron, rudder)
+
+    def _speed_loop(self, m: FlightMeasurement, dt: float, g: AutopilotGains) -> float:
+        error = self.speed_m_s(m.time) - m.airspeed_m_s
+        unclipped = self._throttle_integral + g.speed_p * error
+        # conditional integration: stop winding up while the throttle is at a stop and the
+        # error pushes further into it (anti-windup)
+        if 0.0 < unclipped < 1.0 or (unclipped >= 1.0) != (error > 0.0):
+            self._throttle_integral += g.speed_i * error * dt
+        return _clip(self._throttle_integral + g.speed_p * error, 0.0, 1.0)
+
+    def _climb_loop(self, m: FlightMeasurement, dt: float, g: AutopilotGains) -> float:
+        correction = g.altitude_p * (self.altitude_reference_m - m.altitude_m)
+        limit = g.climb_rate_correction_limit
+        demand = self.climb_rate_m_s(m.time) + _clip(correction, -limit, limit)
+        error = demand - m.climb_rate_m_s
+        # damp the rate of the pitch attitude, q cos(phi) - r sin(phi), rather than the body rate
+        # q: in a steady banked turn q = w sin(phi) is not zero, and damping it would bias the
+        # elevator nose down just when the turn needs more lift
+        pitch_attitude_rate = m.pitch_rate_rad_s * math.cos(
+            m.roll_rad
+        ) - m.yaw_rate_rad_s * math.sin(m.roll_rad)
+        # more climb needs nose up, i.e. negative elevator
+        extra_load = 1.0 / max(math.cos(m.roll_rad), 0.5) - 1.0
+        proportional = (
+            -g.climb_p * error
+            + g.pitch_rate_damping * pitch_attitude_rate
+            - g.turn_compensation * extra_load
+        )
+        unclipped = self._elevator_integral + proportional
+        if -1.0 < unclipped < 1.0 or (unclipped >= 1.0) == (error > 0.0):
+            self._elevator_integral -= g.climb_i * error * dt
+        return _clip(self._elevator_integral + proportional, -1.0, 1.0)
+
+    def _roll_loop(self, m: FlightMeasurement, dt: float, g: AutopilotGains) -> float:
+        commanded_rate = self.turn_rate_rad_s(m.time)
+        speed = max(m.airspeed_m_s, 1.0)
+        coordinated_bank = math.atan(commanded_rate * speed / STANDARD_GRAVITY)
+        target = _clip(
+            coordinated_bank + self._bank_correction, -g.bank_limit_rad, g.bank_limit_rad
+        )
+        step = g.roll_rate_limit_rad_s * dt
+        rate_limited = abs(target - self.bank_command_rad) > step
+        self.bank_command_rad += _clip(target - self.bank_command_rad, -step, step)
+        # the turn-rate integral trims out what the coordinated-turn formula misses (tow force,
+        # sideslip, climb); it is held during the roll-in, when the turn rate lags by design
+        if not rate_limited:
+            self._bank_correction += g.turn_rate_i * (commanded_rate - m.turn_rate_rad_s) * dt
+            self._bank_correction = _clip(self._bank_correction, -0.2, 0.2)
+
+        error = self.bank_command_rad - m.roll_rad
+        proportional = g.bank_p * error - g.roll_rate_damping * m.roll_rate_rad_s
+        unclipped = self._aileron_integral + proportional
+        if -1.0 < unclipped < 1.0 or (unclipped >= 1.0) != (error > 0.0):
+            self._aileron_integral += g.bank_i * error * dt
+        return _clip(self._aileron_integral + proportional, -1.0, 1.0)
+
+    def _sideslip_loop(self, m: FlightMeasurement, dt: float, g: AutopilotGains) -> float:
+        # positive sideslip (wind from the right) is cancelled by yawing right: negative rudder
+        error = -m.sideslip_rad
+        unclipped = self._rudder_integral + g.sideslip_p * error
+        if -1.0 < unclipped < 1.0 or (unclipped >= 1.0) != (error > 0.0):
+            self._rudder_integral += g.sideslip_i * error * dt
+        return _clip(self._rudder_integral + g.sideslip_p * error, -1.0, 1.0)

@@ -1,0 +1,504 @@
+"""Coupled-mode tow point: JSBSim flies the towing aircraft, with the cable force acting on it.
+
+``JSBSimTowPoint`` implements the ``TowPoint`` protocol. The aircraft is a JSBSim model: our own
+``learjet35`` (repository folder ``aircraft/``), or any aircraft bundled with the jsbsim package
+by name (for example ``global5000``). Bundled models carry no tow point, so at load time a copy
+of the model's XML with an ``<external_reactions>`` force named ``tow`` inserted (and its
+``<output>`` blocks removed, so it writes no CSV) is written to a temporary folder outside the
+repository, beside links to the model's other files; JSBSim's own engine and systems folders are
+used unchanged. The temporary folder is deleted when the tow point is garbage collected.
+
+Each cable step, ``advance`` holds the cable force constant (written to JSBSim in lbf in its
+LOCAL, north-east-down frame), steps JSBSim at its own rate (default 1/120 s, so a 0.1 s cable
+step is 12 JSBSim steps), runs the autopilot before every JSBSim step, and returns the tow
+point's position and velocity in the fixed frame.
+
+Choices made here:
+- Fixed frame: the local NED axes at the start point (the start heading is north, so x is the
+  initial heading), origin at the tow point at t = 0. Positions are ECEF offsets rotated into
+  those axes (``jsbsim_units.FixedFrame``), so the earth's curvature is handled exactly.
+- Start: straight flight at the climb angle of ``climb_rate_m_s(0)``, trimmed by JSBSim's full
+  trim with the steady cable force applied. A non-zero turn rate at t = 0 is flown from the
+  trimmed straight start on (a roll-in), as ``initial_velocity`` is along +x.
+- Fuel: frozen (``propulsion/fuel_freeze``), so the mass and CG stay those of the trim; a tow
+  mission of a few minutes burns about 1-2 % of the mass, which the autopilot would absorb.
+- The default start point is latitude 0, longitude 0: heading north there, the Coriolis
+  acceleration of straight flight vanishes (the earth's rotation axis is along the velocity).
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import shutil
+import tempfile
+import weakref
+import xml.etree.ElementTree as ET
+from collections.abc import Sequence
+from pathlib import Path
+
+import jsbsim
+import numpy as np
+
+from towflight.errors import TowflightError
+from towflight.schedule import Schedule
+from towflight.towpoint import jsbsim_units as units
+from towflight.towpoint.autopilot import (
+    Autopilot,
+    AutopilotGains,
+    ControlCommands,
+    FlightMeasurement,
+)
+from towflight.towpoint.base import TowPointState
+
+# our own models: <repository>/aircraft/<name>/<name>.xml
+REPOSITORY_AIRCRAFT_DIR = Path(__file__).resolve().parents[2] / "aircraft"
+TOW_FORCE_NAME = "tow"
+_TOW = f"external_reactions/{TOW_FORCE_NAME}"
+
+# Autopilot gains for models other than learjet35 (which flies with the defaults). The
+# global5000 needs a softer climb-rate loop (its pitch loop oscillates with a 35 s period at the
+# learjet's gains) and more turn compensation; with these it flies the 0.0748 rad/s turn at
+# 150 m/s with the radius within 0.1 % and the altitude within 1.7 m, and the 5 m/s climb.
+GAINS_FOR_AIRCRAFT: dict[str, AutopilotGains] = {
+    "global5000": AutopilotGains(
+        climb_p=0.02, climb_i=0.006, pitch_rate_damping=0.3, turn_compensation=0.25
+    ),
+}
+
+
+class AircraftModelError(TowflightError):
+    """The aircraft model is unknown or does not load."""
+
+
+class TrimError(TowflightError):
+    """JSBSim could not trim the aircraft at the requested start conditions."""
+
+
+class _QuietLogger(jsbsim.FGLogger):
+    """Keeps JSBSim's messages (the last few, for error messages) instead of printing them."""
+
+    def __init__(self) -> None:
+        super().__init__()
+        self.messages: list[str] = []
+        self._current: list[str] = []
+
+    def set_level(self, level: object) -> None:
+        self._current = []
+
+    def file_location(self, filename: str, line: int) -> None:
+        self._current.append(f"{filename}:{line}: ")
+
+    def message(self, message: str) -> None:
+        self._current.append(message)
+
+    def format(self, format: object) -> None:  # noqa: A002 - the name is JSBSim's
+        pass
+
+    def flush(self) -> None:
+        text = "".join(self._current).strip()
+        if text:
+            self.messages = [*self.messages[-19:], text]
+        self._current = []
+
+
+def _remove_folder(path: str) -> None:
+    shutil.rmtree(path, ignore_errors=True)
+
+
+def _float_of(element: ET.Element | None, default: float) -> float:
+    if element is None or element.text is None:
+        return default
+    return float(element.text)
+
+
+def _inches(element: ET.Element | None, default: float) -> float:
+    """A length element in inches (JSBSim's FT and M units converted)."""
+    value = _float_of(element, default)
+    if element is None:
+        return value
+    unit = element.get("unit", "IN").upper()
+    factor = {"IN": 1.0, "FT": 12.0, "M": 1.0 / units.METRES_PER_INCH}.get(unit, 1.0)
+    return value * factor
+
+
+def _default_tail_location(root: ET.Element) -> tuple[float, float, float]:
+    """A tail tow point for a model without one, structural frame, in.
+
+    On the centreline at the height of the empty CG, at the aerodynamic reference point plus the
+    horizontal tail arm (the tail's quarter chord, near the aft end of the fuselage: for the
+    global5000, 1163 in from its nose against a length of 96.9 ft = 1163 in).
+    """
+    metrics = root.find("metrics")
+    aerorp = metrics.find("location[@name='AERORP']") if metrics is not None else None
+    if aerorp is None:
+        raise AircraftModelError("the model has no AERORP location: pass tow_point_body_m")
+    arm_ft = _float_of(metrics.find("htailarm"), 0.0)
+    arm = metrics.find("htailarm")
+    arm_in = arm_ft * 12.0 if arm is None or arm.get("unit", "FT").upper() == "FT" else arm_ft
+    cg = root.find("mass_balance/location[@name='CG']")
+    x = _inches(aerorp.find("x"), 0.0) + arm_in
+    z = _inches(cg.find("z"), 0.0) if cg is not None else _inches(aerorp.find("z"), 0.0)
+    return (x, 0.0, z)
+
+
+def _write_tow_model_copy(source_dir: Path, name: str) -> str:
+    """Copy of a bundled model with the tow force inserted, in a new temporary folder.
+
+    Returns the temporary folder (to be used as the aircraft path). The model's other files
+    (autopilot, systems, init files) are symbolic links to the originals, not copies.
+    """
+    tree = ET.parse(source_dir / f"{name}.xml")
+    root = tree.getroot()
+    for output in root.findall("output"):
+        root.remove(output)
+    for old in root.findall("external_reactions"):
+        for force in old.findall("force"):
+            if force.get("name") == TOW_FORCE_NAME:
+                old.remove(force)
+    x, y, z = _default_tail_location(root)
+    reactions = root.find("external_reactions")
+    if reactions is None:
+        reactions = ET.Element("external_reactions")
+        # JSBSim reads the sections by name, but keep the usual order: before propulsion
+        children = list(root)
+        index = next((i for i, c in enumerate(children) if c.tag == "propulsion"), len(children))
+        root.insert(index, reactions)
+    force = ET.SubElement(
+        reactions, "force", {"name": TOW_FORCE_NAME, "frame": "LOCAL", "unit": "LBS"}
+    )
+    location = ET.SubElement(force, "location", {"unit": "IN"})
+    direction = ET.SubElement(force, "direction")
+    for parent, values in ((location, (x, y, z)), (direction, (-1.0, 0.0, 0.0))):
+        for axis, value in zip("xyz", values, strict=True):
+            ET.SubElement(parent, axis).text = f"{value:.6f}"
+
+    folder = tempfile.mkdtemp(prefix="towflight-jsbsim-")
+    model_dir = Path(folder) / name
+    model_dir.mkdir()
+    tree.write(model_dir / f"{name}.xml", encoding="utf-8", xml_declaration=True)
+    for entry in source_dir.iterdir():
+        if entry.name != f"{name}.xml":
+            (model_dir / entry.name).symlink_to(entry)
+    return folder
+
+
+class JSBSimTowPoint:
+    """A tow point on an aircraft flown by JSBSim under the schedules' autopilot.
+
+    Args:
+        aircraft: ``learjet35`` (or another folder of the repository's ``aircraft/``), or the
+            name of an aircraft bundled with jsbsim (e.g. ``global5000``).
+        tow_point_body_m: the tow point's offset from the centre of gravity, body axes
+            (x forward, y right, z down), m. Default: the model's own tow point (learjet35:
+            the tail cone, 7.24 m aft of and 0.41 m above the CG), or for a bundled model the
+            tail point of ``_default_tail_location``.
+        altitude_m: start altitude above sea level.
+        speed_m_s, turn_rate_rad_s, climb_rate_m_s: the autopilot's schedules (true airspeed;
+            positive turn rate turns right, towards +y; positive climb rate climbs).
+        payout_speed_m_s: the winch schedule, passed through into ``TowPointState``.
+        dt: JSBSim's time step, s.
+        latitude_deg, longitude_deg: the start point (geodetic latitude).
+        gains: autopilot gains; default: ``GAINS_FOR_AIRCRAFT`` or ``AutopilotGains()``.
+    """
+
+    def __init__(
+        self,
+        aircraft: str = "learjet35",
+        *,
+        tow_point_body_m: Sequence[float] | None = None,
+        altitude_m: float = 3000.0,
+        speed_m_s: Schedule | None = None,
+        turn_rate_rad_s: Schedule | None = None,
+        climb_rate_m_s: Schedule | None = None,
+        payout_speed_m_s: Schedule | None = None,
+        dt: float = 1.0 / 120.0,
+        latitude_deg: float = 0.0,
+        longitude_deg: float = 0.0,
+        gains: AutopilotGains | None = None,
+    ) -> None:
+        self.aircraft = aircraft
+        self.altitude_m = float(altitude_m)
+        self.speed_m_s = speed_m_s or Schedule.constant(150.0)
+        self.turn_rate_rad_s = turn_rate_rad_s or Schedule.constant(0.0)
+        self.climb_rate_m_s = climb_rate_m_s or Schedule.constant(0.0)
+        self.payout_speed_m_s = payout_speed_m_s or Schedule.constant(0.0)
+        self.dt = float(dt)
+        self.latitude_deg = float(latitude_deg)
+        self.longitude_deg = float(longitude_deg)
+        self.gains = gains or GAINS_FOR_AIRCRAFT.get(aircraft, AutopilotGains())
+        self._requested_tow_point = (
+            None if tow_point_body_m is None else np.asarray(tow_point_body_m, dtype=float)
+        )
+        if self._requested_tow_point is not None and self._requested_tow_point.shape != (3,):
+            raise ValueError("tow_point_body_m must have three components (x, y, z), m")
+        if not 0.0 < self.dt <= 0.05:
+            raise ValueError(f"dt must be in (0, 0.05] s, not {dt}")
+
+        self._temporary_dir: str | None = None
+        self._aircraft_path = self._find_model()
+        self._logger = _QuietLogger()
+        self.fdm = self._load()
+        self.autopilot: Autopilot | None = None
+        self.frame: units.FixedFrame | None = None
+        self.trim_controls: ControlCommands | None = None
+        self._steps = 0
+        self._force_fixed = np.zeros(3)
+
+    # ----------------------------------------------------------------- loading
+    def _find_model(self) -> str:
+        """The aircraft path to give JSBSim (a folder holding ``<name>/<name>.xml``)."""
+        name = self.aircraft
+        if (REPOSITORY_AIRCRAFT_DIR / name / f"{name}.xml").is_file():
+            return str(REPOSITORY_AIRCRAFT_DIR)
+        bundled = Path(jsbsim.get_default_root_dir()) / "aircraft" / name
+        if (bundled / f"{name}.xml").is_file():
+            self._temporary_dir = _write_tow_model_copy(bundled, name)
+            weakref.finalize(self, _remove_folder, self._temporary_dir)
+            return self._temporary_dir
+        raise AircraftModelError(
+            f"unknown aircraft {name!r}: neither {REPOSITORY_AIRCRAFT_DIR / name} nor a model "
+            f"bundled with jsbsim ({bundled.parent}); use 'learjet35' or e.g. 'global5000'"
+        )
+
+    def _load(self) -> jsbsim.FGFDMExec:
+        # JSBSim prints its banner unless JSBSIM_DEBUG=0 is set before the constructor runs;
+        # its other messages go to the logger (installed per thread)
+        os.environ.setdefault("JSBSIM_DEBUG", "0")
+        jsbsim.set_logger(self._logger)
+        root = jsbsim.get_default_root_dir()
+        fdm = jsbsim.FGFDMExec(root)
+        fdm.set_debug_level(0)
+        loaded = fdm.load_model_with_paths(
+            self.aircraft,
+            self._aircraft_path,
+            os.path.join(root, "engine"),
+            os.path.join(root, "systems"),
+        )
+        if not loaded or not fdm.get_property_manager().hasNode(f"{_TOW}/magnitude"):
+            raise AircraftModelError(
+                f"JSBSim could not load {self.aircraft!r} with a tow force "
+                f"({self._last_messages()}); check the model's XML"
+            )
+        fdm.disable_output()  # no CSV or socket output, whatever the model asks for
+        fdm.set_dt(self.dt)
+        return fdm
+
+    def _last_messages(self) -> str:
+        return " | ".join(self._logger.messages[-3:]) or "no message from JSBSim"
+
+    # ------------------------------------------------------------- properties
+    @property
+    def engine_count(self) -> int:
+        return int(self.fdm.get_propulsion().get_num_engines())
+
+    @property
+    def mass_kg(self) -> float:
+        return float(units.slugs_to_kilograms(self.fdm["inertia/mass-slugs"]))
+
+    def _cg_in(self) -> np.ndarray:
+        f = self.fdm
+        return np.array([f["inertia/cg-x-in"], f["inertia/cg-y-in"], f["inertia/cg-z-in"]])
+
+    def _tow_location_in(self) -> np.ndarray:
+        f = self.fdm
+        return np.array([f[f"{_TOW}/location-{a}-in"] for a in "xyz"])
+
+    @property
+    def tow_point_body_m(self) -> np.ndarray:
+        """The tow point's offset from the CG in body axes, m (x forward, y right, z down)."""
+        return units.structural_offset_to_body(self._tow_location_in(), self._cg_in())
+
+    # --------------------------------------------------------------- protocol
+    def initial_velocity(self) -> np.ndarray:
+        """The commanded speed at t = 0 along +x (tilted up by a climb at t = 0), m/s."""
+        speed = self.speed_m_s(0.0)
+        gamma = self._initial_flight_path_angle()
+        return speed * np.array([math.cos(gamma), 0.0, -math.sin(gamma)])
+
+    def _initial_flight_path_angle(self) -> float:
+        speed = self.speed_m_s(0.0)
+        ratio = self.climb_rate_m_s(0.0) / speed if speed > 0 else 0.0
+        if abs(ratio) >= 1.0:
+            raise TrimError("the climb rate at t = 0 exceeds the speed: lower it")
+        return math.asin(ratio)
+
+    def start(self, tow_force: np.ndarray) -> TowPointState:
+        """Trim at t = 0 in straight flight with the steady cable force (N, fixed frame)."""
+        if self.autopilot is not None:  # a second start: begin from a fresh model
+            self.fdm = self._load()
+        f = self.fdm
+        speed = self.speed_m_s(0.0)
+        gamma = self._initial_flight_path_angle()
+        f["ic/h-sl-ft"] = units.metres_to_feet(self.altitude_m)
+        f["ic/vt-fps"] = units.metres_to_feet(speed)
+        f["ic/psi-true-deg"] = 0.0  # north: the fixed frame is the start's local NED
+        f["ic/gamma-deg"] = units.radians_to_degrees(gamma)
+        f["ic/phi-deg"] = 0.0
+        f["ic/beta-deg"] = 0.0
+        f["ic/lat-geod-deg"] = self.latitude_deg
+        f["ic/long-gc-deg"] = self.longitude_deg
+        if not f.run_ic():
+            raise TrimError(f"JSBSim rejected the initial conditions ({self._last_messages()})")
+        for i in range(self.engine_count):
+            f[f"propulsion/engine[{i}]/set-running"] = 1
+        f["gear/gear-cmd-norm"] = 0.0
+        f["gear/gear-pos-norm"] = 0.0
+        f["propulsion/fuel_freeze"] = 1
+        if self._requested_tow_point is not None:
+            location = units.body_offset_to_structural(self._requested_tow_point, self._cg_in())
+            for axis, value in zip("xyz", location, strict=True):
+                f[f"{_TOW}/location-{axis}-in"] = float(value)
+
+        # at the start the aircraft's local NED is the fixed frame
+        self._write_force(np.asarray(tow_force, dtype=float), np.asarray(tow_force, dtype=float))
+        try:
+            f.do_trim(1)
+        except jsbsim.TrimFailureError as error:
+            force_n = float(np.linalg.norm(tow_force))
+            raise TrimError(
+                f"JSBSim could not trim {self.aircraft!r} at {speed:g} m/s, "
+                f"{self.altitude_m:g} m, climb {self.climb_rate_m_s(0.0):g} m/s with a tow force "
+                f"of {force_n:.0f} N ({error}; {self._last_messages()}). Lower the tow force or "
+                "the climb rate, choose a speed and altitude inside the aircraft's envelope "
+                "(learjet35: about 100-220 m/s below 12 km), or another aircraft."
+            ) from error
+
+        self._steps = 0
+        self._time_origin = f.get_sim_time()
+        lat0 = f["position/lat-geod-rad"]
+        lon0 = f["position/long-gc-rad"]
+        origin = self._tow_point_ecef_m(lat0, lon0)
+        self.frame = units.FixedFrame(origin, lat0, lon0)
+        self.trim_controls = ControlCommands(
+            throttle=f["fcs/throttle-cmd-norm"],
+            elevator=f["fcs/elevator-cmd-norm"],
+            aileron=f["fcs/aileron-cmd-norm"],
+            rudder=f["fcs/rudder-cmd-norm"],
+        )
+        self.trim_report = {
+            "alpha_deg": f["aero/alpha-deg"],
+            "throttle": f["fcs/throttle-cmd-norm"],
+            "pitch_trim_norm": f["fcs/pitch-trim-cmd-norm"],
+            "elevator_rad": f["fcs/elevator-pos-rad"],
+            "pitch_deg": f["attitude/theta-deg"],
+        }
+        self.autopilot = Autopilot(
+            self.speed_m_s, self.turn_rate_rad_s, self.climb_rate_m_s, self.gains
+        )
+        self.autopilot.reset(
+            0.0, f["position/h-sl-meters"], self.trim_controls, f["attitude/phi-rad"]
+        )
+        return self._state(0.0)
+
+    def advance(self, time: float, tow_force: np.ndarray) -> TowPointState:
+        """Fly to ``time`` (s) with the cable force ``tow_force`` (N, fixed frame) held constant.
+
+        JSBSim steps at its own rate; the state is that of the last JSBSim step at or before
+        ``time`` plus dt/2, so a cable step that is a whole number of JSBSim steps is exact.
+        """
+        if self.autopilot is None or self.frame is None:
+            raise RuntimeError("call start() before advance()")
+        f = self.fdm
+        # the force is held constant in the fixed frame; JSBSim's LOCAL frame is the local NED
+        # at the aircraft, rotated once per cable step (it turns by 1 mrad per 6.4 km flown)
+        force = np.asarray(tow_force, dtype=float)
+        local = self.frame.vector_to_local_ned(
+            force, f["position/lat-geod-rad"], f["position/long-gc-rad"]
+        )
+        self._write_force(force, local)
+        target_steps = round(time / self.dt)
+        autopilot = self.autopilot
+        engines = range(self.engine_count)
+        throttle_names = [f"fcs/throttle-cmd-norm[{i}]" for i in engines]
+        while self._steps < target_steps:
+            commands = autopilot.update(self._measure(self._steps * self.dt))
+            for name in throttle_names:
+                f[name] = commands.throttle
+            f["fcs/elevator-cmd-norm"] = commands.elevator
+            f["fcs/aileron-cmd-norm"] = commands.aileron
+            f["fcs/rudder-cmd-norm"] = commands.rudder
+            f.run()
+            self._steps += 1
+        return self._state(time)
+
+    # ---------------------------------------------------------------- helpers
+    def _write_force(self, force_fixed_n: np.ndarray, force_local_n: np.ndarray) -> None:
+        """The cable force: magnitude 1 and the components in lbf (JSBSim scales by both)."""
+        self._force_fixed = force_fixed_n.copy()
+        f = self.fdm
+        lbf = units.newtons_to_pounds(force_local_n)
+        f[f"{_TOW}/magnitude"] = 1.0
+        f[f"{_TOW}/x"] = float(lbf[0])
+        f[f"{_TOW}/y"] = float(lbf[1])
+        f[f"{_TOW}/z"] = float(lbf[2])
+
+    def _measure(self, time: float) -> FlightMeasurement:
+        f = self.fdm
+        return FlightMeasurement(
+            time=time,
+            airspeed_m_s=f["velocities/vt-fps"] * units.METRES_PER_FOOT,
+            altitude_m=f["position/h-sl-meters"],
+            climb_rate_m_s=-f["velocities/v-down-fps"] * units.METRES_PER_FOOT,
+            roll_rad=f["attitude/phi-rad"],
+            roll_rate_rad_s=f["velocities/p-rad_sec"],
+            pitch_rate_rad_s=f["velocities/q-rad_sec"],
+            yaw_rate_rad_s=f["velocities/r-rad_sec"],
+            turn_rate_rad_s=f["velocities/psidot-rad_sec"],
+            sideslip_rad=f["aero/beta-rad"],
+        )
+
+    def _tow_offset_ecef_m(self, lat: float, lon: float) -> tuple[np.ndarray, np.ndarray]:
+        """Tow point offset from the CG and the body-to-ECEF rotation."""
+        f = self.fdm
+        body_to_ned = units.body_to_ned_matrix(
+            f["attitude/phi-rad"], f["attitude/theta-rad"], f["attitude/psi-rad"]
+        )
+        body_to_ecef = units.ecef_to_ned_matrix(lat, lon).T @ body_to_ned
+        return self.tow_point_body_m, body_to_ecef
+
+    def _tow_point_ecef_m(self, lat: float, lon: float) -> np.ndarray:
+        f = self.fdm
+        cg = units.METRES_PER_FOOT * np.array(
+            [f["position/ecef-x-ft"], f["position/ecef-y-ft"], f["position/ecef-z-ft"]]
+        )
+        r_body, body_to_ecef = self._tow_offset_ecef_m(lat, lon)
+        return cg + body_to_ecef @ r_body
+
+    def _state(self, time: float) -> TowPointState:
+        f = self.fdm
+        lat, lon = f["position/lat-geod-rad"], f["position/long-gc-rad"]
+        r_body, body_to_ecef = self._tow_offset_ecef_m(lat, lon)
+        cg = units.METRES_PER_FOOT * np.array(
+            [f["position/ecef-x-ft"], f["position/ecef-y-ft"], f["position/ecef-z-ft"]]
+        )
+        # velocity relative to the earth: CG velocity (ECEF) plus omega x r, with omega the body
+        # rates relative to the earth (JSBSim's p, q, r)
+        v_cg = units.METRES_PER_FOOT * np.array(
+            [f["velocities/ecef-x-fps"], f["velocities/ecef-y-fps"], f["velocities/ecef-z-fps"]]
+        )
+        omega = np.array(
+            [f["velocities/p-rad_sec"], f["velocities/q-rad_sec"], f["velocities/r-rad_sec"]]
+        )
+        v_tow = v_cg + body_to_ecef @ np.cross(omega, r_body)
+        assert self.frame is not None
+        position = self.frame.position_from_ecef(cg + body_to_ecef @ r_body)
+        velocity = self.frame.vector_from_ecef(v_tow)
+        force = self._force_fixed
+        outputs = {
+            "aircraft_roll_rad": f["attitude/phi-rad"],
+            "aircraft_pitch_rad": f["attitude/theta-rad"],
+            "aircraft_yaw_rad": f["attitude/psi-rad"],
+            "aircraft_airspeed_m_s": f["velocities/vt-fps"] * units.METRES_PER_FOOT,
+            "aircraft_throttle": f["fcs/throttle-cmd-norm"],
+            "tow_force_x_N": float(force[0]),
+            "tow_force_y_N": float(force[1]),
+            "tow_force_z_N": float(force[2]),
+        }
+        return TowPointState(
+            time=float(time),
+            position=position,
+            velocity=velocity,
+            payout_speed=float(self.payout_speed_m_s(time)),
+            outputs=outputs,
+        )
