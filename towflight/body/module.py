@@ -23,7 +23,6 @@ import math
 from dataclasses import dataclass, fields
 
 import numpy as np
-import scipy.optimize
 
 from towflight.body.aerodynamics import AerodynamicModel, LinearAerodynamics
 from towflight.body.base import BodyEquilibrium
@@ -405,8 +404,8 @@ class ModuleBody:
             method: "fixed_point", the paper's iteration with under-relaxation 0.38 (section
                 3): each pass takes the cable force from the force balance at the current
                 attitude, solves the linearised moment balance for the incidence it needs, and
-                moves 0.38 of the way there; or "newton", scipy's hybrid Newton method on the
-                same two moment equations.
+                moves 0.38 of the way there; or "newton", Newton's method on the same two
+                moment equations.
 
         Raises:
             TowflightError: no airflow, a statically unstable body, or a roll moment that a
@@ -508,10 +507,27 @@ class ModuleBody:
             # scaled to radians of attitude error so the tolerance is an angle
             return np.array([moment[1] / stiffness_pitch, moment[2] / stiffness_yaw])
 
-        solution = scipy.optimize.root(moments, [pitch, yaw], method="hybr", tol=1e-14)
-        if not solution.success or np.max(np.abs(moments(solution.x))) > 1e-10:
-            raise SolverError(f"the module's equilibrium Newton solve failed: {solution.message}")
-        return float(solution.x[0]), float(solution.x[1])
+        # Newton's method with a central-difference Jacobian (2 x 2: cheap and exact enough
+        # for quadratic convergence down to rounding)
+        angles = np.array([pitch, yaw])
+        step = 1e-6
+        for _ in range(50):
+            value = moments(angles)
+            jacobian = np.empty((2, 2))
+            for k in range(2):
+                shift = np.zeros(2)
+                shift[k] = step
+                jacobian[:, k] = (moments(angles + shift) - moments(angles - shift)) / (2 * step)
+            delta = np.linalg.solve(jacobian, -value)
+            angles = angles + delta
+            if not np.all(np.isfinite(angles)):
+                break
+            if np.max(np.abs(delta)) < 1e-13:
+                return float(angles[0]), float(angles[1])
+        raise SolverError(
+            "the module's equilibrium Newton iteration did not converge; check the attachment "
+            "offset and the aerodynamic coefficients"
+        )
 
     # ----------------------------------------------------------------------------------
     # the rest of the protocol
