@@ -309,9 +309,8 @@ def load(path: str | Path, overrides: list[str] | None = None) -> dict[str, Any]
         raw = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise ScenarioError(f"{path}: not valid TOML: {exc}") from None
-    raw = apply_overrides(raw, overrides or [])
     try:
-        scenario = validate(raw)
+        scenario = validate(apply_overrides(raw, overrides or []))
     except ScenarioError as exc:
         raise ScenarioError(f"{path}: {exc}") from None
     if not scenario["name"]:

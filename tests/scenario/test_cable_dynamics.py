@@ -1,0 +1,87 @@
+"""Scenario tests of the cable core with a drogue: steady tow, convergence order, limits."""
+
+import numpy as np
+import pytest
+
+from towflight.body.drogue import Drogue
+from towflight.cable.mesh import graded_arc_lengths, refined_arc_lengths
+from towflight.cable.properties import CableProperties
+from towflight.environment import Environment
+from towflight.schedule import Schedule
+from towflight.simulation import Simulation, simulate
+from towflight.towpoint.prescribed import PrescribedPath
+
+ENV = Environment()
+
+
+def tow(turn_rate=Schedule.constant(0.0), speed=150.0):
+    return PrescribedPath(
+        Schedule.constant(speed), turn_rate, Schedule.constant(0.0), Schedule.constant(0.0)
+    )
+
+
+def run(arc_length, dt, duration, turn_rate=Schedule.constant(0.0), cable=None):
+    sim = Simulation(
+        cable or CableProperties(), arc_length, Drogue(31.0, 0.05, ENV), tow(turn_rate), ENV, dt, duration
+    )
+    outcome = simulate(sim)
+    assert outcome.status == "completed", outcome.message
+    return outcome
+
+
+@pytest.mark.parametrize("form", ["material", "printed"])
+def test_straight_tow_from_equilibrium_stays_there(form):
+    outcome = run(graded_arc_lengths(500.0, 31, 1.15), 0.1, 60.0, cable=CableProperties(inertia_form=form))
+    tensions = np.array([r.tension for r in outcome.records])
+    drift = np.max(np.abs(tensions - tensions[0]) / tensions[0])
+    assert drift < 1e-6, drift
+    # the body keeps its place behind the aircraft
+    offsets = np.array([r.body_position - r.aircraft_position for r in outcome.records])
+    assert np.max(np.abs(offsets - offsets[0])) < 1e-6
+
+
+TURN_ENTRY = Schedule((1.0, 3.0), (0.0, 0.0748), "cosine")
+
+
+def history(outcome):
+    records = outcome.records
+    return (
+        np.array([r.tension[-1] for r in records]),
+        np.array([r.tension[0] for r in records]),
+        np.array([r.body_position for r in records]),
+    )
+
+
+def test_second_order_in_time_on_a_turn_with_cosine_entry():
+    """Errors against dt/32 in the max over the run of T(L), T(0) and the body's position."""
+    mesh = graded_arc_lengths(500.0, 31, 1.15)
+    fine_dt = 0.2 / 32
+    reference = history(run(mesh, fine_dt, 6.0, TURN_ENTRY))
+    errors = []
+    for dt in (0.2, 0.1, 0.05):
+        stride = int(round(dt / fine_dt))
+        coarse = history(run(mesh, dt, 6.0, TURN_ENTRY))
+        errors.append([np.max(np.abs(a - b[::stride])) for a, b in zip(coarse, reference, strict=True)])
+    errors = np.array(errors)
+    finest = np.log2(errors[1] / errors[2])
+    # second order: the last halving divides every error by ~4 (2^2); pre-asymptotic terms
+    # of the oscillating tensions leave +-0.3 in the exponent, the smooth path +-0.1
+    assert abs(finest[0] - 2) < 0.3 and abs(finest[1] - 2) < 0.3, finest
+    assert abs(finest[2] - 2) < 0.1, finest
+    assert np.all(errors[0] > errors[1]) and np.all(errors[1] > errors[2])
+
+
+def test_second_order_in_element_size_on_a_turn_with_cosine_entry():
+    """Nested meshes (each element halved at ratio sqrt(1.15)) against the 8-fold mesh."""
+    reference = history(run(refined_arc_lengths(500.0, 31, 1.15, 8), 0.05, 6.0, TURN_ENTRY))
+    errors = []
+    for factor in (1, 2, 4):
+        h = history(run(refined_arc_lengths(500.0, 31, 1.15, factor), 0.05, 6.0, TURN_ENTRY))
+        errors.append([np.max(np.abs(a - b)) for a, b in zip(h, reference, strict=True)])
+    errors = np.array(errors)
+    # against an 8-fold reference a p = 2 error gives ratios (1 - 1/64)/(1/4 - 1/64) = 4.2
+    # and (1/4 - 1/64)/(1/16 - 1/64) = 5.0, exponents 2.07 and 2.32
+    first = np.log2(errors[0] / errors[1])
+    second = np.log2(errors[1] / errors[2])
+    assert np.all(np.abs(first - 2.07) < 0.3), first
+    assert np.all(np.abs(second - 2.32) < 0.3), second
