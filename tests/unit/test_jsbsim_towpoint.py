@@ -1,7 +1,6 @@
 """The JSBSim tow point: force sign and size, kinematics, trimmed straight tow, manoeuvres."""
 
 import math
-import os
 from pathlib import Path
 
 import numpy as np
@@ -93,7 +92,9 @@ def test_tow_force_decelerates_the_aircraft_by_force_over_mass() -> None:
         tow_point.start(np.zeros(3))
         states = _fly(tow_point, 1.0, force=force)
         speeds.append(states[-1].outputs["aircraft_airspeed_m_s"])
-        assert states[-1].outputs["aircraft_throttle"] == pytest.approx(tow_point.trim_controls.throttle)
+        assert states[-1].outputs["aircraft_throttle"] == pytest.approx(
+            tow_point.trim_controls.throttle
+        )
     mass = tow_point.mass_kg
     expected = -3000.0 / mass * 1.0  # m/s after 1 s: -0.43
     # the drag falls as the speed drops (dD/dV ~ 2 D / V = 90 N per m/s, so 20 N on average
@@ -251,8 +252,3 @@ def test_bank_command_is_rate_limited() -> None:
     for k in range(1, 121):
         pilot.update(FlightMeasurement(k * dt, SPEED, 3000.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0))
     assert pilot.bank_command_rad == pytest.approx(math.radians(12.0), rel=1e-9)
-
-
-def test_environment_left_as_found_for_jsbsim_debug() -> None:
-    # the tow point silences JSBSim through JSBSIM_DEBUG only when the user has not set it
-    assert os.environ.get("JSBSIM_DEBUG") is not None

@@ -282,6 +282,9 @@ class JSBSimTowPoint:
             )
         fdm.disable_output()  # no CSV or socket output, whatever the model asks for
         fdm.set_dt(self.dt)
+        # the mass balance (CG) is only computed by run_ic: run it once with the default
+        # conditions so that the CG and the tow point offset are known before start()
+        fdm.run_ic()
         return fdm
 
     def _last_messages(self) -> str:
