@@ -139,6 +139,7 @@ class Run:
         if not np.allclose(tow.velocity, velocity, rtol=1e-12, atol=1e-12):
             # a flown aircraft trims to a slightly different velocity: re-balance the cable
             x = discrete_equilibrium(system, np.asarray(tow.velocity, float))
+        check_cable_state(system.split(x)[1], system.arc_length, 0.0)
         return x, tow
 
     def run(self) -> RunOutcome:
