@@ -158,12 +158,10 @@ def test_free_flight_oscillation_matches_the_eigenvalues(disturbed, observed, ma
     # the decay rate from successive extrema (log decrement over half periods)
     grid = np.linspace(0.0, t_end, 20001)
     values = sol.sol(grid)[observed]
+    # the largest |value| between successive zero crossings: one extremum per half period
     peaks = [
-        abs(values[crossings_k : crossings_k + 1]).item()
-        for crossings_k in [
-            int(np.argmax(np.abs(values[(grid > a) & (grid < b)])) + np.searchsorted(grid, a))
-            for a, b in zip(crossings[:-1], crossings[1:], strict=True)
-        ]
+        np.max(np.abs(values[(grid > a) & (grid < b)]))
+        for a, b in zip(crossings[:-1], crossings[1:], strict=True)
     ]
     half_period = np.mean(np.diff(crossings))
     measured_decay = -np.polyfit(np.arange(len(peaks)) * half_period, np.log(peaks), 1)[0]
@@ -171,13 +169,13 @@ def test_free_flight_oscillation_matches_the_eigenvalues(disturbed, observed, ma
     matrix = free_body_matrices()[matrix_index]
     natural, damping = oscillatory_mode(matrix)
     damped = natural * math.sqrt(1 - damping**2)
-    # a 0.4 deg disturbance shifts the frequency by O(alpha^2) ~ 1e-5 and the integration
-    # error is ~1e-9, so 1e-3 is generous yet would catch a wrong derivative or inertia (a
-    # 10 % change in M_w moves the frequency by 5 %)
-    assert measured_damped == pytest.approx(damped, rel=1e-3)
-    # the peaks sit where the sampled grid (75 us spacing) puts them: a sinusoid's peak
-    # value is found to ~1e-4 relative, so the fitted decay rate is good to ~1 %
-    assert measured_decay == pytest.approx(damping * natural, rel=2e-2)
+    # a 0.4 deg disturbance shifts the frequency by O(alpha^2) ~ 1e-5 (the nonlinear
+    # kinematics) and the integration error is ~1e-9; 1e-4 still catches a wrong derivative
+    # or inertia (a 1 % change in M_w moves the frequency by 0.5 %)
+    assert measured_damped == pytest.approx(damped, rel=1e-4)
+    # peaks are read off a 75 us grid: relative error (omega dt)^2 / 2 ~ 1e-6 per peak, plus
+    # the O(alpha^2) nonlinearity; 1e-3 on the fitted decay rate is ample for both
+    assert measured_decay == pytest.approx(damping * natural, rel=1e-3)
 
 
 @pytest.mark.parametrize(
