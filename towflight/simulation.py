@@ -69,7 +69,7 @@ class RunOutcome:
 
     @property
     def steps(self) -> int:
-        return len(self.records) - 1
+        return max(len(self.records) - 1, 0)
 
 
 def check_cable_state(y: np.ndarray, arc_length: np.ndarray, time: float) -> None:

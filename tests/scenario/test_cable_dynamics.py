@@ -12,17 +12,24 @@ from towflight.simulation import Simulation, simulate
 from towflight.towpoint.prescribed import PrescribedPath
 
 ENV = Environment()
+NO_TURN = Schedule.constant(0.0)
 
 
-def tow(turn_rate=Schedule.constant(0.0), speed=150.0):
+def tow(turn_rate=NO_TURN, speed=150.0):
     return PrescribedPath(
         Schedule.constant(speed), turn_rate, Schedule.constant(0.0), Schedule.constant(0.0)
     )
 
 
-def run(arc_length, dt, duration, turn_rate=Schedule.constant(0.0), cable=None):
+def run(arc_length, dt, duration, turn_rate=NO_TURN, cable=None):
     sim = Simulation(
-        cable or CableProperties(), arc_length, Drogue(31.0, 0.05, ENV), tow(turn_rate), ENV, dt, duration
+        cable or CableProperties(),
+        arc_length,
+        Drogue(31.0, 0.05, ENV),
+        tow(turn_rate),
+        ENV,
+        dt,
+        duration,
     )
     outcome = simulate(sim)
     assert outcome.status == "completed", outcome.message
@@ -31,7 +38,9 @@ def run(arc_length, dt, duration, turn_rate=Schedule.constant(0.0), cable=None):
 
 @pytest.mark.parametrize("form", ["material", "printed"])
 def test_straight_tow_from_equilibrium_stays_there(form):
-    outcome = run(graded_arc_lengths(500.0, 31, 1.15), 0.1, 60.0, cable=CableProperties(inertia_form=form))
+    outcome = run(
+        graded_arc_lengths(500.0, 31, 1.15), 0.1, 60.0, cable=CableProperties(inertia_form=form)
+    )
     tensions = np.array([r.tension for r in outcome.records])
     drift = np.max(np.abs(tensions - tensions[0]) / tensions[0])
     assert drift < 1e-6, drift
@@ -61,7 +70,9 @@ def test_second_order_in_time_on_a_turn_with_cosine_entry():
     for dt in (0.2, 0.1, 0.05):
         stride = int(round(dt / fine_dt))
         coarse = history(run(mesh, dt, 6.0, TURN_ENTRY))
-        errors.append([np.max(np.abs(a - b[::stride])) for a, b in zip(coarse, reference, strict=True)])
+        errors.append(
+            [np.max(np.abs(a - b[::stride])) for a, b in zip(coarse, reference, strict=True)]
+        )
     errors = np.array(errors)
     finest = np.log2(errors[1] / errors[2])
     # second order: the last halving divides every error by ~4 (2^2); pre-asymptotic terms

@@ -25,7 +25,17 @@ def test_help_reads_well(capsys):
 
 def test_run_writes_the_four_files(tmp_path):
     out = tmp_path / "turn"
-    code = main(["run", str(SCENARIOS / "level-turn.toml"), "--out", str(out), "--set", "duration_s=15", "--quiet"])
+    code = main(
+        [
+            "run",
+            str(SCENARIOS / "level-turn.toml"),
+            "--out",
+            str(out),
+            "--set",
+            "duration_s=15",
+            "--quiet",
+        ]
+    )
     assert code == 0
     columns = load_timeseries(out)
     for name in CONTRACT_COLUMNS:
@@ -48,8 +58,17 @@ def test_failed_run_keeps_what_it_computed(tmp_path):
     out = tmp_path / "fail"
     # one iteration per step cannot follow the turn entry: the run stops part-way
     code = main(
-        ["run", str(SCENARIOS / "level-turn.toml"), "--out", str(out), "--quiet",
-         "--set", "solver.max_iterations=1", "--set", "duration_s=20"]
+        [
+            "run",
+            str(SCENARIOS / "level-turn.toml"),
+            "--out",
+            str(out),
+            "--quiet",
+            "--set",
+            "solver.max_iterations=1",
+            "--set",
+            "duration_s=20",
+        ]
     )
     assert code == 1
     summary = json.loads((out / "summary.json").read_text())
@@ -64,9 +83,20 @@ def test_failed_run_keeps_what_it_computed(tmp_path):
 
 def test_bad_input_exits_2_without_traceback(tmp_path):
     result = subprocess.run(
-        [sys.executable, "-m", "towflight.cli", "run", str(SCENARIOS / "level-turn.toml"),
-         "--out", str(tmp_path / "x"), "--set", "cable.lenght_m=3"],
-        capture_output=True, text=True, check=False,
+        [
+            sys.executable,
+            "-m",
+            "towflight.cli",
+            "run",
+            str(SCENARIOS / "level-turn.toml"),
+            "--out",
+            str(tmp_path / "x"),
+            "--set",
+            "cable.lenght_m=3",
+        ],
+        capture_output=True,
+        text=True,
+        check=False,
     )
     assert result.returncode == 2
     assert "Traceback" not in result.stderr
@@ -76,8 +106,17 @@ def test_bad_input_exits_2_without_traceback(tmp_path):
 def test_vertical_cable_is_a_clear_failure(tmp_path):
     out = tmp_path / "slow"
     # at 2 m/s the drogue's drag (0.1 N) cannot lift 15 N of cable: it hangs nearly vertical
-    code = main(["run", str(SCENARIOS / "straight-tow.toml"), "--out", str(out), "--quiet",
-                 "--set", "tow.speed_m_s=2.0"])
+    code = main(
+        [
+            "run",
+            str(SCENARIOS / "straight-tow.toml"),
+            "--out",
+            str(out),
+            "--quiet",
+            "--set",
+            "tow.speed_m_s=2.0",
+        ]
+    )
     assert code == 1
     summary = json.loads((out / "summary.json").read_text())
     assert summary["status"] == "failed" and "vertical" in summary["message"]

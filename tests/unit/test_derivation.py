@@ -49,8 +49,14 @@ def _vector_residuals():
     rel_normal = rel - rel_t * t
     stretch = 1 + e * T
     drag = (
-        sp.Rational(1, 2) * rho * d * sp.sqrt(stretch)
-        * (sp.pi * c_t * rel_t * sp.Abs(rel_t) * t + c_n * sp.sqrt(rel_normal.dot(rel_normal)) * rel_normal)
+        sp.Rational(1, 2)
+        * rho
+        * d
+        * sp.sqrt(stretch)
+        * (
+            sp.pi * c_t * rel_t * sp.Abs(rel_t) * t
+            + c_n * sp.sqrt(rel_normal.dot(rel_normal)) * rel_normal
+        )
     )
     F = mu * g * sp.Matrix([0, 0, 1]) - drag
     tau = -t
@@ -106,8 +112,16 @@ def test_equations_match_vector_balance(vector_form, form, wind):
     rng = np.random.default_rng(7)
     y, y_t = _random_states(rng, 200)
     y_s = slope(y, y_t, cable, env)
-    consts = [cable.mass_per_length, cable.compliance, env.gravity, env.air_density,
-              cable.diameter, cable.drag_coeff_tangential, cable.drag_coeff_normal, *wind]
+    consts = [
+        cable.mass_per_length,
+        cable.compliance,
+        env.gravity,
+        env.air_density,
+        cable.diameter,
+        cable.drag_coeff_tangential,
+        cable.drag_coeff_normal,
+        *wind,
+    ]
     for i in range(y.shape[1]):
         flat = [*y[:, i], *y_s[:, i], *y_t[:, i], *consts]
         mom = np.asarray(momentum(*flat), dtype=float).ravel()
@@ -117,7 +131,9 @@ def test_equations_match_vector_balance(vector_form, form, wind):
         # gradients. Rounding leaves ~1e-15 of the largest term (sums of ~20 terms with
         # factors up to 1/cos(1.3) ~ 4), so 1e-8 relative is safe, and it is still many orders
         # below any single missing or mis-signed term (the mutations tried were ~1e-2).
-        scale_m = cable.mass_per_length * (np.abs(y_t[3:, i]).sum() + np.abs(y[3:, i]).sum()) + y[0, i]
+        scale_m = (
+            cable.mass_per_length * (np.abs(y_t[3:, i]).sum() + np.abs(y[3:, i]).sum()) + y[0, i]
+        )
         scale_c = np.abs(y_s[3:, i]).sum() + (1 + cable.compliance * y[0, i]) * 3
         expected = ext if form == "printed" else np.zeros(3)
         assert np.allclose(mom, expected, atol=1e-8 * scale_m), (i, mom, expected)

@@ -29,14 +29,23 @@ def test_defaults_are_filled_in_and_name_comes_from_the_file(tmp_path):
     assert sc["name"] == "my-turn"
     assert sc["cable"]["length_m"] == 500.0 and sc["cable"]["grading_ratio"] == 1.15
     assert sc["environment"]["air_density_kg_m3"] == 1.22
-    assert sc["tow"]["turn_rate_rad_s"] == {"times_s": [10.0, 10.0], "values": [0.0, 0.0748], "interp": "linear"}
+    assert sc["tow"]["turn_rate_rad_s"] == {
+        "times_s": [10.0, 10.0],
+        "values": [0.0, 0.0748],
+        "interp": "linear",
+    }
     assert sc["tow"]["speed_m_s"] == 150.0
 
 
 def test_overrides_are_read_as_toml_and_bare_words_as_strings(tmp_path):
     sc = scenario_io.load(
         write(tmp_path, GOOD),
-        ["cable.nodes=41", "dt_s=0.05", "body.model=drogue", 'tow.speed_m_s={times_s=[0, 5], values=[150, 160]}'],
+        [
+            "cable.nodes=41",
+            "dt_s=0.05",
+            "body.model=drogue",
+            "tow.speed_m_s={times_s=[0, 5], values=[150, 160]}",
+        ],
     )
     assert sc["cable"]["nodes"] == 41 and sc["dt_s"] == 0.05 and sc["body"]["model"] == "drogue"
     assert sc["tow"]["speed_m_s"]["values"] == [150.0, 160.0]
@@ -53,21 +62,41 @@ def test_overrides_are_read_as_toml_and_bare_words_as_strings(tmp_path):
         ("[cable]\nnodes = 30.5", [], "[cable] nodes: must be an integer"),
         ("[cable]\nnodes = 2", [], "[cable] nodes: must be at least 3"),
         ("[cable]\ngrading_ratio = 0.9", [], "[cable] grading_ratio: must be between 1.0 and 2.0"),
-        ('[body]\nmodel = "sphere"', [], "[body] model: 'sphere' is not allowed; use one of drogue"),
+        (
+            '[body]\nmodel = "sphere"',
+            [],
+            "[body] model: 'sphere' is not allowed; use one of drogue",
+        ),
         ("[body]\nwingspan_m = 2.0", [], "[body] wingspan_m: unknown key"),
         ('[tow]\nmode = "towed"', [], "[tow] mode: 'towed' is not allowed"),
         ("[tow]\nspeed_m_s = { times_s = [5.0, 1.0], values = [1.0, 2.0] }", [], "non-decreasing"),
         ("[tow]\nspeed_m_s = { times_s = [1.0], values = [1.0, 2.0] }", [], "equal length"),
-        ("[tow]\nspeed_m_s = { times = [1.0], values = [1.0] }", [], "speed_m_s.times: unknown key"),
-        ('[tow]\nspeed_m_s = { times_s = [1.0], values = [1.0], interp = "spline" }', [], "interp: 'spline' is not allowed"),
+        (
+            "[tow]\nspeed_m_s = { times = [1.0], values = [1.0] }",
+            [],
+            "speed_m_s.times: unknown key",
+        ),
+        (
+            '[tow]\nspeed_m_s = { times_s = [1.0], values = [1.0], interp = "spline" }',
+            [],
+            "interp: 'spline' is not allowed",
+        ),
         ("[tow]\nspeed_m_s = { values = [1.0] }", [], "needs times_s"),
         ("[environment]\nwind_m_s = [1.0, 2.0]", [], "wind_m_s: must be a list of three numbers"),
         ("duration_s = 1.0\ndt_s = 2.0", [], "dt_s (2.0) is longer than duration_s (1.0)"),
         ("[cable\nnodes = 3", [], "not valid TOML"),
         ("", ["cable.nodes"], "expected section.key=value"),
         ("", ["cable..nodes=3"], "is malformed"),
-        ("", ["solver.method=bisection"], "[solver] method: 'bisection' is not allowed; use one of broyden, newton"),
-        ("[cable]\ncompliance_1_N = true", [], "[cable] compliance_1_N: must be a number, not True"),
+        (
+            "",
+            ["solver.method=bisection"],
+            "[solver] method: 'bisection' is not allowed; use one of broyden, newton",
+        ),
+        (
+            "[cable]\ncompliance_1_N = true",
+            [],
+            "[cable] compliance_1_N: must be a number, not True",
+        ),
     ],
 )
 def test_mistakes_are_named_with_what_is_allowed(tmp_path, text, overrides, message):

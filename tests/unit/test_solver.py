@@ -16,11 +16,15 @@ from towflight.solver import StepSystem
 @pytest.fixture
 def system_and_state():
     env = Environment()
-    system = StepSystem(CableProperties(), graded_arc_lengths(500.0, 11, 1.15), Drogue(31.0, 0.05, env), env)
+    system = StepSystem(
+        CableProperties(), graded_arc_lengths(500.0, 11, 1.15), Drogue(31.0, 0.05, env), env
+    )
     x = discrete_equilibrium(system, np.array([150.0, 0.0, 0.0]))
     rng = np.random.default_rng(1)
     _, y = system.split(x)
-    perturbed = y + rng.normal(size=y.shape) * np.array([[20.0], [0.01], [0.01], [0.5], [0.5], [0.5]])
+    perturbed = y + rng.normal(size=y.shape) * np.array(
+        [[20.0], [0.01], [0.01], [0.5], [0.5], [0.5]]
+    )
     return system, x, system.join(np.zeros(0), perturbed)
 
 
@@ -55,7 +59,11 @@ def test_coloured_banded_jacobian_equals_column_by_column(system_and_state):
 def test_sherman_morrison_inverse_equals_dense_broyden_update():
     rng = np.random.default_rng(5)
     n = 12
-    J = np.diag(rng.uniform(2, 4, n)) + np.diag(rng.normal(size=n - 1), 1) + np.diag(rng.normal(size=n - 1), -1)
+    J = (
+        np.diag(rng.uniform(2, 4, n))
+        + np.diag(rng.normal(size=n - 1), 1)
+        + np.diag(rng.normal(size=n - 1), -1)
+    )
     ab = np.zeros((4, n))
     for i in range(n):
         for j in range(max(0, i - 1), min(n, i + 2)):
@@ -83,7 +91,9 @@ def test_step_solve_reaches_the_tolerance(system_and_state, method):
     tow_velocity = np.array([149.0, 5.0, -0.5])
     fun = system.step_equations(x_old, tow_velocity, 0.0, 0.1)
     unknown_scales, row_scales = system.scales(1000.0, 150.0)
-    solver = QuasiNewtonSolver(system.pattern, unknown_scales, row_scales, SolverOptions(method=method))
+    solver = QuasiNewtonSolver(
+        system.pattern, unknown_scales, row_scales, SolverOptions(method=method)
+    )
     x, stats = solver.solve(fun, x_old)
     assert np.max(np.abs(fun(x)) / row_scales) < 1e-10
     assert stats.iterations >= 1
@@ -100,7 +110,14 @@ def test_broyden_and_newton_agree(system_and_state):
     unknown_scales, row_scales = system.scales(1000.0, 150.0)
     results = []
     for method in ("broyden", "newton"):
-        solver = QuasiNewtonSolver(system.pattern, unknown_scales, row_scales, SolverOptions(method=method, tolerance=1e-12))
+        solver = QuasiNewtonSolver(
+            system.pattern,
+            unknown_scales,
+            row_scales,
+            SolverOptions(method=method, tolerance=1e-12),
+        )
         results.append(solver.solve(fun, x_old)[0])
     # both at 1e-12 scaled residual; the Jacobian's condition (~1e3) bounds the difference
-    assert np.allclose(results[0] / np.maximum(unknown_scales, 1e-300), results[1] / unknown_scales, atol=1e-8)
+    assert np.allclose(
+        results[0] / np.maximum(unknown_scales, 1e-300), results[1] / unknown_scales, atol=1e-8
+    )

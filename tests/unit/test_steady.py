@@ -28,15 +28,22 @@ def vector_form_steady(cable, env, drogue, velocity, s_eval):
         along = rel @ tau
         across = rel - along * tau
         d = cable.diameter * np.sqrt(1 + cable.compliance * T)
-        drag = 0.5 * env.air_density * d * (
-            np.pi * cable.drag_coeff_tangential * along * abs(along) * tau
-            + cable.drag_coeff_normal * np.linalg.norm(across) * across
+        drag = (
+            0.5
+            * env.air_density
+            * d
+            * (
+                np.pi * cable.drag_coeff_tangential * along * abs(along) * tau
+                + cable.drag_coeff_normal * np.linalg.norm(across) * across
+            )
         )
         F = cable.mass_per_length * env.gravity * np.array([0, 0, 1.0]) - drag
         return -F
 
     air = velocity - env.wind
-    P0 = 0.5 * env.air_density * drogue.drag_area * np.linalg.norm(air) * air - drogue.mass * env.gravity * np.array([0, 0, 1.0])
+    P0 = 0.5 * env.air_density * drogue.drag_area * np.linalg.norm(
+        air
+    ) * air - drogue.mass * env.gravity * np.array([0, 0, 1.0])
     sol = solve_ivp(rhs, (0, s_eval[-1]), P0, t_eval=s_eval, method="DOP853", rtol=1e-12, atol=1e-9)
     P = sol.y
     T = np.linalg.norm(P, axis=0)

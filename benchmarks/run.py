@@ -1,0 +1,83 @@
+"""Benchmarks: wall time per step and per simulated second, against the node count.
+
+    python benchmarks/run.py            # all cases
+    python benchmarks/run.py --quick    # shorter runs
+
+Case: the paper's cable (500 m) and a drogue, 20 s straight then a level turn at
+0.0748 rad/s entered over 2 s, dt = 0.1 s. Meshes of 31, 100, 300 and 1000 nodes share the
+graded mesh map of the paper's (ratio 1.15 at 31 nodes, 1.15^(30/(n-1)) at n nodes), so
+refining shrinks every element. Target: 150 s with 31-40 nodes in under 1.5 s on one core.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import platform
+import time
+
+import numpy as np
+
+from towflight.body.drogue import Drogue
+from towflight.cable.mesh import graded_arc_lengths
+from towflight.cable.properties import CableProperties
+from towflight.environment import Environment
+from towflight.schedule import Schedule
+from towflight.simulation import Simulation, simulate
+from towflight.towpoint.prescribed import PrescribedPath
+
+
+def straight_then_turn(nodes: int, duration: float, body_factory=None) -> dict:
+    env = Environment()
+    arc = graded_arc_lengths(500.0, nodes, 1.15 ** (30.0 / (nodes - 1)))
+    tow = PrescribedPath(
+        Schedule.constant(150.0),
+        Schedule((20.0, 22.0), (0.0, 0.0748), "cosine"),
+        Schedule.constant(0.0),
+        Schedule.constant(0.0),
+    )
+    body = body_factory(env) if body_factory else Drogue(31.0, 0.05, env)
+    sim = Simulation(CableProperties(), arc, body, tow, env, 0.1, duration)
+    started = time.perf_counter()
+    outcome = simulate(sim)
+    wall = time.perf_counter() - started
+    if outcome.status != "completed":
+        raise SystemExit(f"benchmark run failed: {outcome.message}")
+    return {
+        "nodes": nodes,
+        "steps": outcome.steps,
+        "wall_s": wall,
+        "ms_per_step": 1e3 * wall / outcome.steps,
+        "wall_per_sim_s": wall / duration,
+        "iterations": float(np.mean(outcome.iterations)),
+        "jacobians": outcome.jacobians,
+    }
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(
+        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
+    parser.add_argument("--quick", action="store_true", help="shorter runs")
+    args = parser.parse_args()
+    print(
+        f"machine: {platform.processor() or platform.machine()}, {os.cpu_count()} cores, "
+        f"Python {platform.python_version()}, numpy {np.__version__}"
+    )
+    cases = [(31, 150.0), (100, 60.0), (300, 40.0), (1000, 30.0)]
+    if args.quick:
+        cases = [(n, min(d, 30.0)) for n, d in cases]
+    print("drogue, straight then turn, dt = 0.1 s")
+    header = ("nodes", "steps", "wall s", "ms/step", "wall/sim s", "iter/step", "jacobians")
+    print("".join(f"{h:>11}" for h in header) + f"{'us/step/node':>14}")
+    for nodes, duration in cases:
+        r = straight_then_turn(nodes, duration)
+        print(
+            f"{r['nodes']:11d}{r['steps']:11d}{r['wall_s']:11.3f}{r['ms_per_step']:11.3f}"
+            f"{r['wall_per_sim_s']:11.4f}{r['iterations']:11.2f}{r['jacobians']:11d}"
+            f"{1e3 * r['ms_per_step'] / r['nodes']:14.2f}"
+        )
+
+
+if __name__ == "__main__":
+    main()
