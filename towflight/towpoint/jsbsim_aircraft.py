@@ -106,20 +106,23 @@ def _remove_folder(path: str) -> None:
     shutil.rmtree(path, ignore_errors=True)
 
 
-def _float_of(element: ET.Element | None, default: float) -> float:
-    if element is None or element.text is None:
-        return default
-    return float(element.text)
+# inches per unit of the length units JSBSim's XML accepts
+_INCHES_PER = {
+    "IN": 1.0,
+    "FT": units.METRES_PER_FOOT / units.METRES_PER_INCH,
+    "M": 1.0 / units.METRES_PER_INCH,
+}
 
 
-def _inches(element: ET.Element | None, default: float) -> float:
-    """A length element in inches (JSBSim's FT and M units converted)."""
-    value = _float_of(element, default)
-    if element is None:
-        return value
-    unit = element.get("unit", "IN").upper()
-    factor = {"IN": 1.0, "FT": 12.0, "M": 1.0 / units.METRES_PER_INCH}.get(unit, 1.0)
-    return value * factor
+def _length_in(element: ET.Element, default_unit: str) -> float:
+    """A length element (its own ``unit`` attribute, else ``default_unit``) in inches."""
+    return float(element.text or 0.0) * _INCHES_PER[element.get("unit", default_unit).upper()]
+
+
+def _location_in(location: ET.Element) -> np.ndarray:
+    """A ``<location>`` element (unit on the element, default inches) in inches."""
+    factor = _INCHES_PER[location.get("unit", "IN").upper()]
+    return np.array([float(location.findtext(axis, "0")) * factor for axis in "xyz"])
 
 
 def _default_tail_location(root: ET.Element) -> tuple[float, float, float]:
@@ -129,17 +132,17 @@ def _default_tail_location(root: ET.Element) -> tuple[float, float, float]:
     horizontal tail arm (the tail's quarter chord, near the aft end of the fuselage: for the
     global5000, 1163 in from its nose against a length of 96.9 ft = 1163 in).
     """
-    metrics = root.find("metrics")
-    aerorp = metrics.find("location[@name='AERORP']") if metrics is not None else None
-    if aerorp is None:
-        raise AircraftModelError("the model has no AERORP location: pass tow_point_body_m")
-    arm_ft = _float_of(metrics.find("htailarm"), 0.0)
-    arm = metrics.find("htailarm")
-    arm_in = arm_ft * 12.0 if arm is None or arm.get("unit", "FT").upper() == "FT" else arm_ft
+    aerorp = root.find("metrics/location[@name='AERORP']")
+    arm = root.find("metrics/htailarm")
+    if aerorp is None or arm is None:
+        raise AircraftModelError(
+            "the model has no AERORP location or horizontal tail arm to place a default tail "
+            "tow point: pass tow_point_body_m"
+        )
+    reference = _location_in(aerorp)
     cg = root.find("mass_balance/location[@name='CG']")
-    x = _inches(aerorp.find("x"), 0.0) + arm_in
-    z = _inches(cg.find("z"), 0.0) if cg is not None else _inches(aerorp.find("z"), 0.0)
-    return (x, 0.0, z)
+    height = _location_in(cg)[2] if cg is not None else reference[2]
+    return (float(reference[0] + _length_in(arm, "FT")), 0.0, float(height))
 
 
 def _write_tow_model_copy(source_dir: Path, name: str) -> str:
@@ -242,6 +245,7 @@ class JSBSimTowPoint:
         self.autopilot: Autopilot | None = None
         self.frame: units.FixedFrame | None = None
         self.trim_controls: ControlCommands | None = None
+        self.trim_report: dict[str, float] = {}
         self._steps = 0
         self._force_fixed = np.zeros(3)
 
@@ -364,11 +368,11 @@ class JSBSimTowPoint:
                 f"{self.altitude_m:g} m, climb {self.climb_rate_m_s(0.0):g} m/s with a tow force "
                 f"of {force_n:.0f} N ({error}; {self._last_messages()}). Lower the tow force or "
                 "the climb rate, choose a speed and altitude inside the aircraft's envelope "
-                "(learjet35: about 100-220 m/s below 12 km), or another aircraft."
+                "(learjet35 with a 1 kN tow force trims at 80-240 m/s up to 3000 m and at "
+                "150-220 m/s at 12000 m), or another aircraft."
             ) from error
 
         self._steps = 0
-        self._time_origin = f.get_sim_time()
         lat0 = f["position/lat-geod-rad"]
         lon0 = f["position/long-gc-rad"]
         origin = self._tow_point_ecef_m(lat0, lon0)
@@ -411,6 +415,10 @@ class JSBSimTowPoint:
         )
         self._write_force(force, local)
         target_steps = round(time / self.dt)
+        if target_steps < self._steps:
+            raise ValueError(
+                f"time {time} s is before the tow point's time {self._steps * self.dt} s"
+            )
         autopilot = self.autopilot
         engines = range(self.engine_count)
         throttle_names = [f"fcs/throttle-cmd-norm[{i}]" for i in engines]
@@ -451,8 +459,8 @@ class JSBSimTowPoint:
             sideslip_rad=f["aero/beta-rad"],
         )
 
-    def _tow_offset_ecef_m(self, lat: float, lon: float) -> tuple[np.ndarray, np.ndarray]:
-        """Tow point offset from the CG and the body-to-ECEF rotation."""
+    def _tow_offset_and_body_to_ecef(self, lat: float, lon: float) -> tuple[np.ndarray, np.ndarray]:
+        """The tow point's offset from the CG (body axes, m) and the body-to-ECEF rotation."""
         f = self.fdm
         body_to_ned = units.body_to_ned_matrix(
             f["attitude/phi-rad"], f["attitude/theta-rad"], f["attitude/psi-rad"]
@@ -465,13 +473,13 @@ class JSBSimTowPoint:
         cg = units.METRES_PER_FOOT * np.array(
             [f["position/ecef-x-ft"], f["position/ecef-y-ft"], f["position/ecef-z-ft"]]
         )
-        r_body, body_to_ecef = self._tow_offset_ecef_m(lat, lon)
+        r_body, body_to_ecef = self._tow_offset_and_body_to_ecef(lat, lon)
         return cg + body_to_ecef @ r_body
 
     def _state(self, time: float) -> TowPointState:
         f = self.fdm
         lat, lon = f["position/lat-geod-rad"], f["position/long-gc-rad"]
-        r_body, body_to_ecef = self._tow_offset_ecef_m(lat, lon)
+        r_body, body_to_ecef = self._tow_offset_and_body_to_ecef(lat, lon)
         cg = units.METRES_PER_FOOT * np.array(
             [f["position/ecef-x-ft"], f["position/ecef-y-ft"], f["position/ecef-z-ft"]]
         )
