@@ -38,6 +38,16 @@ class CableProperties:
         """1 to keep the printed mu e dT/dt terms of (1)-(6), 0 to drop them."""
         return INERTIA_FORMS[self.inertia_form]
 
-    def axial_wave_speed(self, tension: float = 0.0) -> float:
-        """Speed of longitudinal waves, sqrt((1 + eT) / (e mu)) per unstretched length, m/s."""
-        return ((1.0 + self.compliance * tension) / (self.compliance * self.mass_per_length)) ** 0.5
+    def axial_wave_speed(self) -> float:
+        """Longitudinal waves: 1/sqrt(e mu), unstretched metres per second.
+
+        From mu v_t = T_s and v_s = e T_t along a straight cable.
+        """
+        return 1.0 / (self.compliance * self.mass_per_length) ** 0.5
+
+    def transverse_wave_speed(self, tension: float) -> float:
+        """Transverse waves: sqrt(T / (mu (1 + eT))), unstretched metres per second.
+
+        From mu y_tt = (T y_s / (1 + eT))_s for a small deflection y of a taut cable.
+        """
+        return (tension / (self.mass_per_length * (1.0 + self.compliance * tension))) ** 0.5
