@@ -353,3 +353,46 @@ def test_parameters_are_checked():
         ModuleParameters(ixz_kg_m2=10.0)
     with pytest.raises(TowflightError, match="statically stable"):
         ModuleBody(ModuleParameters(cm_alpha_per_rad=1.0)).equilibrium(LEVEL)
+
+
+def _steady_body_jacobian(params: ModuleParameters) -> np.ndarray:
+    """d(residual)/d(state) of the body rows with the old level equal to the new (the
+    solver's steady system), cable force and end velocity held at the equilibrium."""
+    body = ModuleBody(params)
+    eq = body.equilibrium(LEVEL)
+
+    def rows(x):
+        return body.residual(x, x, eq.cable_force, eq.cable_force, LEVEL, LEVEL, 1.0)
+
+    base = rows(eq.state)
+    jac = np.empty((12, 9))
+    for k in range(9):
+        shifted = eq.state.copy()
+        shifted[k] += 1e-6
+        jac[:, k] = (rows(shifted) - base) / 1e-6
+    return jac
+
+
+def test_roll_stiffness_makes_the_steady_state_determinate_and_is_dynamically_negligible():
+    """Without roll stiffness the symmetric module's roll angle is neutral: the steady body
+    rows do not depend on varphi (a zero singular value, ~1e-11 from finite-difference
+    noise). The default regularisation makes it k / |L_p| = 0.0057: the restoring moment
+    k varphi is balanced by the roll damping through (10) and (15)."""
+    neutral = dataclasses.replace(ModuleParameters(), roll_stiffness_n_m_per_rad=0.0)
+    singular = np.linalg.svd(_steady_body_jacobian(neutral), compute_uv=False)
+    assert singular[-1] < 1e-7
+    singular = np.linalg.svd(_steady_body_jacobian(ModuleParameters()), compute_uv=False)
+    # k / |L_p| = 0.0057, eight orders above the neutral case's noise
+    assert singular[-1] == pytest.approx(0.01 / 1.7466, rel=2e-2)
+    # dynamically: the roll-angle mode's eigenvalue is -k / |L_p| (~ -0.006 1/s, a 175 s
+    # time constant) and the Dutch roll is untouched to rounding
+    params = ModuleParameters()
+    _, a_lat = free_body_matrices(params)
+    l_p = _dimensional(params)["l_p"]
+    eigenvalues = np.linalg.eigvals(a_lat)
+    roll_angle_mode = eigenvalues[np.argmin(np.abs(eigenvalues + 0.01))]
+    # the mode is the slow root of I_xx s^2 - L_p s + k = 0: -k / |L_p| to (k I_xx / L_p^2)
+    # ~ 5e-4 relative
+    assert roll_angle_mode.real == pytest.approx(params.roll_stiffness_n_m_per_rad / l_p, rel=1e-3)
+    _, a_lat_neutral = free_body_matrices(neutral)
+    assert oscillatory_mode(a_lat) == pytest.approx(oscillatory_mode(a_lat_neutral), rel=1e-9)

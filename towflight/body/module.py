@@ -78,6 +78,13 @@ class ModuleParameters:
         cl_p: C_l_p, roll damping.
         added_mass_kg: apparent mass of the body in cross-flow (-Z_wdot = -Y_vdot).
         cm_alpha_dot: C_m_alphadot (downwash lag; zero: no lifting surface ahead of the fins).
+        roll_stiffness_n_m_per_rad: k in a restoring roll moment -k sin(varphi). The symmetric
+            body has no roll stiffness of its own, so its roll angle is neutral and the steady
+            equations (old level = new level) leave varphi undetermined: the solver's steady
+            Jacobian is singular. The default 0.01 N m/rad fixes varphi = 0 there while being
+            dynamically negligible (it is the pendulum stiffness of a centre of mass 0.03 mm
+            below the attachment; against L_p it returns the roll angle with a time constant of
+            ~3 minutes). 0 gives the pure model.
         attachment_x_m, attachment_y_m, attachment_z_m: cable attachment point relative to
             the centre of mass, body axes (x forward, y right, z down).
         time_scheme: "backward_euler" (the paper) or "trapezoidal".
@@ -105,6 +112,7 @@ class ModuleParameters:
     cl_p: float = -0.155
     added_mass_kg: float = 0.177
     cm_alpha_dot: float = 0.0
+    roll_stiffness_n_m_per_rad: float = 0.01
     attachment_x_m: float = 0.0
     attachment_y_m: float = 0.0
     attachment_z_m: float = 0.0
@@ -141,6 +149,8 @@ class ModuleParameters:
             raise ScenarioError(
                 f"[body] time_scheme = {self.time_scheme!r}: use one of {', '.join(TIME_SCHEMES)}"
             )
+        if self.roll_stiffness_n_m_per_rad < 0:
+            raise ScenarioError("[body] roll_stiffness_n_m_per_rad must be >= 0")
         if self.added_mass_kg < 0 or self.added_mass_kg >= self.mass_kg:
             raise ScenarioError("[body] added_mass_kg must lie in [0, mass_kg)")
 
@@ -216,6 +226,7 @@ class ModuleBody:
             float(p.attachment_z_m),
         )
         self._trapezoidal = p.time_scheme == "trapezoidal"
+        self._roll_stiffness = float(p.roll_stiffness_n_m_per_rad)
         self._loads = self.aerodynamics.forces_and_moments
 
     # ----------------------------------------------------------------------------------
@@ -253,7 +264,7 @@ class ModuleBody:
         ax, ay, az, al, am, an = self._loads(air, (p, q, r), air_rate)
         # moment of the cable force about the centre of mass: r_att x F (zero at the c.g.)
         rx, ry, rz = self._attachment
-        moment_l = al + ry * cable_z - rz * cable_y
+        moment_l = al + ry * cable_z - rz * cable_y - self._roll_stiffness * math.sin(roll)
         moment_m = am + rz * cable_x - rx * cable_z
         moment_n = an + rx * cable_y - ry * cable_x
         u_dot, v_dot, w_dot = translational_rates(
@@ -388,6 +399,7 @@ class ModuleBody:
         loads = self._loads(tuple(air.tolist()), (0.0, 0.0, 0.0), (0.0, 0.0, 0.0))
         weight_body = self._mass * self._gravity * rot.T[:, 2]
         cable_body = -np.array(loads[:3]) - weight_body
+        # (the roll-stiffness moment vanishes at the wings-level attitude used here)
         moment = np.array(loads[3:]) + np.cross(np.array(self._attachment), cable_body)
         return body_velocity, rot @ cable_body, moment
 
