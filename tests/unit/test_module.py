@@ -315,12 +315,23 @@ def _step(body: ModuleBody, state: np.ndarray, dt: float) -> np.ndarray:
     return x
 
 
-@pytest.mark.parametrize(("scheme", "order"), [("backward_euler", 1), ("trapezoidal", 2)])
-def test_time_scheme_order_on_free_flight(scheme, order):
+@pytest.mark.parametrize(
+    ("scheme", "order", "wind"),
+    [
+        ("backward_euler", 1, 0.0),
+        ("trapezoidal", 2, 0.0),
+        ("backward_euler", 1, 20.0),
+        ("trapezoidal", 2, 20.0),
+    ],
+)
+def test_time_scheme_order_on_free_flight(scheme, order, wind):
     """A free module released with an incidence, a sideslip and a roll rate (every mode and
     gravity): the error at t = 0.4 s against a tight solve_ivp reference must halve (BE) or
-    quarter (trapezoidal) with dt."""
-    body = ModuleBody(dataclasses.replace(ModuleParameters(), time_scheme=scheme))
+    quarter (trapezoidal) with dt. With wind, the residual's difference quotient of the
+    air-relative velocity and state_derivative's rotating-wind term must describe the same
+    apparent-mass force, or the schemes converge to something else."""
+    env = Environment(wind=np.array([0.3, 1.0, -0.2]) * wind)
+    body = ModuleBody(dataclasses.replace(ModuleParameters(), time_scheme=scheme), env)
     state0 = np.array([U1, 2.0, 3.0, 1.0, 0.0, 0.0, 0.1, 0.05, 0.2])
     t_end = 0.4
     reference = solve_ivp(
