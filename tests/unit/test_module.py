@@ -407,3 +407,35 @@ def test_roll_stiffness_makes_the_steady_state_determinate_and_is_dynamically_ne
     assert roll_angle_mode.real == pytest.approx(params.roll_stiffness_n_m_per_rad / l_p, rel=1e-3)
     _, a_lat_neutral = free_body_matrices(neutral)
     assert oscillatory_mode(a_lat) == pytest.approx(oscillatory_mode(a_lat_neutral), rel=1e-9)
+
+
+class _QuadraticDrag:
+    """A nonlinear stand-in for a coefficient table: the linear model with its drag replaced
+    by the full 1/2 rho |V|^2 S C_D along -x'."""
+
+    def __init__(self, linear, drag_area: float) -> None:
+        self.linear, self.drag_area = linear, drag_area
+
+    def forces_and_moments(self, velocity, rates, velocity_rate):
+        loads = list(self.linear.forces_and_moments(velocity, rates, velocity_rate))
+        speed_sq = velocity[0] ** 2 + velocity[1] ** 2 + velocity[2] ** 2
+        loads[0] = -0.5 * RHO * speed_sq * self.drag_area
+        return tuple(loads)
+
+
+def test_another_aerodynamic_model_plugs_in():
+    """The module only needs forces_and_moments: at 120 m/s the quadratic law's drag (not the
+    linear model's tangent, 6 % lower here) must appear in the equilibrium cable force."""
+    params = ModuleParameters()
+    drag_area = params.drag_coefficient * params.reference_area_m2
+    aero = _QuadraticDrag(params.linear_aerodynamics(RHO), drag_area)
+    body = ModuleBody(params, Environment(), aero)
+    velocity = np.array([120.0, 0.0, 0.0])
+    for method in ("fixed_point", "newton"):
+        eq = body.equilibrium(velocity, method=method)
+        # exact arithmetic on ~1e3 N: rounding only
+        assert eq.cable_force[0] == pytest.approx(0.5 * RHO * 120.0**2 * drag_area, rel=1e-12)
+        residual = body.residual(
+            eq.state, eq.state, eq.cable_force, eq.cable_force, velocity, velocity, 0.1
+        )
+        np.testing.assert_allclose(residual, 0.0, atol=1e-10)

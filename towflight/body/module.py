@@ -16,7 +16,9 @@ axes; the paper's planar X = ... + T cos(theta(0, t) - vartheta) is its x' compo
 flight. An attachment offset r_att from the centre of mass adds the moment r_att x F.
 
 The default parameters (``ModuleParameters``) describe a finned cylindrical target with a drag
-skirt; docs/module-default.md derives every number.
+skirt; docs/module-default.md derives every number. A weak restoring roll moment (a parameter,
+default 0.01 N m/rad) fixes the otherwise neutral roll angle so the solver's steady start is
+determinate.
 """
 
 import math
@@ -253,14 +255,20 @@ class ModuleBody:
         air_rate: tuple[float, float, float],
         extra: tuple[float, float, float] = (0.0, 0.0, 0.0),
     ) -> tuple[float, ...]:
-        """Right-hand sides of (7)-(15) with the cable force ``force`` (fixed frame)."""
+        """Right-hand sides of (7)-(15) with the cable force ``force`` (fixed frame).
+
+        ``air`` is the air-relative velocity in body axes, ``air_rate`` its time derivative
+        (for the apparent-mass terms) and ``extra`` a further force at the centre of mass in
+        body axes (the free-body thrust; zero in the residual). The roll-stiffness moment
+        -k sin(varphi) is added to L (see ``ModuleParameters.roll_stiffness_n_m_per_rad``).
+        """
         _, _, _, p, q, r, _, pitch, roll = x
         c00, c01, c02, c10, c11, c12, c20, c21, c22 = rot
         fx, fy, fz = force
         # the cable's pull -T t(0) in body axes: C^T F
-        cable_x = c00 * fx + c10 * fy + c20 * fz + extra[0]
-        cable_y = c01 * fx + c11 * fy + c21 * fz + extra[1]
-        cable_z = c02 * fx + c12 * fy + c22 * fz + extra[2]
+        cable_x = c00 * fx + c10 * fy + c20 * fz
+        cable_y = c01 * fx + c11 * fy + c21 * fz
+        cable_z = c02 * fx + c12 * fy + c22 * fz
         ax, ay, az, al, am, an = self._loads(air, (p, q, r), air_rate)
         # moment of the cable force about the centre of mass: r_att x F (zero at the c.g.)
         rx, ry, rz = self._attachment
@@ -276,9 +284,9 @@ class ModuleBody:
             r,
             pitch,
             roll,
-            ax + cable_x,
-            ay + cable_y,
-            az + cable_z,
+            ax + cable_x + extra[0],
+            ay + cable_y + extra[1],
+            az + cable_z + extra[2],
             self._mass,
             self._gravity,
         )
