@@ -37,12 +37,13 @@ def run(arc_length, dt, duration, turn_rate=NO_TURN, cable=None):
 
 
 @pytest.mark.parametrize("form", ["material", "printed"])
-def test_straight_tow_from_equilibrium_stays_there(form):
+def test_straight_tow_from_equilibrium_stays_there(form, measured):
     outcome = run(
         graded_arc_lengths(500.0, 31, 1.15), 0.1, 60.0, cable=CableProperties(inertia_form=form)
     )
     tensions = np.array([r.tension for r in outcome.records])
     drift = np.max(np.abs(tensions - tensions[0]) / tensions[0])
+    measured(f"straight tow 60 s, tension drift ({form})", float(drift))
     assert drift < 1e-6, drift
     # the body keeps its place behind the aircraft
     offsets = np.array([r.body_position - r.aircraft_position for r in outcome.records])
@@ -61,7 +62,7 @@ def history(outcome):
     )
 
 
-def test_second_order_in_time_on_a_turn_with_cosine_entry():
+def test_second_order_in_time_on_a_turn_with_cosine_entry(measured):
     """Errors against dt/32 in the max over the run of T(L), T(0) and the body's position."""
     mesh = graded_arc_lengths(500.0, 31, 1.15)
     fine_dt = 0.2 / 32
@@ -75,6 +76,8 @@ def test_second_order_in_time_on_a_turn_with_cosine_entry():
         )
     errors = np.array(errors)
     finest = np.log2(errors[1] / errors[2])
+    for name, order in zip(("T(L)", "T(0)", "body position"), finest, strict=True):
+        measured(f"order in dt, {name}", float(order))
     # second order: the last halving divides every error by ~4 (2^2); pre-asymptotic terms
     # of the oscillating tensions leave +-0.3 in the exponent, the smooth path +-0.1
     assert abs(finest[0] - 2) < 0.3 and abs(finest[1] - 2) < 0.3, finest
@@ -82,7 +85,7 @@ def test_second_order_in_time_on_a_turn_with_cosine_entry():
     assert np.all(errors[0] > errors[1]) and np.all(errors[1] > errors[2])
 
 
-def test_second_order_in_element_size_on_a_turn_with_cosine_entry():
+def test_second_order_in_element_size_on_a_turn_with_cosine_entry(measured):
     """Nested meshes (each element halved at ratio sqrt(1.15)) against the 8-fold mesh."""
     reference = history(run(refined_arc_lengths(500.0, 31, 1.15, 8), 0.05, 6.0, TURN_ENTRY))
     errors = []
@@ -94,5 +97,7 @@ def test_second_order_in_element_size_on_a_turn_with_cosine_entry():
     # and (1/4 - 1/64)/(1/16 - 1/64) = 5.0, exponents 2.07 and 2.32
     first = np.log2(errors[0] / errors[1])
     second = np.log2(errors[1] / errors[2])
+    for name, a, b in zip(("T(L)", "T(0)", "body position"), first, second, strict=True):
+        measured(f"order in ds, {name} (expect 2.07, 2.32)", f"{a:.3f}, {b:.3f}")
     assert np.all(np.abs(first - 2.07) < 0.3), first
     assert np.all(np.abs(second - 2.32) < 0.3), second

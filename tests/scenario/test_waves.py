@@ -35,7 +35,7 @@ def run(cable, nodes, dt, duration, speed, climb):
     return arc, outcome.records
 
 
-def test_axial_wave_speed():
+def test_axial_wave_speed(measured):
     # no skin friction, so the front is not damped on its way (damping would bias the
     # half-level crossing earlier)
     cable = CableProperties(drag_coeff_tangential=0.0)
@@ -45,16 +45,17 @@ def test_axial_wave_speed():
     tension = np.array([r.tension for r in records])
     level = 0.5 * (tension[int(0.03 / 0.00025), -1] - tension[0, -1])
     a, b = np.argmin(np.abs(arc - 400.0)), np.argmin(np.abs(arc - 150.0))
-    measured = crossing_time(t, tension[:, b] - tension[0, b], level) - crossing_time(
+    travel = crossing_time(t, tension[:, b] - tension[0, b], level) - crossing_time(
         t, tension[:, a] - tension[0, a], level
     )
     expected = (arc[a] - arc[b]) / cable.axial_wave_speed()  # 4690 m/s: 53 ms over 250 m
     # the front (0.01 s ~ 47 m) spans ~19 elements; the box scheme's dispersion on it and
     # the level interpolation stay within a few tenths of a per cent (measured 0.2 %)
-    assert abs(measured / expected - 1.0) < 0.01, (measured, expected)
+    measured("axial wave travel time / (distance / 1/sqrt(e mu))", float(travel / expected))
+    assert abs(travel / expected - 1.0) < 0.01, (travel, expected)
 
 
-def test_transverse_wave_speed():
+def test_transverse_wave_speed(measured):
     cable = CableProperties()
     climb_step = Schedule((0.05, 0.15), (0.0, 1.0), "cosine")
     arc, records = run(cable, 101, 0.005, 3.5, Schedule.constant(150.0), climb_step)
@@ -62,11 +63,12 @@ def test_transverse_wave_speed():
     vertical = np.array([r.velocity[:, 2] for r in records])
     tension = records[0].tension
     a, b = np.argmin(np.abs(arc - 450.0)), np.argmin(np.abs(arc - 250.0))
-    measured = crossing_time(t, vertical[:, b] - vertical[0, b], -0.5) - crossing_time(
+    travel = crossing_time(t, vertical[:, b] - vertical[0, b], -0.5) - crossing_time(
         t, vertical[:, a] - vertical[0, a], -0.5
     )
     # the tension varies along the cable, so the travel time is the integral of ds / c(s)
     speed = cable.transverse_wave_speed(tension)
     expected = trapezoid(1.0 / speed[b : a + 1], arc[b : a + 1])  # ~1.07 s over 200 m
     # normal drag damps and slightly disperses the front; measured agreement 0.1 %
-    assert abs(measured / expected - 1.0) < 0.01, (measured, expected)
+    measured("transverse wave travel time / integral ds / c", float(travel / expected))
+    assert abs(travel / expected - 1.0) < 0.01, (travel, expected)

@@ -104,7 +104,7 @@ def _random_states(rng, count):
 
 @pytest.mark.parametrize("form", ["material", "printed"])
 @pytest.mark.parametrize("wind", [(0.0, 0.0, 0.0), (12.0, -7.0, 3.0)])
-def test_equations_match_vector_balance(vector_form, form, wind):
+def test_equations_match_vector_balance(vector_form, form, wind, measured):
     momentum, compat, extra, _ = vector_form
     # exaggerated compliance so the printed terms are far above rounding
     cable = CableProperties(compliance=1e-4, inertia_form=form)
@@ -122,6 +122,7 @@ def test_equations_match_vector_balance(vector_form, form, wind):
         cable.drag_coeff_normal,
         *wind,
     ]
+    worst = 0.0
     for i in range(y.shape[1]):
         flat = [*y[:, i], *y_s[:, i], *y_t[:, i], *consts]
         mom = np.asarray(momentum(*flat), dtype=float).ravel()
@@ -136,11 +137,14 @@ def test_equations_match_vector_balance(vector_form, form, wind):
         )
         scale_c = np.abs(y_s[3:, i]).sum() + (1 + cable.compliance * y[0, i]) * 3
         expected = ext if form == "printed" else np.zeros(3)
+        worst = max(worst, np.abs(mom - expected).max() / scale_m, np.abs(com).max() / scale_c)
         assert np.allclose(mom, expected, atol=1e-8 * scale_m), (i, mom, expected)
         assert np.allclose(com, 0.0, atol=1e-8 * scale_c), (i, com)
         if form == "printed":
             # the extra term itself is well above the tolerance, so the check means something
             assert np.abs(ext).max() > 1e-6 * scale_m
+    windy = "wind" if any(wind) else "still air"
+    measured(f"derivation residual, {form}, {windy} (relative)", worst)
 
 
 def test_printed_and_material_differ_only_by_extra_terms():

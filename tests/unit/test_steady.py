@@ -55,7 +55,7 @@ def vector_form_steady(cable, env, drogue, velocity, s_eval):
     "velocity, wind",
     [((150.0, 0.0, 0.0), (0.0, 0.0, 0.0)), ((140.0, 40.0, -5.0), (8.0, -6.0, 0.5))],
 )
-def test_steady_profile_matches_vector_form(velocity, wind):
+def test_steady_profile_matches_vector_form(velocity, wind, measured):
     env = Environment(wind=np.array(wind))
     cable = CableProperties()
     drogue = Drogue(31.0, 0.05, env)
@@ -63,6 +63,9 @@ def test_steady_profile_matches_vector_form(velocity, wind):
     system = StepSystem(cable, s, drogue, env)
     _, y = system.split(continuous_equilibrium(system, np.array(velocity)))
     T, theta, phi = vector_form_steady(cable, env, drogue, np.array(velocity), s)
+    measured(
+        f"steady vs vector form, T relative, wind {wind[0]:g}", float(np.max(np.abs(y[0] / T - 1)))
+    )
     # both integrations run at rtol 1e-12: agreement to 1e-9 leaves room for their errors only
     assert np.allclose(y[0], T, rtol=1e-9)
     assert np.allclose(y[1], theta, atol=1e-9)
@@ -71,7 +74,7 @@ def test_steady_profile_matches_vector_form(velocity, wind):
     assert T[-1] / T[0] > 1.05
 
 
-def test_weightless_cable_in_line_with_the_flow_analytic():
+def test_weightless_cable_in_line_with_the_flow_analytic(measured):
     """g = 0, flow along the cable: only skin friction, T_s = k sqrt(1 + eT) in closed form."""
     env = Environment(gravity=0.0)
     cable = CableProperties(compliance=2e-5)  # a stretchy cable, so sqrt(1 + eT) matters
@@ -87,6 +90,9 @@ def test_weightless_cable_in_line_with_the_flow_analytic():
         return ((np.sqrt(1 + e * T0) + 0.5 * e * k * x) ** 2 - 1) / e
 
     _, y = system.split(continuous_equilibrium(system, np.array([U, 0.0, 0.0])))
+    measured(
+        "analytic skin-friction limit, T relative", float(np.max(np.abs(y[0] / T_exact(s) - 1)))
+    )
     assert np.allclose(y[0], T_exact(s), rtol=1e-10)
     assert np.allclose(y[1:3], 0.0, atol=1e-12)
     _, yd = system.split(discrete_equilibrium(system, np.array([U, 0.0, 0.0])))
@@ -102,7 +108,7 @@ def test_weightless_cable_in_line_with_the_flow_analytic():
     assert abs(body[1]) < 1e-12 and abs(body[2]) < 1e-12
 
 
-def test_discrete_steady_state_differs_from_continuous_by_ds_squared():
+def test_discrete_steady_state_differs_from_continuous_by_ds_squared(measured):
     env = Environment()
     cable = CableProperties()
     velocity = np.array([150.0, 0.0, 0.0])
@@ -114,6 +120,7 @@ def test_discrete_steady_state_differs_from_continuous_by_ds_squared():
         _, yd = system.split(discrete_equilibrium(system, velocity))
         differences.append(np.max(np.abs(yd[0] - yc[0])))
     ratios = np.array(differences[:-1]) / np.array(differences[1:])
+    measured("discrete - continuous steady T, ratio per halving", float(ratios[-1]))
     # halving every element divides an O(ds^2) difference by 4; higher-order terms are
     # ~ds/L ~ 1 % of it on these meshes
     assert np.allclose(ratios, 4.0, rtol=0.05), ratios
