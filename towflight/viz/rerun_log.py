@@ -28,6 +28,7 @@ import uuid
 from pathlib import Path
 
 import numpy as np
+import pyarrow as pa
 import rerun as rr
 import rerun.blueprint as rrb
 
@@ -101,8 +102,14 @@ def _legend_image(tension_range: tuple[float, float]) -> tuple[np.ndarray, np.nd
     return bar, positions, labels
 
 
-def _log_static(rec: rr.RecordingStream, module: bool, tension_range: tuple[float, float]) -> None:
-    """What does not change in time: frame convention, shapes, styles, the colour scale."""
+def _log_static(
+    rec: rr.RecordingStream, module: bool, coupled: bool, tension_range: tuple[float, float]
+) -> None:
+    """What does not change in time: frame convention, shapes, styles, the colour scale.
+
+    Series styles are logged only for the series the run has, so a drogue run or a prescribed
+    path has no empty attitude or aircraft plots.
+    """
     rec.log("world", rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)
     if module:
         # Cylinders3D is aligned with z; a quarter turn about y lays it along the body x axis.
@@ -135,13 +142,19 @@ def _log_static(rec: rr.RecordingStream, module: bool, tension_range: tuple[floa
         (TENSION_BODY, "body end", BODY_COLOR),
         (CABLE_LENGTH, "cable length (m)", (120, 200, 120)),
         (NODE_COUNT, "nodes", (200, 200, 120)),
-        (BODY_ROLL, "body roll (deg)", (230, 90, 90)),
-        (BODY_PITCH, "body pitch (deg)", (90, 200, 90)),
-        (BODY_YAW, "body yaw (deg)", (90, 140, 230)),
-        (AIRCRAFT_BANK, "bank (deg)", (230, 90, 90)),
-        (AIRCRAFT_AIRSPEED, "airspeed (m/s)", (90, 200, 90)),
-        (AIRCRAFT_THROTTLE, "throttle (%)", (200, 160, 60)),
     ]
+    if module:
+        series += [
+            (BODY_ROLL, "body roll (deg)", (230, 90, 90)),
+            (BODY_PITCH, "body pitch (deg)", (90, 200, 90)),
+            (BODY_YAW, "body yaw (deg)", (90, 140, 230)),
+        ]
+    if coupled:
+        series += [
+            (AIRCRAFT_BANK, "bank (deg)", (230, 90, 90)),
+            (AIRCRAFT_AIRSPEED, "airspeed (m/s)", (90, 200, 90)),
+            (AIRCRAFT_THROTTLE, "throttle (%)", (200, 160, 60)),
+        ]
     for entity, name, color in series:
         rec.log(entity, rr.SeriesLines(names=[name], colors=[color], widths=[2.0]), static=True)
     bar, tick_positions, labels = _legend_image(tension_range)
@@ -192,6 +205,26 @@ def build_blueprint(module: bool, coupled: bool) -> rrb.Blueprint:
     )
 
 
+def _strips(segments: np.ndarray) -> pa.Array | np.ndarray:
+    """Two-point strips (M, 2, 3) as rerun's arrow type, built with numpy offsets.
+
+    Given a numpy array, rerun 0.41 computes the list offsets in a Python loop over the strips
+    (~0.3 us each, 40 per cable level); building the arrow array directly avoids it. Falls back
+    to numpy if rerun's (private) arrow type is not where 0.41 keeps it.
+    """
+    strip_type = getattr(rr.components.LineStrip3DBatch, "_ARROW_DATATYPE", None)
+    if not isinstance(strip_type, pa.ListType):
+        return segments
+    flat = np.ascontiguousarray(segments, dtype=np.float32).reshape(-1)
+    points = pa.FixedSizeListArray.from_arrays(pa.array(flat, type=pa.float32()), 3)
+    offsets = pa.array(np.arange(0, 2 * len(segments) + 1, 2, dtype=np.int32))
+    strips = pa.ListArray.from_arrays(offsets, points)
+    try:
+        return strips.cast(strip_type)
+    except (pa.ArrowInvalid, pa.ArrowNotImplementedError):
+        return segments
+
+
 def _send_steps(
     rec: rr.RecordingStream,
     data: RunData,
@@ -222,7 +255,7 @@ def _send_steps(
         CABLE,
         indexes=times,
         columns=rr.LineStrips3D.columns(
-            strips=segments, colors=tension_colors(element_tension, tension_range)
+            strips=_strips(segments), colors=tension_colors(element_tension, tension_range)
         ).partition(lengths=counts - 1),
     )
     rec.send_columns(
@@ -232,7 +265,11 @@ def _send_steps(
             *rr.Points3D.columns(
                 positions=nodes, colors=tension_colors(node_tension, tension_range)
             ).partition(lengths=counts),
-            *rr.AnyValues.columns(tension_N=node_tension).partition(lengths=counts),
+            # An arrow array, not numpy: rerun wraps each element of a numpy array in its own
+            # list first, which costs ~50 us per level.
+            *rr.AnyValues.columns(tension_N=pa.array(node_tension, type=pa.float64())).partition(
+                lengths=counts
+            ),
         ],
     )
 
@@ -262,7 +299,7 @@ def _send_steps(
         rec.send_columns(
             entity,
             indexes=times,
-            columns=rr.LineStrips3D.columns(strips=np.stack([before, points], axis=1)),
+            columns=rr.LineStrips3D.columns(strips=_strips(np.stack([before, points], axis=1))),
         )
 
     scalar_series = [
@@ -317,7 +354,7 @@ def write_run_data(
     scale = tension_range if tension_range is not None else tension_range_for(data.cable_tension)
     rec = _open(rrd_path, data.has_body_attitude, data.is_coupled)
     rec.send_recording_name(data.scenario_name)
-    _log_static(rec, data.has_body_attitude, scale)
+    _log_static(rec, data.has_body_attitude, data.is_coupled, scale)
     _send_steps(rec, data, scale, None)
     rec.flush()
     rec.disconnect()
@@ -338,7 +375,7 @@ class LiveRecording:
         self,
         rrd_path: Path,
         tension_range: tuple[float, float] | None = None,
-        flush_every: int = 200,
+        flush_every: int = 500,
         scenario_name: str = "towflight run",
     ) -> None:
         self.rrd_path = Path(rrd_path)
@@ -394,7 +431,7 @@ class LiveRecording:
                 self.tension_range = tension_range_from_first(data.cable_tension[0])
             self._rec = _open(self.rrd_path, self._module, self._coupled)
             self._rec.send_recording_name(self.scenario_name)
-            _log_static(self._rec, self._module, self.tension_range)
+            _log_static(self._rec, self._module, self._coupled, self.tension_range)
         assert self.tension_range is not None
         self._previous = _send_steps(self._rec, data, self.tension_range, self._previous)
         self.steps_logged += data.steps

@@ -1,0 +1,247 @@
+"""The .rrd recordings, read back with rerun's own reader, hold what the results files hold."""
+
+from __future__ import annotations
+
+import time
+from collections import defaultdict
+from pathlib import Path
+
+import numpy as np
+import pytest
+import rerun.chunk
+
+from towflight.viz import rerun_log as rl
+from towflight.viz.frames import (
+    attitude_to_display_wxyz,
+    load_run,
+    tension_colors,
+    to_display,
+    wxyz_to_xyzw,
+)
+
+# Rerun stores positions, translations and quaternions as float32 (24-bit mantissa, relative
+# spacing 6e-8). A relative tolerance of 1e-6 is 16 float32 steps: loose enough for the
+# rounding, tight enough that any real error (a wrong node, a sign, a frame swap) fails. The
+# absolute 0.1 mm only matters for coordinates near zero.
+F32_RTOL = 1e-6
+
+TEMPORAL_ENTITIES = [
+    rl.CABLE,
+    rl.CABLE_NODES,
+    rl.BODY,
+    rl.AIRCRAFT,
+    rl.TRAIL_AIRCRAFT,
+    rl.TRAIL_BODY,
+    rl.TENSION_AIRCRAFT,
+    rl.TENSION_BODY,
+    rl.CABLE_LENGTH,
+    rl.NODE_COUNT,
+]
+
+
+def read_recording(path: Path) -> dict[str, dict[str, dict[int, object]]]:
+    """entity -> component -> {time in ns (or -1 for static): value of that row}."""
+    store = rerun.chunk.RrdReader(path).stream().collect()
+    content: dict[str, dict[str, dict[int, object]]] = defaultdict(lambda: defaultdict(dict))
+    for chunk in store.stream():
+        batch = chunk.to_record_batch()
+        names = batch.schema.names
+        if chunk.is_static:
+            times = [-1] * batch.num_rows
+        else:
+            times = [int(v.value) for v in batch.column(names.index(rl.TIMELINE))]
+        for name in names:
+            if name in (rl.TIMELINE, "rerun.controls.RowId"):
+                continue
+            values = batch.column(names.index(name)).to_pylist()
+            for t, value in zip(times, values, strict=True):
+                content[chunk.entity_path.lstrip("/")][name][t] = value
+    return content
+
+
+def _ns(seconds: np.ndarray) -> list[int]:
+    return [int(round(t * 1e9)) for t in seconds]
+
+
+@pytest.fixture(scope="module")
+def bulk(results_dir: Path, tmp_path_factory: pytest.TempPathFactory):
+    path = tmp_path_factory.mktemp("rrd") / "bulk.rrd"
+    rl.write_recording(results_dir, path)
+    return read_recording(path)
+
+
+def test_every_entity_has_every_step(bulk, results_dir: Path) -> None:
+    times = set(_ns(load_run(results_dir).time))
+    for entity in TEMPORAL_ENTITIES + [rl.BODY_ROLL, rl.AIRCRAFT_BANK, rl.AIRCRAFT_THROTTLE]:
+        assert entity in bulk, entity
+        logged = {t for component in bulk[entity].values() for t in component if t >= 0}
+        assert logged == times, entity
+
+
+def test_cable_geometry_and_tension_match_the_results(bulk, results_dir: Path) -> None:
+    data = load_run(results_dir)
+    for k, t in enumerate(_ns(data.time)):
+        n = data.node_count[k]
+        nodes = to_display(data.cable_position[k, :n])
+        strips = np.array(bulk[rl.CABLE]["LineStrips3D:strips"][t])
+        assert strips.shape == (n - 1, 2, 3)
+        np.testing.assert_allclose(strips[:, 0], nodes[:-1], rtol=F32_RTOL, atol=1e-4)
+        np.testing.assert_allclose(strips[:, 1], nodes[1:], rtol=F32_RTOL, atol=1e-4)
+        points = np.array(bulk[rl.CABLE_NODES]["Points3D:positions"][t])
+        np.testing.assert_allclose(points, nodes, rtol=F32_RTOL, atol=1e-4)
+        # The tension values ride along unrounded (float64).
+        np.testing.assert_array_equal(
+            bulk[rl.CABLE_NODES]["tension_N"][t], data.cable_tension[k, :n]
+        )
+
+
+def test_cable_colours_follow_the_tension(bulk, results_dir: Path) -> None:
+    data = load_run(results_dir)
+    from towflight.viz.frames import tension_range_for
+
+    scale = tension_range_for(data.cable_tension)
+    k = data.steps - 1
+    n = data.node_count[k]
+    tension = data.cable_tension[k, :n]
+    rgb = tension_colors(0.5 * (tension[:-1] + tension[1:]), scale).astype(np.uint32)
+    packed = (rgb[:, 0] << 24) | (rgb[:, 1] << 16) | (rgb[:, 2] << 8) | 0xFF
+    logged = bulk[rl.CABLE]["LineStrips3D:colors"][_ns(data.time)[k]]
+    assert logged == packed.tolist()
+    assert len(set(logged)) > 1  # the synthetic cable's tension varies along it
+
+
+def test_body_and_aircraft_poses_match_the_results(bulk, results_dir: Path) -> None:
+    data = load_run(results_dir)
+    times = _ns(data.time)
+    body_q = wxyz_to_xyzw(attitude_to_display_wxyz(*data.body_attitude.T))
+    aircraft_q = wxyz_to_xyzw(attitude_to_display_wxyz(*data.aircraft_attitude.T))
+    for k, t in enumerate(times):
+        np.testing.assert_allclose(
+            bulk[rl.BODY]["Transform3D:translation"][t][0],
+            to_display(data.body_position[k]),
+            rtol=F32_RTOL,
+            atol=1e-4,
+        )
+        np.testing.assert_allclose(
+            bulk[rl.AIRCRAFT]["Transform3D:translation"][t][0],
+            to_display(data.aircraft_position[k]),
+            rtol=F32_RTOL,
+            atol=1e-4,
+        )
+        np.testing.assert_allclose(
+            bulk[rl.BODY]["Transform3D:quaternion"][t][0], body_q[k], atol=1e-6
+        )
+        np.testing.assert_allclose(
+            bulk[rl.AIRCRAFT]["Transform3D:quaternion"][t][0], aircraft_q[k], atol=1e-6
+        )
+    # The trail segment of level k joins the positions of levels k - 1 and k.
+    segment = np.array(bulk[rl.TRAIL_BODY]["LineStrips3D:strips"][times[10]])[0]
+    np.testing.assert_allclose(segment[0], to_display(data.body_position[9]), rtol=F32_RTOL)
+    np.testing.assert_allclose(segment[1], to_display(data.body_position[10]), rtol=F32_RTOL)
+
+
+def test_scalars_match_the_timeseries(bulk, results_dir: Path) -> None:
+    data = load_run(results_dir)
+    times = _ns(data.time)
+    expected = {
+        rl.TENSION_AIRCRAFT: data.tension_aircraft_end,
+        rl.TENSION_BODY: data.tension_body_end,
+        rl.CABLE_LENGTH: data.cable_length,
+        rl.NODE_COUNT: data.node_count.astype(float),
+        rl.BODY_ROLL: np.degrees(data.body_attitude[:, 0]),
+        rl.AIRCRAFT_BANK: np.degrees(data.aircraft_attitude[:, 0]),
+        rl.AIRCRAFT_AIRSPEED: data.aircraft_airspeed,
+        rl.AIRCRAFT_THROTTLE: 100 * data.aircraft_throttle,
+    }
+    for entity, values in expected.items():
+        logged = [bulk[entity]["Scalars:scalars"][t][0] for t in times]
+        np.testing.assert_array_equal(logged, values, err_msg=entity)
+
+
+def test_static_shapes(bulk) -> None:
+    assert bulk[rl.BODY_SHAPE]["Cylinders3D:lengths"][-1] == [pytest.approx(2.8)]
+    assert bulk[rl.BODY_SHAPE]["Cylinders3D:radii"][-1] == [pytest.approx(0.1)]
+    assert len(bulk[rl.AIRCRAFT_SHAPE]["Boxes3D:half_sizes"][-1]) == 4
+    assert "Image:buffer" in bulk[rl.LEGEND]
+
+
+def test_drogue_run_is_a_sphere_with_no_attitude_plots(
+    drogue_results_dir: Path, tmp_path: Path
+) -> None:
+    path = tmp_path / "drogue.rrd"
+    rl.write_recording(drogue_results_dir, path)
+    content = read_recording(path)
+    assert "Ellipsoids3D:half_sizes" in content[rl.BODY_SHAPE]
+    assert "Transform3D:quaternion" not in content[rl.BODY]
+    # The aircraft still gets an attitude, from its velocity (heading = turn rate * t).
+    assert "Transform3D:quaternion" in content[rl.AIRCRAFT]
+    assert rl.BODY_ROLL not in content and rl.AIRCRAFT_BANK not in content
+
+
+def _temporal(content):
+    return {
+        (entity, component): values
+        for entity, components in content.items()
+        for component, values in components.items()
+        if any(t >= 0 for t in values)
+    }
+
+
+def test_live_recording_equals_bulk(synthetic_records, results_dir: Path, tmp_path: Path) -> None:
+    scale = (2000.0, 5000.0)
+    rl.write_recording(results_dir, tmp_path / "bulk.rrd", tension_range=scale)
+    # flush_every=7 splits the 50 levels into 8 flushes: the trails must join across them.
+    live = rl.LiveRecording(tmp_path / "live.rrd", tension_range=scale, flush_every=7)
+    for record in synthetic_records:
+        live(record)
+    live.close()
+    bulk = _temporal(read_recording(tmp_path / "bulk.rrd"))
+    streamed = _temporal(read_recording(tmp_path / "live.rrd"))
+    assert streamed.keys() == bulk.keys()
+    for key, values in bulk.items():
+        assert streamed[key] == values, key
+
+
+def test_live_recording_is_cheap_per_step(tmp_path: Path) -> None:
+    """Live logging must cost a few per cent of a ~1 ms solver step.
+
+    Measured on the paper's largest cable (39 nodes) over 1000 steps, after a warm-up run that
+    pays rerun's one-time start-up (about 0.4 s per process). The bound, 100 us per step (10 %
+    of a 1 ms step), is several times what this machine measures (see the report), so that a
+    loaded test machine does not fail it, yet a per-step send (about 0.8 ms by viz-notes) does.
+    """
+    from towflight.results import StepRecord
+
+    def record(k: int) -> StepRecord:
+        n = 39
+        s = np.linspace(0.0, 1500.0, n)
+        return StepRecord(
+            time=0.1 * k,
+            arc_length=s,
+            position=np.column_stack([15.0 * k - s, np.zeros(n), 0.3 * s]),
+            tension=4000.0 + s,
+            azimuth=np.zeros(n),
+            depression=np.zeros(n),
+            velocity_tnb=np.zeros((n, 3)),
+            velocity=np.zeros((n, 3)),
+            cable_length=1500.0,
+            body_position=np.array([15.0 * k - 1500.0, 0.0, 450.0]),
+            aircraft_position=np.array([15.0 * k, 0.0, 0.0]),
+            aircraft_velocity=np.array([150.0, 0.0, 0.0]),
+            payout_speed=0.0,
+            iterations=3,
+        )
+
+    records = [record(k) for k in range(1000)]
+    warm = rl.LiveRecording(tmp_path / "warm.rrd")
+    for r in records[:50]:
+        warm(r)
+    warm.close()
+    live = rl.LiveRecording(tmp_path / "live.rrd")
+    started = time.perf_counter()
+    for r in records:
+        live(r)
+    live.close()
+    per_step = (time.perf_counter() - started) / len(records)
+    assert per_step < 100e-6, f"{per_step * 1e6:.0f} us per step"
+    assert live.steps_logged == len(records)

@@ -1,0 +1,81 @@
+"""The viser viewer serves its page; the live viewer takes records and holds its pace."""
+
+from __future__ import annotations
+
+import socket
+import time
+import urllib.request
+from pathlib import Path
+
+import pytest
+
+from towflight.viz.viewer import LiveViewer, serve_replay
+
+
+def free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def get(url: str, timeout_s: float = 10.0) -> tuple[int, str]:
+    deadline = time.monotonic() + timeout_s
+    while True:
+        try:
+            with urllib.request.urlopen(url, timeout=2.0) as response:
+                return response.status, response.read().decode("utf-8", "replace")
+        except OSError:
+            if time.monotonic() > deadline:
+                raise
+            time.sleep(0.1)
+
+
+def test_replay_serves_its_page_on_localhost(results_dir: Path, capsys) -> None:
+    port = free_port()
+    viewer = serve_replay(results_dir, port=port, block=False)
+    try:
+        status, body = get(f"http://127.0.0.1:{port}/")
+        assert status == 200
+        assert "<html" in body.lower()
+        assert f"http://127.0.0.1:{port}" in capsys.readouterr().out  # the URL is printed
+        assert viewer.server.get_host() == "127.0.0.1"
+        assert len(viewer.app.history) == 50
+    finally:
+        viewer.stop()
+
+
+def test_replay_draws_the_chosen_time(results_dir: Path) -> None:
+    viewer = serve_replay(results_dir, port=free_port(), block=False)
+    try:
+        app = viewer.app
+        app._draw(40)
+        assert app.shown_index == 40
+        # Following the body: the body is at the scene origin, the aircraft ~470 m ahead.
+        assert tuple(app.handles.body.position) == (0.0, 0.0, 0.0)
+        assert app.handles.aircraft.position[0] > 400.0
+        assert app.handles.cable.points.shape == (31, 2, 3)  # 32 nodes at step 40
+        assert "t = 4.0 s" in app.time_readout.content
+    finally:
+        viewer.stop()
+
+
+@pytest.mark.parametrize("speedup", [None, 20.0])
+def test_live_viewer_takes_records_at_the_chosen_pace(synthetic_records, speedup) -> None:
+    port = free_port()
+    live = LiveViewer(port=port, speedup=speedup)
+    started = time.perf_counter()
+    try:
+        for record in synthetic_records:
+            live(record)
+        elapsed = time.perf_counter() - started
+        status, _ = get(f"http://127.0.0.1:{port}/")
+        assert status == 200
+        assert len(live.history) == len(synthetic_records)
+    finally:
+        live.close()
+    simulated = synthetic_records[-1].time - synthetic_records[0].time
+    if speedup is None:
+        assert elapsed < simulated / 20.0  # unthrottled: far faster than the 20x case
+    else:
+        # 4.9 s at 20x is 0.245 s at least; the upper bound only guards against a stuck loop.
+        assert simulated / speedup * 0.95 <= elapsed < simulated / speedup + 5.0
