@@ -9,6 +9,7 @@ import numpy as np
 from towflight import scenario as scenario_io
 from towflight.body.base import TowedBody
 from towflight.body.drogue import Drogue
+from towflight.body.module import ModuleBody, ModuleParameters
 from towflight.cable.mesh import graded_arc_lengths
 from towflight.cable.properties import CableProperties
 from towflight.environment import Environment
@@ -45,6 +46,9 @@ def body(sc: dict[str, Any], env: Environment) -> TowedBody:
     b = sc["body"]
     if b["model"] == "drogue":
         return Drogue(mass=b["mass_kg"], drag_area=b["drag_area_m2"], env=env)
+    if b["model"] == "module":
+        keys = {k: v for k, v in b.items() if k in scenario_io.BODY_MODELS["module"]}
+        return ModuleBody(ModuleParameters(**keys), env)
     raise ScenarioError(f"[body] model: {b['model']!r} has no builder")
 
 

@@ -3,8 +3,9 @@
 Every key is declared below with its type, default, allowed range and meaning; an unknown key,
 a wrong type or a value out of range raises ``ScenarioError`` naming the key and what is
 allowed (a typo must not pass silently). The result has every key filled in, so it can be
-written back as the resolved scenario of a run. This module knows nothing of the models:
-``towflight.assemble`` turns a validated scenario into a simulation.
+written back as the resolved scenario of a run. It knows the models' parameters (the module's keys
+are the fields of ``ModuleParameters``) but builds nothing: ``towflight.assemble`` turns a
+validated scenario into a simulation.
 """
 
 from __future__ import annotations
@@ -15,9 +16,11 @@ import math
 import tomllib
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
+from dataclasses import fields as dataclass_fields
 from pathlib import Path
 from typing import Any
 
+from towflight.body.module import TIME_SCHEMES, ModuleParameters
 from towflight.errors import ScenarioError
 from towflight.schedule import INTERPOLATIONS, Schedule
 
@@ -128,9 +131,50 @@ BODY_MODELS: dict[str, dict[str, Field]] = {
 }
 
 
-def register_body_model(name: str, fields: dict[str, Field]) -> None:
-    """Declare the scenario keys of a body model (``[body] model = name``)."""
-    BODY_MODELS[name] = fields
+def _attribute_docs(cls: type) -> dict[str, str]:
+    """The "Attributes:" entries of a dataclass docstring, by field name."""
+    docs: dict[str, str] = {}
+    names: list[str] = []
+    in_attributes = False
+    for line in (cls.__doc__ or "").splitlines():
+        stripped = line.strip()
+        if stripped == "Attributes:":
+            in_attributes = True
+            continue
+        if not in_attributes or not stripped:
+            continue
+        head, sep, text = stripped.partition(": ")
+        candidates = [n.strip() for n in head.split(",")]
+        if sep and all(n.isidentifier() for n in candidates):
+            names = candidates
+            for n in names:
+                docs[n] = text
+        else:  # a continuation line
+            for n in names:
+                docs[n] += " " + stripped
+    return docs
+
+
+def _module_fields() -> dict[str, Field]:
+    """The module's keys: one per ``ModuleParameters`` field, its default and its doc."""
+    docs = _attribute_docs(ModuleParameters)
+    fields: dict[str, Field] = {}
+    for item in dataclass_fields(ModuleParameters):
+        if item.name == "time_scheme":
+            fields[item.name] = Field(
+                "string", item.default, docs.get(item.name, ""), choices=TIME_SCHEMES
+            )
+        else:
+            fields[item.name] = Field("number", float(item.default), docs.get(item.name, ""))
+    return fields
+
+
+BODY_MODELS["module"] = _module_fields()
+
+#: whole-body checks beyond single keys (they raise ScenarioError naming the key)
+BODY_CHECKS: dict[str, Callable[[dict[str, Any]], Any]] = {
+    "module": lambda keys: ModuleParameters(**keys),
+}
 
 
 def _describe(kind: str) -> str:
@@ -254,7 +298,25 @@ def validate(raw: Mapping[str, Any]) -> dict[str, Any]:
             f"[body] model: {model!r} is not allowed; use one of {', '.join(BODY_MODELS)}"
         )
     fields = {"model": Field("string", "drogue", "towed body model"), **BODY_MODELS[model]}
-    resolved["body"] = _fill_section("body", fields, body)
+    # keys of the other body models are checked and kept but unused, so that one file can
+    # switch models with --set body.model=...; a key no model knows is still an error
+    others = {
+        key: spec
+        for name, model_fields in BODY_MODELS.items()
+        if name != model
+        for key, spec in model_fields.items()
+        if key not in fields
+    }
+    for key in body:
+        if key not in fields and key not in others:
+            raise _unknown_key("[body] ", key, {**fields, **others})
+    resolved["body"] = _fill_section("body", fields, {k: v for k, v in body.items() if k in fields})
+    for key in body:
+        if key in others:
+            resolved["body"][key] = _validate_value(f"[body] {key}", others[key], body[key])
+    check = BODY_CHECKS.get(model)
+    if check is not None:
+        check({k: v for k, v in resolved["body"].items() if k in BODY_MODELS[model]})
     if resolved["dt_s"] > resolved["duration_s"]:
         raise ScenarioError(
             f"dt_s ({resolved['dt_s']}) is longer than duration_s ({resolved['duration_s']})"

@@ -11,7 +11,7 @@ keeps the records computed so far and says why.
 from __future__ import annotations
 
 import time as wallclock
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -96,8 +96,16 @@ def check_cable_state(y: np.ndarray, arc_length: np.ndarray, time: float) -> Non
 class Run:
     """One simulation in progress; ``run()`` drives it to the end or to a failure."""
 
-    def __init__(self, sim: Simulation, observers: Sequence[StepObserver] = ()) -> None:
+    def __init__(
+        self,
+        sim: Simulation,
+        observers: Sequence[StepObserver] = (),
+        disturbance: Callable[[StepSystem, np.ndarray], np.ndarray] | None = None,
+    ) -> None:
+        """``disturbance`` maps the equilibrium unknowns to a disturbed start (for stability
+        studies); the run then starts from it instead of the equilibrium."""
         self.sim = sim
+        self.disturbance = disturbance
         self.observers = list(observers)
         self.system = StepSystem(sim.cable, np.asarray(sim.arc_length, float), sim.body, sim.env)
         self.records: list[StepRecord] = []
@@ -139,6 +147,8 @@ class Run:
         if not np.allclose(tow.velocity, velocity, rtol=1e-12, atol=1e-12):
             # a flown aircraft trims to a slightly different velocity: re-balance the cable
             x = discrete_equilibrium(system, np.asarray(tow.velocity, float))
+        if self.disturbance is not None:
+            x = self.disturbance(system, x.copy())
         check_cable_state(system.split(x)[1], system.arc_length, 0.0)
         return x, tow
 
