@@ -19,6 +19,7 @@ import time
 import numpy as np
 
 from towflight.body.drogue import Drogue
+from towflight.body.module import ModuleBody, ModuleParameters
 from towflight.cable.mesh import graded_arc_lengths
 from towflight.cable.properties import CableProperties
 from towflight.environment import Environment
@@ -71,12 +72,24 @@ def main() -> None:
     header = ("nodes", "steps", "wall s", "ms/step", "wall/sim s", "iter/step", "jacobians")
     print("".join(f"{h:>11}" for h in header) + f"{'us/step/node':>14}")
     for nodes, duration in cases:
-        r = straight_then_turn(nodes, duration)
-        print(
-            f"{r['nodes']:11d}{r['steps']:11d}{r['wall_s']:11.3f}{r['ms_per_step']:11.3f}"
-            f"{r['wall_per_sim_s']:11.4f}{r['iterations']:11.2f}{r['jacobians']:11d}"
-            f"{1e3 * r['ms_per_step'] / r['nodes']:14.2f}"
-        )
+        show(straight_then_turn(nodes, duration))
+    print("6-DOF module (backward Euler, then trapezoidal), straight then turn, dt = 0.1 s")
+    print("".join(f"{h:>11}" for h in header) + f"{'us/step/node':>14}")
+    duration = 30.0 if args.quick else 150.0
+    for scheme in ("backward_euler", "trapezoidal"):
+
+        def module(env, scheme=scheme):
+            return ModuleBody(ModuleParameters(time_scheme=scheme), env)
+
+        show(straight_then_turn(31, duration, module))
+
+
+def show(r: dict) -> None:
+    print(
+        f"{r['nodes']:11d}{r['steps']:11d}{r['wall_s']:11.3f}{r['ms_per_step']:11.3f}"
+        f"{r['wall_per_sim_s']:11.4f}{r['iterations']:11.2f}{r['jacobians']:11d}"
+        f"{1e3 * r['ms_per_step'] / r['nodes']:14.2f}"
+    )
 
 
 if __name__ == "__main__":
