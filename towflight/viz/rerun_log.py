@@ -166,7 +166,7 @@ def _log_static(
             labels=labels,
             show_labels=True,
             radii=rr.Radius.ui_points(2.0),
-            colors=[(230, 230, 230)],
+            colors=[(70, 70, 70)],
         ),
         static=True,
     )
@@ -183,8 +183,15 @@ def build_blueprint(module: bool, coupled: bool) -> rrb.Blueprint:
         name="Scene (x forward, z up)",
         origin="world",
         overrides={TRAIL_AIRCRAFT: everything_so_far, TRAIL_BODY: everything_so_far},
+        # The camera follows the body: the scene spans kilometres, the body is 2.8 m long.
+        eye_controls=rrb.EyeControls3D(kind=rrb.Eye3DKind.Orbital, tracking_entity=BODY),
     )
-    legend = rrb.Spatial2DView(name="Cable tension colour scale", origin=LEGEND)
+    legend = rrb.Spatial2DView(
+        name="Cable tension colour scale",
+        origin=LEGEND,
+        # Room for the tick labels under the 256 x 16 pixel bar.
+        visual_bounds=rrb.VisualBounds2D(x_range=[-40.0, 296.0], y_range=[-6.0, 44.0]),
+    )
     plots: list[rrb.View] = [
         rrb.TimeSeriesView(name="Tension at the ends (N)", origin="plots/tension"),
         rrb.TimeSeriesView(name="Cable length (m)", origin=CABLE_LENGTH),
