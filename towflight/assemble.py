@@ -10,7 +10,7 @@ from towflight import scenario as scenario_io
 from towflight.body.base import TowedBody
 from towflight.body.drogue import Drogue
 from towflight.body.module import ModuleBody, ModuleParameters
-from towflight.cable.mesh import graded_arc_lengths
+from towflight.cable.mesh import REMOVE_FRACTION, GradedMesh, graded_arc_lengths
 from towflight.cable.properties import CableProperties
 from towflight.environment import Environment
 from towflight.errors import ScenarioError
@@ -64,13 +64,33 @@ def tow_point(sc: dict[str, Any]) -> TowPoint:
     raise ScenarioError(f"[tow] mode: {tow['mode']!r} has no builder")
 
 
+def check_cable_length(sc: dict[str, Any], mesh: GradedMesh) -> None:
+    """Refuse, before the run, a winch schedule that would leave fewer than two elements."""
+    c, payout = sc["cable"], scenario_io.schedule(sc["tow"]["payout_speed_m_s"])
+    steps = int(round(sc["duration_s"] / sc["dt_s"]))
+    times = np.arange(steps + 1) * sc["dt_s"]
+    lengths = c["length_m"] + np.array([payout.integral(0.0, t) for t in times])
+    k = int(np.argmin(lengths))
+    shortest = lengths[k]
+    if shortest <= 0.0 or mesh.arc_lengths(shortest).size < 3:
+        minimum = mesh.ideal(1) * (1.0 + REMOVE_FRACTION * mesh.ratio)
+        raise ScenarioError(
+            f"[tow] payout_speed_m_s reels the cable in to {shortest:.2f} m at t = {times[k]:g} s, "
+            f"which leaves fewer than two elements (the mesh needs more than {minimum:.2f} m); "
+            "reel in less, or start with a longer cable"
+        )
+
+
 def simulation(sc: dict[str, Any]) -> Simulation:
     """The simulation a validated scenario describes."""
     env = environment(sc)
     c = sc["cable"]
     solver = sc["solver"]
+    mesh = GradedMesh.for_cable(c["length_m"], c["nodes"], c["grading_ratio"])
+    check_cable_length(sc, mesh)
     return Simulation(
         cable=cable(sc),
+        mesh=mesh,
         arc_length=graded_arc_lengths(c["length_m"], c["nodes"], c["grading_ratio"]),
         body=body(sc, env),
         tow_point=tow_point(sc),

@@ -14,7 +14,7 @@ from pathlib import Path
 
 from towflight import __version__
 from towflight import scenario as scenario_io
-from towflight.errors import TowflightError
+from towflight.errors import ScenarioError, TowflightError
 
 EXAMPLES = """\
 examples:
@@ -85,7 +85,10 @@ def _run(args: argparse.Namespace) -> int:
     from towflight.runner import run_scenario
 
     sc = scenario_io.load(args.scenario, args.overrides)
-    sim = assemble.simulation(sc)
+    try:
+        sim = assemble.simulation(sc)
+    except ScenarioError as exc:
+        raise ScenarioError(f"{args.scenario}: {exc}") from None
     outcome = run_scenario(sim, sc, args.out, quiet=args.quiet)
     if outcome.status == "completed":
         print(

@@ -18,6 +18,7 @@ import numpy as np
 
 from towflight.body.base import TowedBody
 from towflight.cable.box_scheme import node_positions, node_velocities
+from towflight.cable.mesh import GradedMesh
 from towflight.cable.properties import CableProperties
 from towflight.environment import Environment
 from towflight.equilibrium import discrete_equilibrium
@@ -44,6 +45,8 @@ class Simulation:
         dt: time step, s.
         duration: simulated time, s.
         solver: per-step nonlinear solver settings.
+        mesh: where nodes go when the cable is paid out or reeled in; by default the
+            geometric mesh of the first two elements of ``arc_length``.
     """
 
     cable: CableProperties
@@ -54,6 +57,7 @@ class Simulation:
     dt: float
     duration: float
     solver: SolverOptions = field(default_factory=SolverOptions)
+    mesh: GradedMesh | None = None
 
 
 @dataclass
@@ -108,9 +112,11 @@ class Run:
         self.disturbance = disturbance
         self.observers = list(observers)
         self.system = StepSystem(sim.cable, np.asarray(sim.arc_length, float), sim.body, sim.env)
+        self.mesh = sim.mesh or GradedMesh.from_arc_lengths(self.system.arc_length)
         self.records: list[StepRecord] = []
         self.iterations: list[int] = []
         self.jacobians = 0
+        self.solver: QuasiNewtonSolver | None = None
 
     def _record(self, x: np.ndarray, tow: TowPointState, iterations: int) -> StepRecord:
         system = self.system
@@ -152,37 +158,99 @@ class Run:
         check_cable_state(system.split(x)[1], system.arc_length, 0.0)
         return x, tow
 
+    def _new_solver(self, tension_scale: float, speed: float) -> QuasiNewtonSolver:
+        if self.solver is not None:
+            self.jacobians += self.solver.total_jacobians
+        unknown_scales, row_scales = self.system.scales(tension_scale, speed)
+        self.solver = QuasiNewtonSolver(
+            self.system.pattern, unknown_scales, row_scales, self.sim.solver
+        )
+        return self.solver
+
+    def _adapt_mesh(self, x: np.ndarray, new_length: float, time: float) -> tuple[np.ndarray, bool]:
+        """Insert or remove aircraft-end nodes (at the old level) before the end moves to
+        ``new_length``. New node states are interpolated along the last element, so the
+        shape and motion of the cable are unchanged; returns (x, changed)."""
+        changed = False
+        while True:
+            system = self.system
+            action, j = self.mesh.adapt(system.arc_length, new_length)
+            if action == "keep":
+                return x, changed
+            body_state, y = system.split(x)
+            arc = system.arc_length
+            if action == "insert":
+                s_new = self.mesh.ideal(j)
+                if not arc[-2] < s_new < arc[-1]:
+                    raise SolverError(
+                        f"at t = {time:.3f} s the winch pays out more than an element per step "
+                        f"(the end moves from {arc[-1]:.2f} m to {new_length:.2f} m past the "
+                        f"new node at {s_new:.2f} m): reduce dt_s or the payout speed"
+                    )
+                w = (s_new - arc[-2]) / (arc[-1] - arc[-2])
+                inserted = (1.0 - w) * y[:, -2] + w * y[:, -1]
+                y = np.column_stack([y[:, :-1], inserted, y[:, -1]])
+                arc = np.concatenate([arc[:-1], [s_new], arc[-1:]])
+            else:
+                y = np.delete(y, j, axis=1)
+                arc = np.delete(arc, j)
+            self.system = StepSystem(self.sim.cable, arc, self.sim.body, self.sim.env)
+            x = self.system.join(body_state, y)
+            changed = True
+
+    def _step_failure(self, exc: Exception, step: int, time: float) -> TowflightError:
+        """The error for a step that did not converge, naming the likely physical cause."""
+        residual = getattr(exc, "residual", float("nan"))
+        iterate = getattr(exc, "iterate", None)
+        where = f"the step to t = {time:.3f} s (step {step}) did not converge: {exc}"
+        if iterate is not None:
+            _, y = self.system.split(iterate)
+            tension = y[0]
+            if np.any(tension <= 0.0) or not np.all(np.isfinite(tension)):
+                j = int(np.nanargmin(np.where(np.isfinite(tension), tension, -np.inf)))
+                return CableStateError(
+                    f"{where}; the cable is going slack (T <= 0 near node {j}, "
+                    f"s = {self.system.arc_length[j]:.1f} m), where equations (1)-(6) divide by "
+                    "the tension: a gentler manoeuvre or winch schedule, or a draggier body, "
+                    "keeps it taut"
+                )
+        return SolverError(
+            f"{where} (scaled residual {residual:.3g}). Try a smaller dt_s, a smoother "
+            'schedule, or solver.method = "newton"'
+        )
+
     def run(self) -> RunOutcome:
-        sim, system = self.sim, self.system
+        sim = self.sim
         started = wallclock.perf_counter()
         status, message = "completed", ""
-        solver = None
         try:
             x, tow = self._start()
             self._record(x, tow, 0)
-            _, y0 = system.split(x)
+            tension_scale = float(np.max(self.system.split(x)[1][0]))
             speed = max(float(np.linalg.norm(tow.velocity)), 1.0)
-            unknown_scales, row_scales = system.scales(float(np.max(y0[0])), speed)
-            solver = QuasiNewtonSolver(system.pattern, unknown_scales, row_scales, sim.solver)
+            solver = self._new_solver(tension_scale, speed)
             steps = int(round(sim.duration / sim.dt))
             x_previous = None
             for n in range(1, steps + 1):
                 t_new = n * sim.dt
-                tow_new = sim.tow_point.advance(t_new, system.tension_on_aircraft(x))
+                tow_new = sim.tow_point.advance(t_new, self.system.tension_on_aircraft(x))
+                new_length = sim.cable.length + tow_new.paid_out
+                x, remeshed = self._adapt_mesh(x, new_length, t_new)
+                if remeshed:
+                    solver = self._new_solver(tension_scale, speed)
+                    x_previous = None  # the predictor's history has the old node count
+                system = self.system
                 guess = x if x_previous is None else 2.0 * x - x_previous
                 step_residual = system.step_equations(
-                    x, tow_new.velocity, tow_new.payout_speed, sim.dt
+                    x, tow_new.velocity, tow_new.payout_speed, sim.dt, new_length
                 )
-
                 try:
-                    x_new, stats = solver.solve(step_residual, guess)
+                    # non-finite values are detected and reported by the solver itself
+                    with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
+                        x_new, stats = solver.solve(step_residual, guess)
                 except (ConvergenceError, np.linalg.LinAlgError, FloatingPointError) as exc:
-                    residual = getattr(exc, "residual", float("nan"))
-                    raise SolverError(
-                        f"the step to t = {t_new:.3f} s (step {n}) did not converge: {exc} "
-                        f"(scaled residual {residual:.3g}). Try a smaller dt_s, a smoother "
-                        'schedule, or solver.method = "newton"'
-                    ) from exc
+                    raise self._step_failure(exc, n, t_new) from exc
+                system.set_length(new_length)
                 _, y_new = system.split(x_new)
                 check_cable_state(y_new, system.arc_length, t_new)
                 x_previous, x = x, x_new
@@ -191,7 +259,9 @@ class Run:
         except TowflightError as exc:
             status, message = "failed", str(exc)
         finally:
-            self.jacobians = solver.total_jacobians if solver is not None else 0
+            if self.solver is not None:
+                self.jacobians += self.solver.total_jacobians
+                self.solver = None
         return RunOutcome(
             records=self.records,
             status=status,

@@ -109,12 +109,28 @@ class StepSystem:
         return -tension * t, ut * t + un * n + ub * b
 
     def step_equations(
-        self, x_old: np.ndarray, tow_velocity: np.ndarray, payout_speed: float, dt: float
+        self,
+        x_old: np.ndarray,
+        tow_velocity: np.ndarray,
+        payout_speed: float,
+        dt: float,
+        new_length: float | None = None,
     ) -> Callable[[np.ndarray], np.ndarray]:
-        """The residual of the step from x_old as a function of x_new (old level prepared once)."""
+        """The residual of the step from x_old as a function of x_new (old level prepared once).
+
+        ``new_length`` is the unstretched length at the new level (the aircraft-end node moves
+        to it); None keeps the current one.
+        """
         body_old, y_old = self.split(x_old)
         force_old, velocity_old = self.end_force_and_velocity(y_old)
-        cells = prepare_cells(y_old, self.ds, dt, self.cable, self.env)
+        ds_new, end_speed = self.ds, 0.0
+        if new_length is not None and new_length != self.arc_length[-1]:
+            ds_new = self.ds.copy()
+            ds_new[-1] = new_length - self.arc_length[-2]
+            if ds_new[-1] <= 0.0:
+                raise ValueError("the cable's end passed its last interior node")
+            end_speed = (new_length - self.arc_length[-1]) / dt
+        cells = prepare_cells(y_old, self.ds, dt, self.cable, self.env, ds_new, end_speed)
         body, n_body, nodes = self.body, self.n_body, self.nodes
 
         def residual(x_new: np.ndarray) -> np.ndarray:
@@ -142,6 +158,12 @@ class StepSystem:
     ) -> np.ndarray:
         """All equations of the step from x_old to x_new (zero when x_new is the solution)."""
         return self.step_equations(x_old, tow_velocity, payout_speed, dt)(x_new)
+
+    def set_length(self, length: float) -> None:
+        """Move the aircraft-end node to the unstretched length ``length``."""
+        self.arc_length = self.arc_length.copy()
+        self.arc_length[-1] = length
+        self.ds = np.diff(self.arc_length)
 
     def steady_residual(self, x: np.ndarray, tow_velocity: np.ndarray) -> np.ndarray:
         """The equations with the old level equal to the new: the scheme's own steady state.

@@ -22,23 +22,41 @@ from towflight.environment import Environment
 
 
 def prepare_cells(
-    y_old: np.ndarray, ds: np.ndarray, dt: float, cable: CableProperties, env: Environment
+    y_old: np.ndarray,
+    ds_old: np.ndarray,
+    dt: float,
+    cable: CableProperties,
+    env: Environment,
+    ds_new: np.ndarray | None = None,
+    end_speed: float = 0.0,
 ) -> Callable[[np.ndarray], np.ndarray]:
     """The box-scheme residuals of every cell as a function of the new node states.
 
     The old level's sums are formed once per step; the returned function maps node states
     (6, N) at the new level to residuals (6, N-1).
+
+    While the winch pays out or reels in, the aircraft-end node moves along the unstretched
+    cable at ``end_speed`` = dL/dt, so the last cell's length changes from ``ds_old[-1]`` to
+    ``ds_new[-1]``. Its time difference then follows the nodes, and the derivative at fixed s
+    is recovered as y_t|_s = y_t|_nodes - sdot y_s, with sdot = end_speed / 2 the material
+    speed at the cell's centre (the body-end node is fixed): still centred, still second
+    order.
     """
+    ds_new = ds_old if ds_new is None else ds_new
+    ds_mid = 0.5 * (ds_old + ds_new)
     old_sum = y_old[:, 1:] + y_old[:, :-1]
     old_difference = y_old[:, 1:] - y_old[:, :-1]
     half_inv_dt = 0.5 / dt
+    centre_speed = 0.5 * end_speed
 
     def cells(y_new: np.ndarray) -> np.ndarray:
         new_sum = y_new[:, 1:] + y_new[:, :-1]
         centre = 0.25 * (new_sum + old_sum)
         rate = (new_sum - old_sum) * half_inv_dt
         difference = 0.5 * (y_new[:, 1:] - y_new[:, :-1] + old_difference)
-        return difference - ds * slope(centre, rate, cable, env)
+        if centre_speed:
+            rate[:, -1] -= centre_speed * difference[:, -1] / ds_mid[-1]
+        return difference - ds_mid * slope(centre, rate, cable, env)
 
     return cells
 

@@ -1,5 +1,7 @@
 """The graded mesh: element lengths grow geometrically from the body end (section 3)."""
 
+from __future__ import annotations
+
 import numpy as np
 
 
@@ -33,3 +35,69 @@ def refined_arc_lengths(length: float, nodes: int, ratio: float, factor: int) ->
     in element size needs (more nodes at the same ratio would not shrink the largest elements).
     """
     return graded_arc_lengths(length, (nodes - 1) * factor + 1, ratio ** (1.0 / factor))
+
+
+#: a node is inserted once the end element reaches past the next ideal node by this fraction
+#: of the next element's ideal length, and removed once the end comes within this fraction of
+#: the last interior node; the gap between the two keeps a winch that reverses from chattering
+INSERT_FRACTION = 0.3
+REMOVE_FRACTION = 0.1
+
+
+class GradedMesh:
+    """Nodes at the ideal graded positions s_j = a (r^j - 1) / (r - 1) from the body end,
+    plus an end node at s = L that moves with the cable length as the winch pays out or reels
+    in (section 3; paper-notes: 31 nodes at 500 m, 39 at 1500 m).
+
+    Attributes:
+        first_element: a, m.
+        ratio: r.
+    """
+
+    def __init__(self, first_element: float, ratio: float) -> None:
+        self.first_element = first_element
+        self.ratio = ratio
+
+    @classmethod
+    def for_cable(cls, length: float, nodes: int, ratio: float) -> GradedMesh:
+        """The mesh whose ideal node ``nodes - 1`` is exactly at s = L."""
+        return cls(first_element_length(length, nodes, ratio), ratio)
+
+    @classmethod
+    def from_arc_lengths(cls, arc_length: np.ndarray) -> GradedMesh:
+        """The geometric mesh through the first three nodes of ``arc_length``."""
+        ds = np.diff(arc_length)
+        return cls(float(ds[0]), float(ds[1] / ds[0]) if ds.size > 1 else 1.0)
+
+    def ideal(self, j: int) -> float:
+        a, r = self.first_element, self.ratio
+        return a * j if r == 1.0 else a * (r**j - 1.0) / (r - 1.0)
+
+    def element(self, j: int) -> float:
+        """Ideal length of element j (from node j to node j + 1)."""
+        return self.first_element * self.ratio**j
+
+    def arc_lengths(self, length: float) -> np.ndarray:
+        """Node positions for a cable of length L: ideal nodes below L, then the end node.
+
+        The last interior node is the largest ideal one not within ``REMOVE_FRACTION`` of an
+        element of L (a fresh mesh, not a history: see ``adapt`` for the running cable).
+        """
+        k = 0
+        while self.ideal(k + 1) < length - REMOVE_FRACTION * self.element(k + 1) + 1e-9:
+            k += 1
+        return np.array([self.ideal(j) for j in range(k + 1)] + [length])
+
+    def adapt(self, arc_length: np.ndarray, new_length: float) -> tuple[str, int]:
+        """What the mesh needs before the end node moves to ``new_length``.
+
+        Returns ("insert", j) to insert the ideal node j before the end node, ("remove", j) to
+        remove the interior node j (the last one), or ("keep", -1).
+        """
+        last = arc_length.size - 2  # index of the last interior node, at its ideal position
+        nxt = last + 1
+        if new_length > self.ideal(nxt) + INSERT_FRACTION * self.element(nxt):
+            return "insert", nxt
+        if last >= 1 and new_length < arc_length[last] + REMOVE_FRACTION * self.element(last):
+            return "remove", last
+        return "keep", -1

@@ -25,11 +25,13 @@ METHODS = ("broyden", "newton")
 
 
 class ConvergenceError(Exception):
-    """The iteration did not reach the tolerance. Carries the last scaled residual."""
+    """The iteration did not reach the tolerance. Carries the last scaled residual and the
+    last iterate (for diagnosing why)."""
 
-    def __init__(self, message: str, residual: float) -> None:
+    def __init__(self, message: str, residual: float, iterate: np.ndarray | None = None) -> None:
         super().__init__(message)
         self.residual = residual
+        self.iterate = iterate
 
 
 @dataclass
@@ -126,7 +128,7 @@ class QuasiNewtonSolver:
             stats.residual = norm_new
             if not np.isfinite(norm_new):
                 raise ConvergenceError(
-                    "the residual became non-finite during the iteration", norm_new
+                    "the residual became non-finite during the iteration", norm_new, x_new
                 )
             x, f = x_new, f_new
             if norm_new < opts.tolerance:
@@ -134,13 +136,15 @@ class QuasiNewtonSolver:
                     self._stale = True  # converging slowly: start the next step afresh
                 return x, stats
             if stats.iterations >= opts.max_iterations:
-                raise ConvergenceError(f"no convergence in {stats.iterations} iterations", norm_new)
+                raise ConvergenceError(
+                    f"no convergence in {stats.iterations} iterations", norm_new, x_new
+                )
             slow = since_refresh >= opts.refresh_after or norm_new > 2.0 * norm
             norm = norm_new
             if newton or slow:
                 if stats.jacobians >= opts.max_jacobians and not newton:
                     raise ConvergenceError(
-                        f"no convergence after {stats.jacobians} Jacobian rebuilds", norm_new
+                        f"no convergence after {stats.jacobians} Jacobian rebuilds", norm_new, x
                     )
                 self._refresh(fun, x, f, stats)
                 p_list.clear()

@@ -24,6 +24,7 @@ class TowPointState:
         position: tow point position, m, shape (3,).
         velocity: tow point velocity relative to the ground, m/s, shape (3,).
         payout_speed: winch speed u_c, m/s; positive pays cable out.
+        paid_out: cable paid out since t = 0, the integral of u_c, m (negative when reeled in).
         outputs: extra per-step outputs for timeseries.csv (e.g. ``aircraft_roll_rad``).
     """
 
@@ -31,6 +32,7 @@ class TowPointState:
     position: np.ndarray
     velocity: np.ndarray
     payout_speed: float
+    paid_out: float = 0.0
     outputs: dict[str, float] = field(default_factory=dict)
 
 

@@ -511,5 +511,6 @@ class JSBSimTowPoint:
             position=position,
             velocity=velocity,
             payout_speed=float(self.payout_speed_m_s(time)),
+            paid_out=float(self.payout_speed_m_s.integral(0.0, time)),
             outputs=outputs,
         )

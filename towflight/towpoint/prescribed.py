@@ -78,6 +78,7 @@ class PrescribedPath:
             position=self._position.copy(),
             velocity=self.velocity(self._time),
             payout_speed=self.payout_speed(self._time),
+            paid_out=self.payout_speed.integral(0.0, self._time),
         )
 
     # --- TowPoint protocol --------------------------------------------------------------
