@@ -83,9 +83,6 @@ def remesh_jumps(outcome, half_window=15):
             jumps.append(
                 np.max(np.abs(tension[near] - np.polyval(trend, t[near] - t[k]))) / tension[k]
             )
-            noise.append(
-                np.max(np.abs(tension[fit] - np.polyval(trend, t[fit] - t[k]))) / tension[k]
-            )
     return np.array(jumps)
 
 
