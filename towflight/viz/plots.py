@@ -186,9 +186,30 @@ def cross_track_offset(data: RunData, window: slice) -> np.ndarray:
 
 
 def _detail_window(data: RunData) -> slice:
-    """The last 40 % of the run (at least 10 levels): where the paper's figure 8 looks."""
-    start = min(int(0.6 * data.steps), max(data.steps - 10, 0))
+    """Where the paper's figure 8 looks: from just before the end of the last turn to the end.
+
+    The last turn ends at the last level where the aircraft's heading still changes (more than
+    0.1 deg/s); the window starts 5 s before it. Runs without a turn, or whose last turn ends
+    early, show their last 40 %. At least ten levels are shown.
+    """
+    attitude = data.aircraft_attitude_or_velocity()
+    heading = np.unwrap(attitude[:, 2])
+    rate = np.abs(np.gradient(heading, data.time)) if data.steps > 1 else np.zeros(1)
+    turning = np.flatnonzero(rate > np.radians(0.1))
+    start = int(0.6 * data.steps)
+    if turning.size and turning[-1] < data.steps - 10:
+        end_of_turn = data.time[turning[-1]]
+        start = int(np.searchsorted(data.time, end_of_turn - 5.0))
+    start = min(start, max(data.steps - 10, 0))
     return slice(start, data.steps)
+
+
+def _grouped_formatter(values: np.ndarray) -> FuncFormatter:
+    """Thousands separators, with as many decimals as the span of the values needs."""
+    finite = values[np.isfinite(values)]
+    span = float(finite.max() - finite.min()) if finite.size else 1.0
+    decimals = 0 if span >= 50 else 1 if span >= 5 else 2 if span >= 0.5 else 3
+    return FuncFormatter(lambda value, _pos: f"{value:,.{decimals}f}")
 
 
 def _detail_figure(data: RunData, path: Path) -> Path:
@@ -201,8 +222,8 @@ def _detail_figure(data: RunData, path: Path) -> Path:
     top.invert_yaxis()
     top.set_xlabel("x (m)")
     top.set_ylabel("y, right (m)  ↓")
-    top.xaxis.set_major_formatter(_THOUSANDS)
-    top.yaxis.set_major_formatter(_THOUSANDS)
+    top.xaxis.set_major_formatter(_grouped_formatter(np.concatenate([ax, bx])))
+    top.yaxis.set_major_formatter(_grouped_formatter(np.concatenate([ay, by])))
     top.set_title(
         f"Path from t = {data.time[window][0]:.0f} s to {data.time[-1]:.0f} s "
         "(axes not to the same scale, to show the swing)",

@@ -370,9 +370,9 @@ def write_run_data(
 class LiveRecording:
     """Observer writing a recording while the simulation runs (``__call__`` once per level).
 
-    Step records are kept (copies of their arrays) and logged in columns every
-    ``flush_every`` levels and at ``close()``, which keeps the per-step cost to copying a few
-    small arrays; a failed run still leaves the levels flushed so far in the file.
+    Step records are kept and logged in columns every ``flush_every`` levels and at
+    ``close()``: per step this costs a list append, plus a share of one flush (a few ms for
+    hundreds of levels); a failed run still leaves the levels flushed so far in the file.
 
     The cable colour scale must be fixed before the first flush: pass ``tension_range`` (N), or
     it is taken from the first level (``tension_range_from_first``).
@@ -401,27 +401,9 @@ class LiveRecording:
     def __call__(self, record: StepRecord) -> None:
         """Keep one time level; log the kept ones when ``flush_every`` have gathered."""
         started = time.perf_counter()
-        # The loop may reuse its arrays for the next step: keep copies, not references.
-        self._pending.append(
-            StepRecord(
-                time=float(record.time),
-                arc_length=np.array(record.arc_length, dtype=float),
-                position=np.array(record.position, dtype=float),
-                tension=np.array(record.tension, dtype=float),
-                azimuth=record.azimuth,
-                depression=record.depression,
-                velocity_tnb=record.velocity_tnb,
-                velocity=record.velocity,
-                cable_length=float(record.cable_length),
-                body_position=np.array(record.body_position, dtype=float),
-                aircraft_position=np.array(record.aircraft_position, dtype=float),
-                aircraft_velocity=np.array(record.aircraft_velocity, dtype=float),
-                payout_speed=float(record.payout_speed),
-                iterations=int(record.iterations),
-                body_outputs=dict(record.body_outputs),
-                aircraft_outputs=dict(record.aircraft_outputs),
-            )
-        )
+        # Kept by reference: StepRecord is frozen and the loop builds fresh arrays for every
+        # level (it keeps the records itself), so nothing here changes after the call.
+        self._pending.append(record)
         if len(self._pending) >= self.flush_every:
             self.flush()
         self.time_spent_s += time.perf_counter() - started

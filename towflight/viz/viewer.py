@@ -355,6 +355,10 @@ class _ViewerApp:
             self.time_readout = gui.add_markdown("t = 0.0 s")
         with gui.add_folder("Camera"):
             self.follow = gui.add_dropdown("Follow", ("body", "aircraft"), initial_value="body")
+            self.view = gui.add_dropdown(
+                "View", ("close-up", "whole cable"), initial_value="close-up"
+            )
+            self.view.on_update(lambda _: self._on_follow())
             self.follow.on_update(lambda _: self._on_follow())
             self.marker_scale = gui.add_slider(
                 "Enlarge body, aircraft",
@@ -459,18 +463,34 @@ class _ViewerApp:
             self._place_camera(client)
 
     def _place_camera(self, client: viser.ClientHandle | None) -> None:
-        """Put a client's camera behind and to the left of the followed object, looking at it."""
+        """Aim a client's camera: close on the followed object, or at the whole cable.
+
+        Close-up: behind and to the left of the followed object. Whole cable: from the left of
+        the cable's middle, far enough to see body and aircraft together. Both look at points
+        near the scene origin, which is the followed object.
+        """
         if client is None:
             return
-        distance = 9.0 if self.follow.value == "body" else 60.0
-        # Order matters: viser moves look_at along with a new position, so set it last.
+        target = np.zeros(3)
+        if self.view.value == "whole cable" and self.shown_index >= 0:
+            with self.history.lock:
+                k = self.shown_index
+                aircraft, body = self.history.aircraft[k], self.history.body[k]
+            origin = aircraft if self.follow.value == "aircraft" else body
+            target = 0.5 * (aircraft + body) - origin
+            span = float(np.linalg.norm(aircraft - body))
+            eye = target + np.array([-0.25, 1.1, 0.3]) * max(span, 10.0)
+        else:
+            distance = 9.0 if self.follow.value == "body" else 60.0
+            eye = np.array([-0.6, 1.0, 0.35]) * distance
         # Far enough for the trails, near enough for the body; the ratio stays moderate so the
         # depth buffer keeps its precision.
         client.camera.far = 30_000.0
         client.camera.near = 0.2
         client.camera.up_direction = (0.0, 0.0, 1.0)
-        client.camera.position = (-0.6 * distance, 1.0 * distance, 0.35 * distance)
-        client.camera.look_at = (0.0, 0.0, 0.0)
+        # Order matters: viser moves look_at along with a new position, so set it last.
+        client.camera.position = tuple(eye)
+        client.camera.look_at = tuple(target)
 
     def _on_connect(self, client: viser.ClientHandle) -> None:
         self._place_camera(client)
