@@ -27,7 +27,6 @@ TURN_RATE = 0.0748  # rad/s: radius 150 / 0.0748 = 2005 m, bank atan(w V / g) = 
 # a steady level-tow cable force of the 1 kN class: aft and down (the cable hangs behind)
 TOW_FORCE = np.array([-900.0, 0.0, 450.0])
 # WGS84 meridian radius of curvature at the equator (the default start point)
-MERIDIAN_RADIUS = 6378137.0 * (1 - 6.69437999014e-3)
 
 
 def _fly(tow_point: JSBSimTowPoint, duration: float, step: float = 0.1, force=TOW_FORCE):
@@ -146,11 +145,13 @@ def test_straight_tow_from_a_trimmed_start_stays_steady() -> None:
     assert np.max(np.abs(positions[:, 1])) < 0.1
     # along track: 9 km in 60 s
     assert positions[-1, 0] == pytest.approx(SPEED * 60.0, abs=0.5)
-    # the tow point stays at constant height over a curved earth, so in the start's tangent
-    # frame it sinks by x^2 / (2 (M + h)) = 6.39 m; the tail also rises by 7.24 m x 1.4 mrad =
-    # 1 cm as the aircraft pitches with the local horizontal: 3 cm covers both
-    x = positions[:, 0]
-    np.testing.assert_allclose(positions[:, 2], x**2 / (2 * (MERIDIAN_RADIUS + 3000.0)), atol=0.03)
+    # flat earth, as the cable model assumes: the fixed frame's z is the altitude change, so
+    # the tow point of a level flight stays at z = 0 (in the start's tangent plane it would
+    # sink by x^2 / (2 (M + h)) = 6.39 m); the autopilot holds altitude to millimetres
+    assert np.max(np.abs(positions[:, 2])) < 0.03
+    # the vertical velocity is the altitude rate too: no 0.2 m/s curvature drift at 9 km
+    velocities = np.array([s.velocity for s in states])
+    assert np.max(np.abs(velocities[:, 2])) < 0.01
 
 
 def test_level_turn_radius_and_bank() -> None:

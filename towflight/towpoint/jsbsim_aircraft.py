@@ -15,8 +15,11 @@ point's position and velocity in the fixed frame.
 
 Choices made here:
 - Fixed frame: the local NED axes at the start point (the start heading is north, so x is the
-  initial heading), origin at the tow point at t = 0. Positions are ECEF offsets rotated into
-  those axes (``jsbsim_units.FixedFrame``), so the earth's curvature is handled exactly.
+  initial heading), origin at the tow point at t = 0, on a flat earth as the cable model
+  assumes: x, y are the point's ECEF offset rotated into the start's axes
+  (``jsbsim_units.FixedFrame``), z is minus its altitude change, the velocity and the cable
+  force are in the local NED axes. (In the start's tangent plane a level flight would sink by
+  x^2 / 2R, 6.4 m after 9 km, while gravity in the cable model stays along +z.)
 - Start: straight flight at the climb angle of ``climb_rate_m_s(0)``, trimmed by JSBSim's full
   trim with the steady cable force applied. A non-zero turn rate at t = 0 is flown from the
   trimmed straight start on (a roll-in), as ``initial_velocity`` is along +x.
@@ -248,6 +251,7 @@ class JSBSimTowPoint:
         self.trim_report: dict[str, float] = {}
         self._steps = 0
         self._force_fixed = np.zeros(3)
+        self._origin_altitude_m = 0.0
 
     # ----------------------------------------------------------------- loading
     def _find_model(self) -> str:
@@ -377,6 +381,9 @@ class JSBSimTowPoint:
         lon0 = f["position/long-gc-rad"]
         origin = self._tow_point_ecef_m(lat0, lon0)
         self.frame = units.FixedFrame(origin, lat0, lon0)
+        r_body, body_to_ecef = self._tow_offset_and_body_to_ecef(lat0, lon0)
+        offset_ned = units.ecef_to_ned_matrix(lat0, lon0) @ body_to_ecef @ r_body
+        self._origin_altitude_m = f["position/h-sl-meters"] - offset_ned[2]
         self.trim_controls = ControlCommands(
             throttle=f["fcs/throttle-cmd-norm"],
             elevator=f["fcs/elevator-cmd-norm"],
@@ -407,13 +414,11 @@ class JSBSimTowPoint:
         if self.autopilot is None or self.frame is None:
             raise RuntimeError("call start() before advance()")
         f = self.fdm
-        # the force is held constant in the fixed frame; JSBSim's LOCAL frame is the local NED
-        # at the aircraft, rotated once per cable step (it turns by 1 mrad per 6.4 km flown)
+        # flat earth, as the cable model assumes (gravity along +z everywhere): the fixed
+        # frame's axes are the local NED axes wherever the aircraft is, so the force goes to
+        # JSBSim's LOCAL frame unrotated
         force = np.asarray(tow_force, dtype=float)
-        local = self.frame.vector_to_local_ned(
-            force, f["position/lat-geod-rad"], f["position/long-gc-rad"]
-        )
-        self._write_force(force, local)
+        self._write_force(force, force)
         target_steps = round(time / self.dt)
         if target_steps < self._steps:
             raise ValueError(
@@ -480,21 +485,29 @@ class JSBSimTowPoint:
         f = self.fdm
         lat, lon = f["position/lat-geod-rad"], f["position/long-gc-rad"]
         r_body, body_to_ecef = self._tow_offset_and_body_to_ecef(lat, lon)
+        body_to_ned = units.ecef_to_ned_matrix(lat, lon) @ body_to_ecef
         cg = units.METRES_PER_FOOT * np.array(
             [f["position/ecef-x-ft"], f["position/ecef-y-ft"], f["position/ecef-z-ft"]]
         )
-        # velocity relative to the earth: CG velocity (ECEF) plus omega x r, with omega the body
-        # rates relative to the earth (JSBSim's p, q, r)
+        offset_ned = body_to_ned @ r_body
+        assert self.frame is not None
+        # Flat earth, as the cable model assumes: the horizontal position is the start's NED
+        # projection of the point, the vertical is its altitude change (a level flight stays at
+        # z = const instead of sinking by x^2 / 2R below the start's tangent plane), and the
+        # velocity is taken in the local NED axes: the earth's curvature over a run (a few
+        # tenths of a degree of the vertical) is below what the cable model resolves.
+        position = self.frame.position_from_ecef(cg + body_to_ecef @ r_body)
+        altitude = f["position/h-sl-meters"] - offset_ned[2]
+        position[2] = self._origin_altitude_m - altitude
+        # velocity relative to the earth: CG velocity (local NED) plus omega x r, with omega
+        # the body rates relative to the earth (JSBSim's p, q, r)
         v_cg = units.METRES_PER_FOOT * np.array(
-            [f["velocities/ecef-x-fps"], f["velocities/ecef-y-fps"], f["velocities/ecef-z-fps"]]
+            [f["velocities/v-north-fps"], f["velocities/v-east-fps"], f["velocities/v-down-fps"]]
         )
         omega = np.array(
             [f["velocities/p-rad_sec"], f["velocities/q-rad_sec"], f["velocities/r-rad_sec"]]
         )
-        v_tow = v_cg + body_to_ecef @ np.cross(omega, r_body)
-        assert self.frame is not None
-        position = self.frame.position_from_ecef(cg + body_to_ecef @ r_body)
-        velocity = self.frame.vector_from_ecef(v_tow)
+        velocity = v_cg + body_to_ned @ np.cross(omega, r_body)
         force = self._force_fixed
         outputs = {
             "aircraft_roll_rad": f["attitude/phi-rad"],
