@@ -7,6 +7,7 @@ from typing import Any
 import numpy as np
 
 from towflight import scenario as scenario_io
+from towflight.atmosphere import isa_density
 from towflight.body.base import TowedBody
 from towflight.body.drogue import Drogue
 from towflight.body.module import ModuleBody, ModuleParameters
@@ -15,15 +16,21 @@ from towflight.cable.properties import CableProperties
 from towflight.environment import Environment
 from towflight.errors import ScenarioError
 from towflight.numerics.broyden import SolverOptions
+from towflight.results import load_timeseries
+from towflight.schedule import Schedule
 from towflight.simulation import Simulation
 from towflight.towpoint.base import TowPoint
 from towflight.towpoint.prescribed import PrescribedPath
+from towflight.towpoint.replay import ReplayPath
 
 
 def environment(sc: dict[str, Any]) -> Environment:
     env = sc["environment"]
+    density = env["air_density_kg_m3"]
+    if env["atmosphere"] == "isa":
+        density = isa_density(sc["tow"]["altitude_m"])
     return Environment(
-        air_density=env["air_density_kg_m3"],
+        air_density=density,
         gravity=env["gravity_m_s2"],
         wind=np.array(env["wind_m_s"], dtype=float),
     )
@@ -61,7 +68,39 @@ def tow_point(sc: dict[str, Any]) -> TowPoint:
             climb_rate=scenario_io.schedule(tow["climb_rate_m_s"]),
             payout_speed=scenario_io.schedule(tow["payout_speed_m_s"]),
         )
+    payout = scenario_io.schedule(tow["payout_speed_m_s"])
+    if tow["mode"] == "replay":
+        return replay_path(tow["replay_file"], payout)
+    if tow["mode"] == "jsbsim":
+        # imported here: JSBSim is needed only in this mode
+        from towflight.towpoint.jsbsim_aircraft import JSBSimTowPoint
+
+        return JSBSimTowPoint(
+            tow["aircraft"],
+            tow_point_body_m=tow["tow_point_m"] or None,
+            altitude_m=tow["altitude_m"],
+            speed_m_s=scenario_io.schedule(tow["speed_m_s"]),
+            turn_rate_rad_s=scenario_io.schedule(tow["turn_rate_rad_s"]),
+            climb_rate_m_s=scenario_io.schedule(tow["climb_rate_m_s"]),
+            payout_speed_m_s=payout,
+            dt=tow["jsbsim_dt_s"],
+        )
     raise ScenarioError(f"[tow] mode: {tow['mode']!r} has no builder")
+
+
+def replay_path(path: str, payout: Schedule) -> ReplayPath:
+    """The tow point of a recorded run (its timeseries.csv)."""
+    try:
+        columns = load_timeseries(path)
+    except (OSError, ValueError) as exc:
+        raise ScenarioError(f"[tow] replay_file {path!r}: cannot be read ({exc})") from None
+    needed = [f"aircraft_{c}_m" for c in "xyz"] + [f"aircraft_v{c}_m_s" for c in "xyz"]
+    missing = [c for c in ["time_s", *needed] if c not in columns]
+    if missing:
+        raise ScenarioError(f"[tow] replay_file {path!r}: no column {', '.join(missing)}")
+    position = np.column_stack([columns[f"aircraft_{c}_m"] for c in "xyz"])
+    velocity = np.column_stack([columns[f"aircraft_v{c}_m_s"] for c in "xyz"])
+    return ReplayPath(columns["time_s"], position, velocity, payout)
 
 
 def check_cable_length(sc: dict[str, Any], mesh: GradedMesh) -> None:

@@ -149,7 +149,13 @@ def write_run(
     (out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
 
 
-def load_timeseries(results_dir: Path | str) -> dict[str, np.ndarray]:
-    """timeseries.csv as a dict of columns (``pandas.read_csv`` reads it just as well)."""
-    table = np.genfromtxt(Path(results_dir) / "timeseries.csv", delimiter=",", names=True)
+def load_timeseries(path: Path | str) -> dict[str, np.ndarray]:
+    """timeseries.csv (of a results folder, or the file itself) as a dict of columns.
+
+    ``pandas.read_csv`` reads the file just as well.
+    """
+    path = Path(path)
+    if path.is_dir():
+        path = path / "timeseries.csv"
+    table = np.genfromtxt(path, delimiter=",", names=True)
     return {name: np.atleast_1d(table[name]) for name in table.dtype.names}

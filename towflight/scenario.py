@@ -74,6 +74,13 @@ SECTIONS: dict[str, dict[str, Field]] = {
         "air_density_kg_m3": Field("number", 1.22, "air density rho, kg/m^3", non_negative),
         "gravity_m_s2": Field("number", 9.81, "gravitational acceleration g, m/s^2", non_negative),
         "wind_m_s": Field("vector", [0.0, 0.0, 0.0], "uniform wind (x, y, z), m/s, fixed frame"),
+        "atmosphere": Field(
+            "string",
+            "uniform",
+            "uniform: the cable and body see air_density_kg_m3; isa: the standard atmosphere "
+            "at tow.altitude_m (the JSBSim aircraft always flies in the standard atmosphere)",
+            choices=("uniform", "isa"),
+        ),
     },
     "cable": {
         "length_m": Field("number", 500.0, "unstretched length L at t = 0, m", positive),
@@ -105,11 +112,44 @@ SECTIONS: dict[str, dict[str, Field]] = {
         ),
     },
     "tow": {
-        "mode": Field("string", "prescribed", "tow point driver", choices=("prescribed",)),
+        "mode": Field(
+            "string",
+            "prescribed",
+            "tow point driver: prescribed (the paper: the schedules are the path), jsbsim "
+            "(JSBSim flies the schedules and feels the cable), replay (a recorded path)",
+            choices=("prescribed", "jsbsim", "replay"),
+        ),
         "speed_m_s": Field("schedule", 150.0, "flight-path speed of the tow point, m/s"),
         "turn_rate_rad_s": Field("schedule", 0.0, "turn rate, rad/s (positive turns right)"),
         "climb_rate_m_s": Field("schedule", 0.0, "climb rate, m/s (positive climbs)"),
         "payout_speed_m_s": Field("schedule", 0.0, "winch speed u_c, m/s (positive pays out)"),
+        "aircraft": Field(
+            "string",
+            "learjet35",
+            "jsbsim mode: the aircraft, learjet35 (aircraft/) or one bundled with jsbsim, e.g. "
+            "global5000",
+        ),
+        "altitude_m": Field(
+            "number",
+            3000.0,
+            "jsbsim mode: start altitude above sea level, m",
+            between(0.0, 15000.0),
+        ),
+        "tow_point_m": Field(
+            "vector",
+            [],
+            "jsbsim mode: tow point from the aircraft's centre of gravity, body axes (x forward, "
+            "y right, z down), m; [] for the aircraft model's own",
+        ),
+        "jsbsim_dt_s": Field(
+            "number", 1.0 / 120.0, "jsbsim mode: JSBSim's own time step, s", between(1e-4, 0.05)
+        ),
+        "replay_file": Field(
+            "string",
+            "",
+            "replay mode: a timeseries.csv with time_s, aircraft_{x,y,z}_m and "
+            "aircraft_v{x,y,z}_m_s (e.g. of a jsbsim run); relative to the scenario file",
+        ),
     },
     "solver": {
         "method": Field(
@@ -256,7 +296,10 @@ def _validate_value(label: str, spec: Field, value: Any) -> Any:
                 f"{label}: {value!r} is not allowed; use one of {', '.join(spec.choices)}"
             )
     elif kind == "vector":
-        if not (isinstance(value, list) and len(value) == 3 and all(_is_number(v) for v in value)):
+        empty_allowed = spec.default == [] and value == []
+        if not empty_allowed and not (
+            isinstance(value, list) and len(value) == 3 and all(_is_number(v) for v in value)
+        ):
             raise ScenarioError(f"{label}: must be {_describe(kind)}, not {value!r}")
         value = [float(v) for v in value]
     if spec.check:
@@ -317,6 +360,9 @@ def validate(raw: Mapping[str, Any]) -> dict[str, Any]:
     check = BODY_CHECKS.get(model)
     if check is not None:
         check({k: v for k, v in resolved["body"].items() if k in BODY_MODELS[model]})
+    tow = resolved["tow"]
+    if tow["mode"] == "replay" and not tow["replay_file"]:
+        raise ScenarioError('[tow] replay_file: mode = "replay" needs the recorded timeseries.csv')
     if resolved["dt_s"] > resolved["duration_s"]:
         raise ScenarioError(
             f"dt_s ({resolved['dt_s']}) is longer than duration_s ({resolved['duration_s']})"
@@ -377,6 +423,9 @@ def load(path: str | Path, overrides: list[str] | None = None) -> dict[str, Any]
         raise ScenarioError(f"{path}: {exc}") from None
     if not scenario["name"]:
         scenario["name"] = path.stem
+    replay = scenario["tow"]["replay_file"]
+    if replay and not Path(replay).is_absolute():
+        scenario["tow"]["replay_file"] = str((path.parent / replay).resolve())
     return scenario
 
 

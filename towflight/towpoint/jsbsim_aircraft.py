@@ -512,7 +512,8 @@ class JSBSimTowPoint:
         outputs = {
             "aircraft_roll_rad": f["attitude/phi-rad"],
             "aircraft_pitch_rad": f["attitude/theta-rad"],
-            "aircraft_yaw_rad": f["attitude/psi-rad"],
+            # heading in (-pi, pi], continuous through the start's heading (north)
+            "aircraft_yaw_rad": math.remainder(f["attitude/psi-rad"], 2.0 * math.pi),
             "aircraft_airspeed_m_s": f["velocities/vt-fps"] * units.METRES_PER_FOOT,
             "aircraft_throttle": f["fcs/throttle-cmd-norm"],
             "tow_force_x_N": float(force[0]),

@@ -56,6 +56,19 @@ def euler_to_quaternion_wxyz(roll: np.ndarray, pitch: np.ndarray, yaw: np.ndarra
     The sequence is the paper's (and Etkin's): yaw psi about z, then pitch about the new y, then
     roll about the new x, i.e. q = q_z(yaw) q_y(pitch) q_x(roll).
     """
+    if isinstance(roll, float) and isinstance(pitch, float) and isinstance(yaw, float):
+        # One attitude (the live viewer, once per step): plain math is ten times faster.
+        cr, sr = math.cos(0.5 * roll), math.sin(0.5 * roll)
+        cp, sp = math.cos(0.5 * pitch), math.sin(0.5 * pitch)
+        cy, sy = math.cos(0.5 * yaw), math.sin(0.5 * yaw)
+        return np.array(
+            [
+                cy * cp * cr + sy * sp * sr,
+                cy * cp * sr - sy * sp * cr,
+                cy * sp * cr + sy * cp * sr,
+                sy * cp * cr - cy * sp * sr,
+            ]
+        )
     roll, pitch, yaw = (np.asarray(a, dtype=float) * 0.5 for a in (roll, pitch, yaw))
     cr, sr = np.cos(roll), np.sin(roll)
     cp, sp = np.cos(pitch), np.sin(pitch)

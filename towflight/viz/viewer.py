@@ -14,6 +14,7 @@ Display axes are those of frames.py: x forward, y left, z up.
 
 from __future__ import annotations
 
+import math
 import sys
 import threading
 import time
@@ -175,8 +176,53 @@ class _History:
             self.time.extend(data.time.tolist())
 
     def append_record(self, record: StepRecord) -> None:
-        """Append one live time level."""
-        self.extend(RunData.from_records([record]))
+        """Append one live time level.
+
+        A per-record fast path (the loop waits for it): a handful of small array operations,
+        no intermediate RunData.
+        """
+        if not self.time:
+            self.extend(RunData.from_records([record]))  # the first level sets the layout
+            return
+        body_angles = _angles(record.body_outputs, "body")
+        aircraft_angles = _angles(record.aircraft_outputs, "aircraft")
+        if aircraft_angles is None:
+            vx, vy, vz = (float(c) for c in record.aircraft_velocity)
+            # attitude_from_velocity for one vector, in plain math (this runs every step)
+            aircraft_angles = (0.0, math.atan2(-vz, math.hypot(vx, vy)), math.atan2(vy, vx))
+        aircraft_wxyz = attitude_to_display_wxyz(*aircraft_angles)
+        body_wxyz = None if body_angles is None else attitude_to_display_wxyz(*body_angles)
+        cable = to_display(record.position)
+        with self.lock:
+            k = len(self.time)
+            self._grow(k + 1)
+            self.aircraft[k] = to_display(record.aircraft_position)
+            self.body[k] = to_display(record.body_position)
+            self.aircraft_wxyz[k] = aircraft_wxyz
+            if self.body_wxyz is not None and body_wxyz is not None:
+                self.body_wxyz[k] = body_wxyz
+            self.cable.append(cable)
+            self.tension.append(np.asarray(record.tension, dtype=float))
+            self.tension_aircraft_end.append(float(record.tension[-1]))
+            self.tension_body_end.append(float(record.tension[0]))
+            self.cable_length.append(float(record.cable_length))
+            if self.coupled:
+                outputs = record.aircraft_outputs
+                self.bank_deg.append(math.degrees(aircraft_angles[0]))
+                self.airspeed.append(float(_output(outputs, "aircraft", "airspeed_m_s")))
+                self.throttle.append(float(_output(outputs, "aircraft", "throttle")))
+            self.time.append(float(record.time))
+
+
+def _output(outputs: dict[str, float], prefix: str, name: str) -> float:
+    """An output by its CSV column name or without the prefix (NaN if absent)."""
+    return outputs.get(f"{prefix}_{name}", outputs.get(name, math.nan))
+
+
+def _angles(outputs: dict[str, float], prefix: str) -> tuple[float, float, float] | None:
+    """Roll, pitch, yaw from a record's outputs, or None if it has no attitude."""
+    values = [_output(outputs, prefix, f"{a}_rad") for a in ("roll", "pitch", "yaw")]
+    return None if any(math.isnan(v) for v in values) else (values[0], values[1], values[2])
 
 
 @dataclass
@@ -509,7 +555,16 @@ class _ViewerApp:
             now = time.perf_counter()
             elapsed, last = now - last, now
             count = len(self.history)
-            if count:
+            if count and not self.server.get_clients():
+                # Nobody is watching: keep the clock, skip the drawing (it competes with the
+                # solver for the interpreter); the first client to connect gets a full draw.
+                if self.playing and not self.live:
+                    speed = self.speed if self.speed is not None else 1.0
+                    self.cursor_time = min(
+                        self.cursor_time + elapsed * speed, self.history.time[-1]
+                    )
+                self._dirty = True
+            elif count:
                 end = self.history.time[count - 1]
                 if self.live and self.playing:
                     self.cursor_time = end  # follow the solver
@@ -600,7 +655,10 @@ class LiveViewer:
     sleeps as needed so that simulated time runs at most ``speedup`` times real time (the solver
     is usually much faster than real time and the motion would be a blur). The browser's Pause
     button holds the solver until Play; while paused the time slider scrubs the history.
-    ``close()`` stops the server; ``serve_forever()`` keeps it up as a replay until Ctrl-C.
+
+    ``close()`` (the loop's end-of-run call) stops the server, unless ``keep_open``: then the
+    viewer turns into a replay of what was computed and keeps serving, and ``serve_forever()``
+    (e.g. at the end of the command) blocks until Ctrl-C. ``stop()`` always stops it.
     """
 
     def __init__(
@@ -610,8 +668,10 @@ class LiveViewer:
         speedup: float | None = 1.0,
         tension_range: tuple[float, float] | None = None,
         title: str = "towflight (live)",
+        keep_open: bool = False,
     ) -> None:
         self.host, self.port = host, port
+        self.keep_open = keep_open
         self.speedup = speedup if speedup and speedup > 0 else None
         self.tension_range = tension_range
         self.title = title
@@ -665,23 +725,36 @@ class LiveViewer:
         self._base_sim = self.history.time[-1]
         self._base_speed = self.app.speed
 
-    def serve_forever(self) -> None:
-        """After the run: keep serving (as a replay of what was computed) until Ctrl-C."""
-        if self.app is None:
+    def _finish(self) -> None:
+        """The run is over: from now on the viewer is a replay (paused, full tension plot)."""
+        if self.app is None or not self.app.live:
             return
         self.app.live = False
         self.app.playing = False
         self.app.play.label = "Play"
         self.app.plot.data = self.app._plot_data()
+
+    def serve_forever(self) -> None:
+        """After the run: keep serving (as a replay of what was computed) until Ctrl-C."""
+        if self.app is None:
+            return
+        self._finish()
         try:
             while True:
                 time.sleep(1.0)
         except KeyboardInterrupt:
             pass
         finally:
-            self.close()
+            self.stop()
 
     def close(self) -> None:
+        """End of the run: stop the server, or with ``keep_open`` switch to replay and keep it."""
+        if self.keep_open:
+            self._finish()
+        else:
+            self.stop()
+
+    def stop(self) -> None:
         """Stop the viewer and its server."""
         if self.app is not None:
             self.app.stop()
