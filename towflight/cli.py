@@ -21,6 +21,10 @@ examples:
   towflight run scenarios/level-turn.toml --out runs/turn
   towflight run scenarios/level-turn.toml --out runs/turn41 --set cable.nodes=41 --set dt_s=0.05
   towflight run scenarios/straight-tow.toml --out runs/straight --set body.drag_area_m2=0.1
+  towflight run scenarios/paper-1-circle-payout.toml --out runs/p1 --rrd runs/p1.rrd
+  towflight run scenarios/level-turn.toml --out runs/turn --live      watch it in the browser
+  towflight view runs/turn       replay a finished run in the browser
+  towflight plot runs/turn       figures (PNG) in runs/turn/figures
   towflight keys                 every scenario key, its default and meaning
 """
 
@@ -57,10 +61,57 @@ def _parser() -> argparse.ArgumentParser:
         help="override a scenario key; VALUE is read as TOML (a bare word as a string); repeatable",
     )
     run.add_argument("--quiet", action="store_true", help="no progress bar")
+    run.add_argument(
+        "--rrd",
+        type=Path,
+        metavar="FILE",
+        help="also write a rerun recording (.rrd) of the run; open it with `rerun FILE`",
+    )
+    run.add_argument(
+        "--live",
+        action="store_true",
+        help="watch the run in the browser while it computes (viser web viewer)",
+    )
+    run.add_argument(
+        "--speedup",
+        type=float,
+        default=10.0,
+        help="with --live: simulated seconds per wall-clock second (default 10; 0 = as fast "
+        "as the solver goes)",
+    )
+    _add_server_options(run)
+
+    view = commands.add_parser(
+        "view",
+        help="replay a finished run in the browser",
+        description="Serve the viser web viewer for a results folder and print its URL.",
+    )
+    view.add_argument("results", type=Path, metavar="DIR", help="results folder of a run")
+    _add_server_options(view)
+
+    plot = commands.add_parser(
+        "plot",
+        help="write figures (PNG) of a finished run",
+        description="Paths in the xy plane, tensions at both ends, the end of the path in "
+        "detail, cable length and node count, altitude and the body's attitude.",
+    )
+    plot.add_argument("results", type=Path, metavar="DIR", help="results folder of a run")
+    plot.add_argument(
+        "--out", type=Path, metavar="DIR", help="where the PNGs go (default: DIR/figures)"
+    )
 
     keys = commands.add_parser("keys", help="list every scenario key with its default")
     keys.set_defaults(command="keys")
     return parser
+
+
+def _add_server_options(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument(
+        "--host",
+        default="127.0.0.1",
+        help="address the viewer binds to (default 127.0.0.1, this machine only)",
+    )
+    parser.add_argument("--port", type=int, default=8080, help="viewer port (default 8080)")
 
 
 def _print_keys() -> None:
@@ -89,16 +140,65 @@ def _run(args: argparse.Namespace) -> int:
         sim = assemble.simulation(sc)
     except ScenarioError as exc:
         raise ScenarioError(f"{args.scenario}: {exc}") from None
-    outcome = run_scenario(sim, sc, args.out, quiet=args.quiet)
+    observers = []
+    live = None
+    if args.live:
+        from towflight.viz.viewer import LiveViewer
+
+        live = LiveViewer(
+            host=args.host,
+            port=args.port,
+            speedup=args.speedup or None,
+            title=sc["name"],
+            keep_open=True,
+        )
+        observers.append(live)
+    outcome = run_scenario(sim, sc, args.out, observers, quiet=args.quiet)
     if outcome.status == "completed":
         print(
             f"towflight: {sc['name']}: {outcome.steps} steps to t = {outcome.records[-1].time:g} s "
             f"in {outcome.wall_time:.2f} s; results in {args.out}"
         )
-        return 0
-    print(f"towflight: run failed: {outcome.message}", file=sys.stderr)
-    print(f"towflight: the {outcome.steps} steps computed are in {args.out}", file=sys.stderr)
-    return 1
+    else:
+        print(f"towflight: run failed: {outcome.message}", file=sys.stderr)
+        print(f"towflight: the {outcome.steps} steps computed are in {args.out}", file=sys.stderr)
+    if args.rrd and outcome.records:
+        from towflight.viz.rerun_log import write_recording
+
+        args.rrd.parent.mkdir(parents=True, exist_ok=True)
+        write_recording(args.out, args.rrd)
+        print(f"towflight: rerun recording in {args.rrd}")
+    if live is not None:
+        print("towflight: the viewer keeps serving the run; Ctrl-C to stop")
+        live.serve_forever()
+    return 0 if outcome.status == "completed" else 1
+
+
+def _view(args: argparse.Namespace) -> int:
+    from towflight.viz.viewer import serve_replay
+
+    _check_results(args.results)
+    serve_replay(args.results, host=args.host, port=args.port, block=True)
+    return 0
+
+
+def _plot(args: argparse.Namespace) -> int:
+    from towflight.viz.plots import write_figures
+
+    _check_results(args.results)
+    out = args.out or args.results / "figures"
+    for path in write_figures(args.results, out):
+        print(path)
+    return 0
+
+
+def _check_results(results: Path) -> None:
+    missing = [n for n in ("timeseries.csv", "cable.npz") if not (results / n).is_file()]
+    if missing:
+        raise TowflightError(
+            f"{results}: not a results folder (no {', '.join(missing)}); "
+            "make one with `towflight run SCENARIO --out DIR`"
+        )
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -113,6 +213,10 @@ def main(argv: list[str] | None = None) -> int:
             return 0
         if args.command == "run":
             return _run(args)
+        if args.command == "view":
+            return _view(args)
+        if args.command == "plot":
+            return _plot(args)
     except TowflightError as exc:
         print(f"towflight: error: {exc}", file=sys.stderr)
         return 2
