@@ -63,9 +63,10 @@ def test_replay_draws_the_chosen_time(results_dir: Path) -> None:
 def test_live_viewer_takes_records_at_the_chosen_pace(synthetic_records, speedup) -> None:
     port = free_port()
     live = LiveViewer(port=port, speedup=speedup)
-    started = time.perf_counter()
     try:
-        for record in synthetic_records:
+        live(synthetic_records[0])  # starts the server (not part of the pacing)
+        started = time.perf_counter()
+        for record in synthetic_records[1:]:
             live(record)
         elapsed = time.perf_counter() - started
         status, _ = get(f"http://127.0.0.1:{port}/")
@@ -73,9 +74,26 @@ def test_live_viewer_takes_records_at_the_chosen_pace(synthetic_records, speedup
         assert len(live.history) == len(synthetic_records)
     finally:
         live.close()
+    assert live.server is None  # close() stopped it
     simulated = synthetic_records[-1].time - synthetic_records[0].time
     if speedup is None:
-        assert elapsed < simulated / 20.0  # unthrottled: far faster than the 20x case
+        # Unthrottled: 49 appends take milliseconds; a quarter of the 20x case's 0.245 s
+        # leaves room for a loaded machine.
+        assert elapsed < simulated / 20.0 / 4.0
     else:
         # 4.9 s at 20x is 0.245 s at least; the upper bound only guards against a stuck loop.
         assert simulated / speedup * 0.95 <= elapsed < simulated / speedup + 5.0
+
+
+def test_live_viewer_kept_open_becomes_a_replay(synthetic_records) -> None:
+    port = free_port()
+    live = LiveViewer(port=port, speedup=None, keep_open=True)
+    try:
+        for record in synthetic_records:
+            live(record)
+        live.close()
+        assert live.app is not None and not live.app.live and not live.app.playing
+        status, _ = get(f"http://127.0.0.1:{port}/")
+        assert status == 200
+    finally:
+        live.stop()

@@ -258,6 +258,7 @@ class _ViewerApp:
         self.shown_index = -1
         self._dirty = True
         self._stop = threading.Event()
+        self._watched = threading.Event()  # set while at least one client is connected
         self._last_plot_update = 0.0
         self._plot_length = 0
         # A reference grid a little below the lowest point of the body (display z is up), so
@@ -269,6 +270,7 @@ class _ViewerApp:
         self._build_scene()
         self._build_gui(title)
         server.on_client_connect(self._on_connect)
+        server.on_client_disconnect(self._on_disconnect)
         self._thread = threading.Thread(target=self._loop, name="towflight-viewer", daemon=True)
         self._thread.start()
 
@@ -541,6 +543,11 @@ class _ViewerApp:
     def _on_connect(self, client: viser.ClientHandle) -> None:
         self._place_camera(client)
         self._dirty = True
+        self._watched.set()
+
+    def _on_disconnect(self, _client: viser.ClientHandle) -> None:
+        if not self.server.get_clients():
+            self._watched.clear()
 
     # -- playback --------------------------------------------------------------------------
 
@@ -555,16 +562,20 @@ class _ViewerApp:
             now = time.perf_counter()
             elapsed, last = now - last, now
             count = len(self.history)
-            if count and not self.server.get_clients():
-                # Nobody is watching: keep the clock, skip the drawing (it competes with the
-                # solver for the interpreter); the first client to connect gets a full draw.
-                if self.playing and not self.live:
+            if not self.server.get_clients():
+                # Nobody is watching: keep the clock, draw nothing, and sleep until a client
+                # connects rather than waking 30 times a second. Each wake-up makes the
+                # solver's thread hand over the interpreter lock, which cost ~15 % of its
+                # speed in a live run (measured); the first client to connect gets a full draw.
+                if count and self.playing and not self.live:
                     speed = self.speed if self.speed is not None else 1.0
                     self.cursor_time = min(
                         self.cursor_time + elapsed * speed, self.history.time[-1]
                     )
                 self._dirty = True
-            elif count:
+                self._watched.wait(timeout=1.0)
+                continue
+            if count:
                 end = self.history.time[count - 1]
                 if self.live and self.playing:
                     self.cursor_time = end  # follow the solver
@@ -587,6 +598,7 @@ class _ViewerApp:
 
     def stop(self) -> None:
         self._stop.set()
+        self._watched.set()  # wake the loop so that it sees the stop
         self._thread.join(timeout=2.0)
 
 
