@@ -105,3 +105,13 @@ def test_drogue_run_has_no_optional_series(drogue_results_dir: Path) -> None:
     attitude = data.aircraft_attitude_or_velocity()
     # Heading of the synthetic right turn, from the velocity: 0.05 rad/s.
     np.testing.assert_allclose(attitude[:, 2], 0.05 * data.time, atol=1e-12)
+
+
+def test_live_scale_leaves_room_above_and_below_the_first_level() -> None:
+    from towflight.viz.frames import tension_range_from_first
+
+    first = np.linspace(2260.0, 2700.0, 31)  # the paper-3 run's first level, roughly
+    low, high = tension_range_from_first(first)
+    # Room for the retrieval's rise (~1.3x) and drop, yet not so wide that one cable is one colour.
+    assert low <= 0.6 * first.min() and high >= 1.5 * first.max()
+    assert high - low <= 3.0 * first.max()

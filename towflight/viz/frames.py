@@ -158,14 +158,17 @@ def tension_range_for(tension: np.ndarray) -> tuple[float, float]:
 def tension_range_from_first(tension: np.ndarray) -> tuple[float, float]:
     """A colour scale for a live run, where only the first time level is known.
 
-    Manoeuvres in the paper raise the tension by up to about twice its initial value (the
-    retrieval of figure 7); the scale runs from zero to a round number above 2.5 times the
-    initial maximum, so later tensions rarely clip. Pass an explicit range when it matters.
+    In the paper's manoeuvres the tension stays within about half and one and a half times its
+    initial values (the retrieval of figure 7 peaks at ~1.3 times); the scale covers 0.5 times
+    the initial minimum to 1.6 times the initial maximum, rounded, so later tensions rarely
+    clip while the cable's colours still differ along it. Pass an explicit range when it
+    matters.
     """
     finite = np.asarray(tension, dtype=float)
     finite = finite[np.isfinite(finite)]
-    top = float(finite.max()) if finite.size else 1.0
-    return 0.0, nice_ceil(2.5 * top)
+    if finite.size == 0:
+        return 0.0, 1.0
+    return tension_range_for(np.array([0.5 * finite.min(), 1.6 * finite.max()]))
 
 
 _COLOR_TABLE: np.ndarray | None = None
