@@ -1,0 +1,174 @@
+"""Run the paper's three manoeuvres and measure every behaviour the paper describes.
+
+    python benchmarks/paper_reproduction.py [--out runs/paper] [--figures docs/images/paper]
+
+Prints the numbers quoted in docs/paper-reproduction.md and writes the figures there.
+"""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+import numpy as np
+
+from towflight import assemble
+from towflight import scenario as scenario_io
+from towflight.results import load_timeseries
+from towflight.runner import run_scenario
+from towflight.viz.plots import write_figures
+
+ROOT = Path(__file__).resolve().parents[1]
+SCENARIOS = {
+    1: ROOT / "scenarios" / "paper-1-circle-payout.toml",
+    2: ROOT / "scenarios" / "paper-2-climbing-circle-payout.toml",
+    3: ROOT / "scenarios" / "paper-3-climbing-semicircle-retrieval.toml",
+}
+
+
+def at(ts: dict, column: str, time: float) -> float:
+    return float(np.interp(time, ts["time_s"], ts[column]))
+
+
+def ripple(
+    ts: dict, column: str, start: float, window: float = 10.0, average: float = 5.0
+) -> float:
+    """RMS of the signal minus its centred moving average (``average`` s wide) over
+    [start, start + window]."""
+    t, x = ts["time_s"], ts[column]
+    dt = t[1] - t[0]
+    half = int(round(average / dt / 2))
+    kernel = np.ones(2 * half + 1) / (2 * half + 1)
+    smooth = np.convolve(np.pad(x, half, mode="edge"), kernel, mode="valid")
+    mask = (t >= start) & (t <= start + window)
+    return float(np.sqrt(np.mean((x[mask] - smooth[mask]) ** 2)))
+
+
+def circle_fit(x: np.ndarray, y: np.ndarray) -> tuple[float, float, float]:
+    A = np.column_stack([2 * x, 2 * y, np.ones_like(x)])
+    cx, cy, c = np.linalg.lstsq(A, x**2 + y**2, rcond=None)[0]
+    return cx, cy, float(np.sqrt(c + cx**2 + cy**2))
+
+
+def settle_time(ts: dict, column: str, after: float, tolerance: float = 0.005) -> float:
+    """Time after ``after`` from which the signal stays within ``tolerance`` of its last value."""
+    t, x = ts["time_s"], ts[column]
+    outside = np.flatnonzero((t >= after) & (np.abs(x / x[-1] - 1) > tolerance))
+    return float(t[outside[-1]] - after) if outside.size else 0.0
+
+
+def swing_period(ts: dict, start: float) -> float:
+    """Mean period of the body's side-to-side swing about the aircraft's straight path."""
+    t = ts["time_s"]
+    mask = t >= start
+    heading = np.array([ts["aircraft_vx_m_s"][mask][-1], ts["aircraft_vy_m_s"][mask][-1]])
+    heading /= np.linalg.norm(heading)
+    normal = np.array([-heading[1], heading[0]])
+    rel = np.column_stack(
+        [
+            ts["body_x_m"][mask] - ts["aircraft_x_m"][mask],
+            ts["body_y_m"][mask] - ts["aircraft_y_m"][mask],
+        ]
+    )
+    offset = rel @ normal
+    offset = offset - offset[-1]
+    crossings = t[mask][1:][np.diff(np.sign(offset)) != 0]
+    return float(2 * np.mean(np.diff(crossings[:6]))) if crossings.size >= 3 else float("nan")
+
+
+def dominant_period(ts: dict, column: str, start: float, window: float) -> float:
+    t, x = ts["time_s"], ts[column]
+    mask = (t >= start) & (t <= start + window)
+    y = x[mask] - np.polyval(np.polyfit(t[mask], x[mask], 2), t[mask])
+    spectrum = np.abs(np.fft.rfft(y * np.hanning(y.size)))
+    freqs = np.fft.rfftfreq(y.size, t[1] - t[0])
+    k = 1 + int(np.argmax(spectrum[1:]))
+    return float(1.0 / freqs[k])
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(
+        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
+    parser.add_argument("--out", type=Path, default=ROOT / "runs" / "paper")
+    parser.add_argument("--figures", type=Path, default=ROOT / "docs" / "images" / "paper")
+    args = parser.parse_args()
+    runs = {}
+    for number, path in SCENARIOS.items():
+        sc = scenario_io.load(path)
+        out = args.out / path.stem
+        outcome = run_scenario(assemble.simulation(sc), sc, out)
+        print(
+            f"manoeuvre {number}: {outcome.status}, {outcome.steps} steps, {outcome.wall_time:.2f} s wall"
+        )
+        write_figures(out, args.figures / f"manoeuvre-{number}")
+        runs[number] = load_timeseries(out)
+
+    L, B = "tension_aircraft_end_N", "tension_body_end_N"
+    m1, m2, m3 = runs[1], runs[2], runs[3]
+    print("\n## manoeuvre 1")
+    print(
+        f"initial tensions: aircraft {at(m1, L, 0):.0f} N, body {at(m1, B, 0):.0f} N, ratio {at(m1, L, 0) / at(m1, B, 0):.3f}"
+    )
+    early = (m1["time_s"] >= 10) & (m1["time_s"] <= 25)
+    print(
+        f"payout start (10-25 s): aircraft min {m1[L][early].min():.0f} N, body min {m1[B][early].min():.0f} N"
+    )
+    for t in (30, 60, 90):
+        print(
+            f"  t = {t} s: aircraft {at(m1, L, t):.0f} N, body {at(m1, B, t):.0f} N, length {at(m1, 'cable_length_m', t):.0f} m"
+        )
+    for t in (10.0, 94.0):
+        print(
+            f"ripple after {t:g} s: aircraft {ripple(m1, L, t):.2f} N, body {ripple(m1, B, t):.2f} N"
+        )
+    rate_105 = np.gradient(m1[L], m1["time_s"])[np.searchsorted(m1["time_s"], 105.0)]
+    rate_118 = np.gradient(m1[L], m1["time_s"])[np.searchsorted(m1["time_s"], 118.0)]
+    print(f"aircraft-end tension rate at 105 s {rate_105:.1f} N/s, at 118 s {rate_118:.1f} N/s")
+    print(
+        f"settling after payout stops (within 0.5 %): aircraft {settle_time(m1, L, 120):.1f} s, body {settle_time(m1, B, 120):.1f} s"
+    )
+    print(
+        f"final: length {m1['cable_length_m'][-1]:.3f} m, nodes {int(m1['node_count'][0])} -> {int(m1['node_count'][-1])}, aircraft {m1[L][-1]:.0f} N, body {m1[B][-1]:.0f} N"
+    )
+    turn = (m1["time_s"] > 15) & (m1["time_s"] < 90)
+    cx, cy, radius = circle_fit(m1["aircraft_x_m"][turn], m1["aircraft_y_m"][turn])
+    body_radius = np.hypot(m1["body_x_m"] - cx, m1["body_y_m"] - cy)
+    print(f"aircraft circle radius {radius:.1f} m")
+    for t in (20, 30, 40, 50, 60, 70, 80, 90):
+        k = np.searchsorted(m1["time_s"], t)
+        print(
+            f"  t = {t} s: body {body_radius[k]:.1f} m from the centre (cable {m1['cable_length_m'][k]:.0f} m)"
+        )
+
+    print("\n## manoeuvre 2 against 1")
+    for column in (L, B):
+        diff = np.abs(m2[column] - m1[column]) / m1[column]
+        print(f"{column}: largest relative difference {diff.max():.4f}, mean {diff.mean():.4f}")
+    print(f"final altitude gain {-m2['aircraft_z_m'][-1]:.0f} m")
+
+    print("\n## manoeuvre 3")
+    print(f"initial: aircraft {at(m3, L, 0):.0f} N, body {at(m3, B, 0):.0f} N")
+    rise = (m3["time_s"] >= 10) & (m3["time_s"] <= 20)
+    print(
+        f"rise 10-20 s: aircraft peak {m3[L][rise].max():.0f} N, body peak {m3[B][rise].max():.0f} N"
+    )
+    print(
+        f"steady retrieval 20-30 s: aircraft {at(m3, L, 20):.0f} -> {at(m3, L, 30):.0f} N, body {at(m3, B, 20):.0f} -> {at(m3, B, 30):.0f} N"
+    )
+    print(
+        f"retrieval stop, 40-52 s: aircraft {at(m3, L, 41):.0f} / {at(m3, L, 51):.0f} N, body {at(m3, B, 41):.0f} / {at(m3, B, 51):.0f} N"
+    )
+    print(
+        f"ripple after 52 s: aircraft {ripple(m3, L, 52.0):.2f} N, body {ripple(m3, B, 52.0):.2f} N; after 10 s: aircraft {ripple(m3, L, 10.0):.2f} N"
+    )
+    print(
+        f"final: aircraft {m3[L][-1]:.0f} N, body {m3[B][-1]:.0f} N, length {m3['cable_length_m'][-1]:.3f} m, nodes {int(m3['node_count'][-1])}"
+    )
+    print(
+        f"swing period of the body after 52 s: {swing_period(m3, 53.0):.1f} s; tension oscillation period: {dominant_period(m3, L, 52.0, 15.0):.2f} s"
+    )
+
+
+if __name__ == "__main__":
+    main()
