@@ -99,13 +99,19 @@ def wxyz_to_xyzw(q: np.ndarray) -> np.ndarray:
     return np.roll(np.asarray(q, dtype=float), -1, axis=-1)
 
 
-def attitude_from_velocity(velocity: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def attitude_from_velocity(
+    velocity: np.ndarray,
+) -> tuple[np.ndarray | float, np.ndarray | float, np.ndarray | float]:
     """Roll, pitch and yaw (rad, physics frame) of something flying along ``velocity`` (..., 3).
 
     Used for the aircraft marker when the run has no aircraft attitude (prescribed path): the
     nose points along the velocity, wings level. A zero velocity gives zero angles.
     """
     v = np.asarray(velocity, dtype=float)
+    if v.shape == (3,):
+        # One vector (the live viewer, once per step): plain math is several times faster.
+        vx, vy, vz = (float(c) for c in v)
+        return 0.0, math.atan2(-vz, math.hypot(vx, vy)), math.atan2(vy, vx)
     yaw = np.arctan2(v[..., 1], v[..., 0])
     pitch = np.arctan2(-v[..., 2], np.hypot(v[..., 0], v[..., 1]))
     return np.zeros_like(yaw), pitch, yaw

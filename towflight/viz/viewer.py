@@ -32,6 +32,7 @@ from towflight.viz.frames import (
     MODULE_LENGTH_M,
     TENSION_COLORMAP,
     RunData,
+    attitude_from_velocity,
     attitude_to_display_wxyz,
     load_run,
     tension_colors,
@@ -187,9 +188,7 @@ class _History:
         body_angles = _angles(record.body_outputs, "body")
         aircraft_angles = _angles(record.aircraft_outputs, "aircraft")
         if aircraft_angles is None:
-            vx, vy, vz = (float(c) for c in record.aircraft_velocity)
-            # attitude_from_velocity for one vector, in plain math (this runs every step)
-            aircraft_angles = (0.0, math.atan2(-vz, math.hypot(vx, vy)), math.atan2(vy, vx))
+            aircraft_angles = attitude_from_velocity(record.aircraft_velocity)
         aircraft_wxyz = attitude_to_display_wxyz(*aircraft_angles)
         body_wxyz = None if body_angles is None else attitude_to_display_wxyz(*body_angles)
         cable = to_display(record.position)
