@@ -1045,6 +1045,10 @@ def _throttle_figure(
 
 
 # ------------------------------------------------------------------ staggering error
+class StaggeringRunError(TowflightError):
+    """A run of the staggering study (at dt, dt/2 or dt/4) did not complete."""
+
+
 @dataclass
 class StaggeringResult:
     """The co-simulation's staggering error, measured by refining the time step.
@@ -1182,7 +1186,7 @@ def staggering_error(
         sc["dt_s"] = step
         result = _run_mode(sc, label, out_dir, quiet)
         if result.status != "completed":
-            raise TowflightError(f"staggering study: the {label} run failed: {result.message}")
+            raise StaggeringRunError(f"staggering study: the {label} run failed: {result.message}")
         return result
 
     coupled = {k: run("jsbsim", dt / k, f"jsbsim-dt{k if k > 1 else ''}") for k in (1, 2, 4)}
