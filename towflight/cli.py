@@ -100,6 +100,33 @@ def _parser() -> argparse.ArgumentParser:
         "--out", type=Path, metavar="DIR", help="where the PNGs go (default: DIR/figures)"
     )
 
+    compare = commands.add_parser(
+        "compare",
+        help="run a scenario prescribed, coupled (JSBSim) and replayed, and compare",
+        description="Run a scenario three ways (prescribed path, JSBSim flying it with the "
+        "cable force, and the prescribed mode replaying the flown path) into DIR/prescribed, "
+        "DIR/jsbsim and DIR/replay, and write comparison.md, comparison.csv and figures into "
+        "DIR: tension ripple and peaks after each change of the turn or climb rate, path "
+        "differences, the throttle the tow costs.",
+    )
+    compare.add_argument("scenario", type=Path, help="scenario file (see scenarios/)")
+    compare.add_argument("--out", type=Path, required=True, metavar="DIR", help="results folder")
+    compare.add_argument(
+        "--set",
+        dest="overrides",
+        action="append",
+        default=[],
+        metavar="SECTION.KEY=VALUE",
+        help="override a scenario key; VALUE is read as TOML (a bare word as a string); repeatable",
+    )
+    compare.add_argument("--quiet", action="store_true", help="no progress bars")
+    compare.add_argument(
+        "--staggering",
+        action="store_true",
+        help="also measure the co-simulation's staggering error (coupled runs at dt/2 and dt/4; "
+        "about five times the cost)",
+    )
+
     keys = commands.add_parser("keys", help="list every scenario key with its default")
     keys.set_defaults(command="keys")
     return parser
@@ -201,6 +228,26 @@ def _check_results(results: Path) -> None:
         )
 
 
+def _compare(args: argparse.Namespace) -> int:
+    from towflight.compare import StaggeringRunError, compare
+
+    sc = scenario_io.load(args.scenario, args.overrides)
+    try:
+        result = compare(sc, args.out, quiet=args.quiet, staggering=args.staggering)
+    except StaggeringRunError as exc:
+        print(f"towflight: {exc}", file=sys.stderr)
+        return 1
+    except ScenarioError as exc:
+        raise ScenarioError(f"{args.scenario}: {exc}") from None
+    for mode, run in result.runs.items():
+        if run.status != "completed":
+            print(f"towflight: the {mode} run {run.status}: {run.message}", file=sys.stderr)
+    walls = ", ".join(f"{m} {r.wall_time:.2f} s" for m, r in result.runs.items())
+    print(f"towflight: {sc['name']}: compared ({walls}); results in {args.out}")
+    print(f"towflight: tables in {args.out / 'comparison.md'} and {args.out / 'comparison.csv'}")
+    return 0 if result.completed else 1
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = _parser()
     args = parser.parse_args(argv)
@@ -213,6 +260,8 @@ def main(argv: list[str] | None = None) -> int:
             return 0
         if args.command == "run":
             return _run(args)
+        if args.command == "compare":
+            return _compare(args)
         if args.command == "view":
             return _view(args)
         if args.command == "plot":
