@@ -138,10 +138,10 @@ def test_manoeuvre_1_coupled_turn_radius(tmp_path, measured):
 
     The circle is fitted to the tow point from t = 20 s (the roll-in to the 49 deg bank is
     over by then) to 40 s. The autopilot holds the commanded turn rate in the steady turn, so
-    the radius is V / Omega = 2005 m to within its speed and turn-rate errors (a fraction of
-    a per cent; measured 2041 m, 1.8 % high, as the turn rate is still settling after the
-    roll-in at 20-40 s, against 2005.5 m over 30-90 s); 5 % is the brief's tolerance, and a cable force that upset the turn (10 %
-    more drag-induced bank or speed loss) would break it.
+    the radius is V / Omega = 2005 m to within its speed and turn-rate errors: measured
+    2041 m (1.8 % high, the turn rate still settling after the roll-in at 20-40 s; 2005.5 m
+    over 30-90 s in the full run). 5 % is the brief's tolerance; a cable force that upset the
+    turn (10 % more bank or speed loss) would break it.
     """
     sc = scenario_io.load(PAPER_1, ["tow.mode=jsbsim", "duration_s=40"])
     ts = _run(sc, tmp_path / "coupled")
