@@ -7,6 +7,10 @@ Case: the paper's cable (500 m) and a drogue, 20 s straight then a level turn at
 0.0748 rad/s entered over 2 s, dt = 0.1 s. Meshes of 31, 100, 300 and 1000 nodes share the
 graded mesh map of the paper's (ratio 1.15 at 31 nodes, 1.15^(30/(n-1)) at n nodes), so
 refining shrinks every element. Target: 150 s with 31-40 nodes in under 1.5 s on one core.
+
+Coupled case: the same manoeuvre (drogue, 31 nodes) with JSBSim's learjet35 flying it and
+feeling the cable force (1/120 s JSBSim steps, 12 per cable step), against the prescribed
+path; the cost of the JSBSim flight alone (no cable) is shown for the split.
 """
 
 from __future__ import annotations
@@ -27,13 +31,28 @@ from towflight.schedule import Schedule
 from towflight.simulation import Simulation, simulate
 from towflight.towpoint.prescribed import PrescribedPath
 
+TURN = Schedule((20.0, 22.0), (0.0, 0.0748), "cosine")
 
-def straight_then_turn(nodes: int, duration: float, body_factory=None) -> dict:
+
+def jsbsim_tow_point():
+    """The learjet35 flying the benchmark's straight-then-turn (a fresh model per run)."""
+    from towflight.towpoint.jsbsim_aircraft import JSBSimTowPoint
+
+    return JSBSimTowPoint(
+        "learjet35",
+        speed_m_s=Schedule.constant(150.0),
+        turn_rate_rad_s=TURN,
+        climb_rate_m_s=Schedule.constant(0.0),
+        payout_speed_m_s=Schedule.constant(0.0),
+    )
+
+
+def straight_then_turn(nodes: int, duration: float, body_factory=None, tow=None) -> dict:
     env = Environment()
     arc = graded_arc_lengths(500.0, nodes, 1.15 ** (30.0 / (nodes - 1)))
-    tow = PrescribedPath(
+    tow = tow or PrescribedPath(
         Schedule.constant(150.0),
-        Schedule((20.0, 22.0), (0.0, 0.0748), "cosine"),
+        TURN,
         Schedule.constant(0.0),
         Schedule.constant(0.0),
     )
@@ -82,6 +101,30 @@ def main() -> None:
             return ModuleBody(ModuleParameters(time_scheme=scheme), env)
 
         show(straight_then_turn(31, duration, module))
+    coupled_case(30.0 if args.quick else 150.0, header)
+
+
+def coupled_case(duration: float, header: tuple[str, ...]) -> None:
+    """The coupled (JSBSim) tow point against the prescribed one, drogue, 31 nodes."""
+    print(f"coupled (JSBSim learjet35) against prescribed, drogue, {duration:g} s, dt = 0.1 s")
+    print("".join(f"{h:>11}" for h in header) + f"{'us/step/node':>14}")
+    prescribed = straight_then_turn(31, duration)
+    show(prescribed)
+    coupled = straight_then_turn(31, duration, tow=jsbsim_tow_point())
+    show(coupled)
+    # the JSBSim flight alone (no cable force, no cable solve): the co-simulation's own share
+    tow = jsbsim_tow_point()
+    started = time.perf_counter()
+    tow.start(np.zeros(3))
+    steps = int(round(duration / 0.1))
+    for n in range(1, steps + 1):
+        tow.advance(n * 0.1, np.zeros(3))
+    flight = time.perf_counter() - started
+    print(
+        f"coupled / prescribed wall time: {coupled['wall_s'] / prescribed['wall_s']:.2f}; "
+        f"JSBSim flight alone {flight:.3f} s ({1e3 * flight / steps:.3f} ms/step), "
+        f"cable steps {coupled['iterations'] / prescribed['iterations']:.2f}x the iterations"
+    )
 
 
 def show(r: dict) -> None:
