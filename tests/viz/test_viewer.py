@@ -7,6 +7,7 @@ import time
 import urllib.request
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from towflight.viz.viewer import LiveViewer, serve_replay
@@ -53,8 +54,17 @@ def test_replay_draws_the_chosen_time(results_dir: Path) -> None:
         # Following the body: the body is at the scene origin, the aircraft ~470 m ahead.
         assert tuple(app.handles.body.position) == (0.0, 0.0, 0.0)
         assert app.handles.aircraft.position[0] > 400.0
-        assert app.handles.cable.points.shape == (31, 2, 3)  # 32 nodes at step 40
         assert "t = 4.0 s" in app.time_readout.content
+
+        def drawn_segments() -> int:
+            points = app.handles.cable.points
+            return int(np.count_nonzero(np.linalg.norm(points[:, 1] - points[:, 0], axis=1)))
+
+        # A fixed-size segment buffer (see _cable_handle); the spare ones have zero length.
+        assert drawn_segments() == 31  # 32 nodes at step 40
+        app._draw(10)
+        assert drawn_segments() == 30  # 31 nodes at step 10
+        assert app.handles.cable.points.shape == (31, 2, 3)
     finally:
         viewer.stop()
 

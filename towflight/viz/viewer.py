@@ -51,6 +51,22 @@ SPEEDS = ("0.25", "0.5", "1", "2", "5", "10", "20", "50", "100")
 UNTHROTTLED = "max"
 
 
+def _srgb_to_linear_table() -> np.ndarray:
+    """uint8 sRGB -> uint8 linear, for the per-vertex colours of viser's line segments.
+
+    viser 1.1 takes per-vertex line colours as linear values and converts them to sRGB when
+    drawing (a single colour is taken as sRGB), which made the cable look washed out: pinkish
+    instead of the colour scale's purple (checked in headless Chromium). Sending the colours
+    linearised undoes that.
+    """
+    c = np.arange(256) / 255.0
+    linear = np.where(c <= 0.04045, c / 12.92, ((c + 0.055) / 1.055) ** 2.4)
+    return np.round(linear * 255.0).astype(np.uint8)
+
+
+_SRGB_TO_LINEAR = _srgb_to_linear_table()
+
+
 def _box_mesh(centers: np.ndarray, half_sizes: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Vertices and triangles of axis-aligned boxes, one mesh."""
     corners = np.array(
@@ -293,8 +309,10 @@ class _ViewerApp:
             fade_distance=3_000.0,
             shadow_opacity=0.0,
         )
-        cable = scene.add_line_segments("/cable", points=empty, colors=(0, 0, 0), thickness=3.0)
-        cable.thickness_units = "screen"
+        with self.history.lock:
+            widest = max((len(c) for c in self.history.cable), default=2)
+        # Live runs may add nodes (payout): leave room for some before a rebuild is needed.
+        cable = self._cable_handle(widest - 1 + (8 if self.live else 0))
         trail_aircraft = scene.add_line_segments(
             "/trails/aircraft", points=empty, colors=AIRCRAFT_RGB, thickness=2.0
         )
@@ -318,6 +336,23 @@ class _ViewerApp:
         scene.add_label("/aircraft/label", "aircraft", position=(0.0, 0.0, 4.0))
         scene.add_label("/body/label", "towed body", position=(0.0, 0.0, 0.6))
         self.handles = _Handles(cable, body, aircraft, trail_aircraft, trail_body, grid)
+
+    def _cable_handle(self, capacity: int) -> viser.LineSegmentsHandle:
+        """A cable of ``capacity`` segments (fewer are drawn by collapsing the spare ones).
+
+        viser 1.1 does not apply new per-vertex colours to line segments whose count changed
+        since they were created (the line turns grey; checked in headless Chromium), so the
+        segment count stays fixed and a node count above it gets a new object.
+        """
+        self._cable_capacity = max(int(capacity), 1)
+        handle = self.server.scene.add_line_segments(
+            f"/cable_{self._cable_capacity}",
+            points=np.zeros((self._cable_capacity, 2, 3)),
+            colors=np.zeros((self._cable_capacity, 2, 3), dtype=np.uint8),
+            thickness=3.0,
+        )
+        handle.thickness_units = "screen"
+        return handle
 
     def _trail_segments(self, points: np.ndarray, origin: np.ndarray) -> np.ndarray:
         stride = max(1, int(np.ceil(len(points) / MAX_TRAIL_POINTS)))
@@ -346,8 +381,15 @@ class _ViewerApp:
             coupled = (h.bank_deg[k], h.airspeed[k], h.throttle[k]) if h.coupled else None
         origin = aircraft if self.follow.value == "aircraft" else body
         colors = tension_colors(tension, self.tension_range)
-        segments = np.stack([nodes[:-1], nodes[1:]], axis=1) - origin
-        segment_colors = np.stack([colors[:-1], colors[1:]], axis=1)
+        if len(nodes) - 1 > self._cable_capacity:
+            self.handles.cable.remove()
+            self.handles.cable = self._cable_handle(len(nodes) - 1 + 8)
+        # Spare segments collapse onto the tow point (node -1), where they draw nothing.
+        spare = self._cable_capacity + 1 - len(nodes)
+        padded = np.concatenate([nodes, np.repeat(nodes[-1:], spare, axis=0)])
+        padded_colors = np.concatenate([colors, np.repeat(colors[-1:], spare, axis=0)])
+        segments = np.stack([padded[:-1], padded[1:]], axis=1) - origin
+        segment_colors = _SRGB_TO_LINEAR[np.stack([padded_colors[:-1], padded_colors[1:]], axis=1)]
         # The grid moves by whole cells only, so it looks fixed to the ground.
         snapped = np.round(origin[:2] / GRID_SECTION_M) * GRID_SECTION_M - origin[:2]
         with self.server.atomic():
