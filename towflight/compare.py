@@ -300,17 +300,19 @@ def _directed_path_distance(a: np.ndarray, b: np.ndarray) -> float:
 
 
 def path_to_path_distance(a: dict[str, np.ndarray], b: dict[str, np.ndarray], point: str) -> float:
-    """The largest horizontal distance between the two runs' paths of ``point`` as curves.
+    """The largest horizontal distance from run ``a``'s path of ``point`` to run ``b``'s.
 
-    The symmetric (Hausdorff) distance of the two xy polylines: how far either path ever gets
-    from the other, whenever it passes there. Unlike the distance at the same time it does not
-    count a path that is only late (a rolled-in turn flies the same circle a few seconds later).
+    Paths as curves: each point of a's xy polyline is measured to the nearest point of b's,
+    whenever b passed there. Unlike the distance at the same time it does not count a path
+    that is only late (a rolled-in turn flies the same circle a few seconds later). It is
+    directed, from a to b, because the reverse would count b's extra length at the end of a
+    late run as a difference.
     """
     xy_a = np.column_stack([a[f"{point}_x_m"], a[f"{point}_y_m"]])
     xy_b = np.column_stack([b[f"{point}_x_m"], b[f"{point}_y_m"]])
     if len(xy_a) < 2 or len(xy_b) < 2:
         return math.nan
-    return max(_directed_path_distance(xy_a, xy_b), _directed_path_distance(xy_b, xy_a))
+    return _directed_path_distance(xy_a, xy_b)
 
 
 def _max_or_nan(values: np.ndarray) -> float:
@@ -603,7 +605,8 @@ def compare(
             aircraft_path_difference_max=_max_or_nan(path_change),
         )
 
-    changes = command_changes(scenario)
+    # a change at or after the run's end has no window to measure
+    changes = [c for c in command_changes(scenario) if c.time < scenario["duration_s"]]
     rows = _rows(runs, changes, throttle)
     replay_difference = math.nan
     if runs["replay"].columns and flown:
@@ -764,8 +767,8 @@ def comparison_markdown(result: ComparisonResult) -> str:
         "",
         "Path differences from the prescribed run's tow point (aircraft) and body: the "
         "largest horizontal distance at the same time, and path to path (the largest distance "
-        "from either path to the nearest point of the other, which a path that is only late "
-        "does not count).",
+        "from a point of the run's path to the nearest point of the prescribed path, which a "
+        "path that is only late does not count).",
         "",
         "| mode | ripple RMS, N | peak T aircraft end, N | peak T body end, N | "
         "aircraft: same time, m | aircraft: path to path, m | body: same time, m | "
@@ -1034,7 +1037,7 @@ def _throttle_figure(
     throttle.set_ylabel("throttle command (0-1)")
     airspeed.set_ylabel("true airspeed, m/s")
     airspeed.set_xlabel("time t, s")
-    throttle.legend(loc="lower right")
+    throttle.legend(loc="upper right")
     throttle.set_title("What the tow costs the aircraft")
     figure.suptitle(
         f"JSBSim aircraft, towing and untowed: {result.scenario_name}",
@@ -1207,6 +1210,8 @@ def staggering_error(
     )
     ripple_change = {}
     for change in command_changes(scenario):
+        if change.time >= scenario["duration_s"]:
+            continue
         a = window_metrics(coupled[1].columns, change.time).ripple_rms
         b = window_metrics(replay.columns, change.time).ripple_rms
         ripple_change[change.time] = abs(a - b)
