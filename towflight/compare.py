@@ -12,9 +12,13 @@ and writes each as a normal results folder (``out_dir/prescribed``, ``out_dir/js
 ``out_dir/replay``). The replay feeds the cable exactly the path the coupled run fed it, so
 prescribed-vs-replay is the effect of the flown (smooth, rolled-in) path, and replay-vs-jsbsim
 is what the force feedback does to the cable beyond the path it changes (nothing but solver
-tolerance: the cable sees the aircraft only through its path). What the force feedback does to
-the aircraft itself (speed, throttle, path) is measured against a flight of the same
-manoeuvre without the tow force (``untowed``): see ``ThrottleCost``.
+tolerance: the cable sees the aircraft only through its path). What the force feedback does is
+measured against the same manoeuvre flown without the tow force (the untowed flight): to the
+aircraft (speed, throttle, path; see ``ThrottleCost``) and, through the path it changes, to the
+cable: a fourth run, ``out_dir/replay-untowed``, replays the untowed flight, so
+
+- prescribed vs replay-untowed: the effect of flying the path (roll-in, autopilot) alone;
+- replay-untowed vs jsbsim: the effect of the force feedback.
 
 It then writes into ``out_dir``:
 
@@ -57,15 +61,19 @@ from towflight.runner import run_scenario
 from towflight.schedule import Schedule
 
 MODES = ("prescribed", "jsbsim", "replay")
+#: the fourth run: the cable replaying the same manoeuvre flown without the tow force
+UNTOWED_REPLAY = "replay-untowed"
 MODE_LABELS = {
     "prescribed": "prescribed path",
     "jsbsim": "coupled (JSBSim)",
     "replay": "replay of the flown path",
+    UNTOWED_REPLAY: "replay of the untowed flight",
 }
 MODE_STYLES = {
     "prescribed": {"color": "#222222", "linestyle": "-", "linewidth": 1.3},
     "jsbsim": {"color": "#1f5fbf", "linestyle": "-", "linewidth": 1.6},
     "replay": {"color": "#e0701a", "linestyle": (0, (4, 3)), "linewidth": 1.4},
+    UNTOWED_REPLAY: {"color": "#3a9a4a", "linestyle": (0, (1, 1.5)), "linewidth": 1.4},
 }
 
 #: width of the centred moving average the ripple is measured against, s
@@ -376,8 +384,9 @@ class ThrottleCost:
 def fly_untowed(scenario: dict[str, Any]) -> tuple[dict[str, np.ndarray], float]:
     """The JSBSim flight of the scenario's schedules with no tow force.
 
-    Returns the flight as columns (time_s, aircraft_{x,y,z}_m, aircraft_airspeed_m_s,
-    aircraft_throttle) on the cable run's time grid, and the trim throttle at t = 0.
+    Returns the flight as columns (time_s, aircraft_{x,y,z}_m, aircraft_v{x,y,z}_m_s,
+    aircraft_airspeed_m_s, aircraft_throttle) on the cable run's time grid (a file of them
+    can be replayed), and the trim throttle at t = 0.
     """
     sc = copy.deepcopy(scenario)
     sc["tow"]["mode"] = "jsbsim"
@@ -393,6 +402,10 @@ def fly_untowed(scenario: dict[str, Any]) -> tuple[dict[str, np.ndarray], float]
         "time_s": np.array([s.time for s in states]),
         **{
             f"aircraft_{axis}_m": np.array([s.position[k] for s in states])
+            for k, axis in enumerate("xyz")
+        },
+        **{
+            f"aircraft_v{axis}_m_s": np.array([s.velocity[k] for s in states])
             for k, axis in enumerate("xyz")
         },
         "aircraft_airspeed_m_s": np.array([s.outputs["aircraft_airspeed_m_s"] for s in states]),
@@ -473,12 +486,16 @@ class ComparisonResult:
     Attributes:
         scenario_name: the scenario's name.
         out_dir: the folder holding the three results folders and the comparison files.
-        runs: the three runs by mode ("prescribed", "jsbsim", "replay").
+        runs: the runs by mode ("prescribed", "jsbsim", "replay" and, when the coupled run
+            flew, "replay-untowed").
         changes: the changes of the commanded turn and climb rates.
         rows: the rows of comparison.csv, in its order.
         throttle: the tow's throttle cost (None if the coupled run did not start).
         replay_tension_difference_max: largest |T_replay - T_jsbsim| at the aircraft end, N
             (the replay reproduces the coupled cable: this is solver tolerance).
+        feedback_tension_difference_max: largest |T_replay-untowed - T_jsbsim| at the
+            aircraft end, N: what the force feedback does to the tension.
+        staggering: the staggering study, if it was asked for.
         files: the files written into ``out_dir``.
     """
 
@@ -490,6 +507,7 @@ class ComparisonResult:
     throttle: ThrottleCost | None
     replay_tension_difference_max: float
     files: list[Path]
+    feedback_tension_difference_max: float = math.nan
     staggering: StaggeringResult | None = None
 
     def row(self, mode: str, change_time: float | None = None) -> ComparisonRow:
@@ -589,8 +607,14 @@ def compare(
 
     throttle: ThrottleCost | None = None
     untowed: dict[str, np.ndarray] = {}
+    files = [out_dir / "comparison.csv", out_dir / "comparison.md"]
     if flown and "aircraft_throttle" in flown:
         untowed, trim_untowed = fly_untowed(scenario)
+        files.append(out_dir / "untowed_flight.csv")
+        _write_columns(files[-1], untowed)
+        runs[UNTOWED_REPLAY] = _run_mode(
+            mode_scenario(scenario, "replay", files[-1]), UNTOWED_REPLAY, out_dir, quiet
+        )
         common = min(flown["time_s"].size, untowed["time_s"].size)
         _, path_change = horizontal_distance(flown, untowed, "aircraft")
         throttle = ThrottleCost(
@@ -608,27 +632,27 @@ def compare(
     # a change at or after the run's end has no window to measure
     changes = [c for c in command_changes(scenario) if c.time < scenario["duration_s"]]
     rows = _rows(runs, changes, throttle)
-    replay_difference = math.nan
+    replay_difference = feedback_difference = math.nan
     if runs["replay"].columns and flown:
-        _, ia, ib = np.intersect1d(
-            np.round(runs["replay"].columns["time_s"], 9),
-            np.round(flown["time_s"], 9),
-            return_indices=True,
+        replay_difference = _max_abs_difference(
+            runs["replay"].columns, flown, "tension_aircraft_end_N"
         )
-        replay_difference = _max_or_nan(
-            np.abs(
-                runs["replay"].columns["tension_aircraft_end_N"][ia]
-                - flown["tension_aircraft_end_N"][ib]
-            )
+    if UNTOWED_REPLAY in runs and runs[UNTOWED_REPLAY].columns and flown:
+        feedback_difference = _max_abs_difference(
+            runs[UNTOWED_REPLAY].columns, flown, "tension_aircraft_end_N"
         )
 
-    files = [out_dir / "comparison.csv", out_dir / "comparison.md"]
     _write_csv(files[0], rows)
-    if untowed:
-        files.append(out_dir / "untowed_flight.csv")
-        _write_columns(files[-1], untowed)
     result = ComparisonResult(
-        name, out_dir, runs, changes, rows, throttle, replay_difference, files
+        name,
+        out_dir,
+        runs,
+        changes,
+        rows,
+        throttle,
+        replay_difference,
+        files,
+        feedback_tension_difference_max=feedback_difference,
     )
     files.extend(write_figures(result, untowed))
     text = comparison_markdown(result)
@@ -647,15 +671,13 @@ def _rows(
     rows: list[ComparisonRow] = []
     empty = WindowMetrics(math.nan, math.nan, math.nan, math.nan, math.nan)
     for change in changes:
-        for mode in MODES:
-            run = runs[mode]
+        for mode, run in runs.items():
             metrics = window_metrics(run.columns, change.time) if run.columns else empty
             rows.append(
                 ComparisonRow("change", change.time, change.description, mode, run.status, metrics)
             )
     reference = runs["prescribed"].columns
-    for mode in MODES:
-        run = runs[mode]
+    for mode, run in runs.items():
         if not run.columns:
             rows.append(ComparisonRow("run", math.nan, "whole run", mode, run.status, empty))
             continue
@@ -716,8 +738,7 @@ def comparison_markdown(result: ComparisonResult) -> str:
         "| mode | status | steps | wall time, s | results |",
         "|---|---|---:|---:|---|",
     ]
-    for mode in MODES:
-        run = result.runs[mode]
+    for mode, run in result.runs.items():
         status = run.status if not run.message else f"{run.status}: {run.message}"
         lines.append(
             f"| {MODE_LABELS[mode]} | {status} | {run.steps} | {run.wall_time:.2f} | `{mode}/` |"
@@ -789,9 +810,18 @@ def comparison_markdown(result: ComparisonResult) -> str:
         "",
         "The replay feeds the cable the coupled run's recorded tow-point path: largest "
         "|T_replay - T_coupled| at the aircraft end "
-        f"{_fmt(result.replay_tension_difference_max, 4)} N (the cable sees the aircraft only "
+        f"{result.replay_tension_difference_max:.2g} N (the cable sees the aircraft only "
         "through its path, so this is solver tolerance).",
     ]
+    if math.isfinite(result.feedback_tension_difference_max):
+        lines += [
+            "",
+            "The replay of the untowed flight (the same schedules and autopilot, no tow force) "
+            "feeds the cable the path the aircraft would fly without the cable's pull: largest "
+            "|T_replay-untowed - T_coupled| at the aircraft end "
+            f"{_fmt(result.feedback_tension_difference_max, 2)} N, what the force feedback "
+            "does to the tension.",
+        ]
     t = result.throttle
     if t is not None:
         lines += [

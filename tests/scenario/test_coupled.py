@@ -20,6 +20,7 @@ from towflight.compare import (
     CSV_COLUMNS,
     FIGURES,
     MODES,
+    UNTOWED_REPLAY,
     centred_moving_average,
     circle_fit,
     command_changes,
@@ -202,14 +203,16 @@ SHORT_TURN = [
 
 
 def test_compare_end_to_end(tmp_path, measured, capsys):
-    """`towflight compare` on a 24 s turn: three results folders, the tables, the figures."""
+    """`towflight compare` on a 24 s turn: the results folders (the three modes and the
+    replay of the untowed flight), the tables, the figures."""
     out = tmp_path / "cmp"
     argv = ["compare", str(PAPER_1), "--out", str(out), "--quiet"]
     for item in SHORT_TURN:
         argv += ["--set", item]
     assert main(argv) == 0
     assert str(out) in capsys.readouterr().out
-    for mode in MODES:
+    all_modes = [*MODES, UNTOWED_REPLAY]
+    for mode in all_modes:
         for name in ("timeseries.csv", "cable.npz", "scenario.toml", "summary.json"):
             assert (out / mode / name).is_file(), (mode, name)
     assert 'mode = "replay"' in (out / "replay" / "scenario.toml").read_text()
@@ -217,9 +220,9 @@ def test_compare_end_to_end(tmp_path, measured, capsys):
     assert tuple(table.columns) == CSV_COLUMNS
     changes = table[table["scope"] == "change"]
     assert sorted(set(changes["change_time_s"])) == [5.0, 15.0]
-    assert len(changes) == 6 and set(changes["mode"]) == set(MODES)
+    assert len(changes) == 8 and set(changes["mode"]) == set(all_modes)
     whole = table[table["scope"] == "run"].set_index("mode")
-    assert list(whole.index) == list(MODES)
+    assert list(whole.index) == all_modes
     assert (table["status"] == "completed").all()
     assert whole.loc["prescribed", "aircraft_distance_same_time_max_m"] == 0.0
     assert whole.loc["jsbsim", "aircraft_distance_same_time_max_m"] > 10.0  # the roll-in
