@@ -1032,7 +1032,7 @@ def _paths_figure(result: ComparisonResult, runs: dict[str, ModeRun], dpi: int) 
         distance.set_xlabel("time t, s")
         distance.set_ylabel("horizontal distance from the prescribed run, m")
         distance.set_title("Distance from the prescribed paths")
-        distance.legend(loc="upper left", fontsize=8)
+        distance.legend(loc="upper right", fontsize=7.5)
     figure.suptitle(
         f"Tow point and body paths: {result.scenario_name}", fontsize=12, fontweight="bold"
     )
