@@ -127,11 +127,20 @@ def cable_arrays(records: list[StepRecord]) -> dict[str, np.ndarray]:
 
 
 def write_timeseries(path: Path, columns: dict[str, np.ndarray]) -> None:
+    """One row per time level; floats in their shortest exact form (they read back equal)."""
     names = list(columns)
-    table = np.column_stack([columns[n] for n in names]) if names else np.zeros((0, 0))
     integer_columns = {"node_count", "solver_iterations"}
-    formats = ["%d" if n in integer_columns else "%.12g" for n in names]
-    np.savetxt(path, table, delimiter=",", header=",".join(names), comments="", fmt=formats)
+    formats = [(lambda v: str(int(v))) if n in integer_columns else _exact for n in names]
+    rows = zip(*(columns[n] for n in names), strict=True)
+    with open(path, "w", encoding="utf-8") as out:
+        out.write(",".join(names) + "\n")
+        for row in rows:
+            out.write(",".join(f(v) for f, v in zip(formats, row, strict=True)) + "\n")
+
+
+def _exact(value: float) -> str:
+    # repr of a Python float is the shortest string that reads back to the same double
+    return repr(float(value))
 
 
 def write_run(

@@ -232,7 +232,7 @@ class Run:
             steps = int(round(sim.duration / sim.dt))
             x_previous = None
             for n in range(1, steps + 1):
-                t_new = n * sim.dt
+                t_new = round(n * sim.dt, 10)  # 0.3, not 0.30000000000000004
                 tow_new = sim.tow_point.advance(t_new, self.system.tension_on_aircraft(x))
                 new_length = sim.cable.length + tow_new.paid_out
                 x, remeshed = self._adapt_mesh(x, new_length, t_new)

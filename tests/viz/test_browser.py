@@ -8,7 +8,6 @@ from __future__ import annotations
 
 import io
 import re
-import shutil
 import socket
 import time
 from pathlib import Path
@@ -103,8 +102,5 @@ def test_replay_renders_plays_and_is_photographed(results_dir: Path) -> None:
             page.screenshot(path=str(shot))
             browser.close()
         assert _pixels(shot.read_bytes()).std() > 0.02
-        images = REPO / "docs" / "images"
-        images.mkdir(parents=True, exist_ok=True)
-        shutil.copyfile(shot, images / "viewer.png")
     finally:
         viewer.stop()

@@ -7,6 +7,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from towflight.schedule import Schedule
 from towflight.viz.frames import (
     RunData,
     attitude_from_velocity,
@@ -78,7 +79,7 @@ def test_tension_scale_and_colours() -> None:
 def test_run_loaded_from_disk_equals_the_records(synthetic_records, results_dir: Path) -> None:
     disk = load_run(results_dir)
     memory = RunData.from_records(synthetic_records)
-    assert disk.scenario_name == "synthetic coupled swing"
+    assert disk.scenario_name == "coupled module turn"
     assert disk.is_coupled and disk.has_body_attitude
     for name in (
         "time",
@@ -103,8 +104,10 @@ def test_drogue_run_has_no_optional_series(drogue_results_dir: Path) -> None:
     data = load_run(drogue_results_dir)
     assert data.body_attitude is None and not data.is_coupled
     attitude = data.aircraft_attitude_or_velocity()
-    # Heading of the synthetic right turn, from the velocity: 0.05 rad/s.
-    np.testing.assert_allclose(attitude[:, 2], 0.05 * data.time, atol=1e-12)
+    # the heading from the velocity is the integral of the run's turn-rate schedule
+    turn = Schedule((0.5, 1.5), (0.0, 0.0748), "cosine")
+    expected = np.array([turn.integral(0.0, t) for t in data.time])
+    np.testing.assert_allclose(attitude[:, 2], expected, atol=1e-12)
 
 
 def test_live_scale_leaves_room_above_and_below_the_first_level() -> None:

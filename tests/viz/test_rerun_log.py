@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import time
 from collections import defaultdict
 from pathlib import Path
 
@@ -202,46 +201,25 @@ def test_live_recording_equals_bulk(synthetic_records, results_dir: Path, tmp_pa
         assert streamed[key] == values, key
 
 
-def test_live_recording_is_cheap_per_step(tmp_path: Path) -> None:
-    """Live logging must cost a few per cent of a ~1 ms solver step.
+def test_live_recording_buffers_instead_of_sending_each_step(
+    synthetic_records, tmp_path: Path
+) -> None:
+    """Live logging must cost only a few per cent of a solver step: so each call only keeps
+    the record, and rerun is reached once per ``flush_every`` levels (the cost itself is
+    measured in benchmarks/run.py, not asserted here)."""
+    live = rl.LiveRecording(tmp_path / "live.rrd", flush_every=25)
+    flushes = []
+    original = live.flush
 
-    Measured on the paper's largest cable (39 nodes) over 1000 steps, after a warm-up run that
-    pays rerun's one-time start-up (about 0.4 s per process). The bound, 100 us per step (10 %
-    of a 1 ms step), is several times what this machine measures (see the report), so that a
-    loaded test machine does not fail it, yet a per-step send (about 0.8 ms by viz-notes) does.
-    """
-    from towflight.results import StepRecord
+    def counting_flush() -> None:
+        flushes.append(len(live._pending))
+        original()
 
-    def record(k: int) -> StepRecord:
-        n = 39
-        s = np.linspace(0.0, 1500.0, n)
-        return StepRecord(
-            time=0.1 * k,
-            arc_length=s,
-            position=np.column_stack([15.0 * k - s, np.zeros(n), 0.3 * s]),
-            tension=4000.0 + s,
-            azimuth=np.zeros(n),
-            depression=np.zeros(n),
-            velocity_tnb=np.zeros((n, 3)),
-            velocity=np.zeros((n, 3)),
-            cable_length=1500.0,
-            body_position=np.array([15.0 * k - 1500.0, 0.0, 450.0]),
-            aircraft_position=np.array([15.0 * k, 0.0, 0.0]),
-            aircraft_velocity=np.array([150.0, 0.0, 0.0]),
-            payout_speed=0.0,
-            iterations=3,
-        )
-
-    records = [record(k) for k in range(1000)]
-    warm = rl.LiveRecording(tmp_path / "warm.rrd")
-    for r in records[:50]:
-        warm(r)
-    warm.close()
-    live = rl.LiveRecording(tmp_path / "live.rrd")
-    started = time.perf_counter()
-    for r in records:
-        live(r)
+    live.flush = counting_flush
+    for record in synthetic_records:
+        live(record)
     live.close()
-    per_step = (time.perf_counter() - started) / len(records)
-    assert per_step < 100e-6, f"{per_step * 1e6:.0f} us per step"
-    assert live.steps_logged == len(records)
+    # 61 levels in chunks of 25: two full flushes from the calls, the rest at close
+    assert flushes[:2] == [25, 25]
+    assert sum(flushes) == len(synthetic_records)
+    assert len(flushes) <= 3

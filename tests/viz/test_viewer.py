@@ -10,6 +10,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from towflight.viz.frames import load_run
 from towflight.viz.viewer import LiveViewer, serve_replay
 
 
@@ -40,7 +41,7 @@ def test_replay_serves_its_page_on_localhost(results_dir: Path, capsys) -> None:
         assert "<html" in body.lower()
         assert f"http://127.0.0.1:{port}" in capsys.readouterr().out  # the URL is printed
         assert viewer.server.get_host() == "127.0.0.1"
-        assert len(viewer.app.history) == 50
+        assert len(viewer.app.history) == load_run(results_dir).steps
     finally:
         viewer.stop()
 

@@ -61,7 +61,8 @@ class PrescribedPath:
             )
         horizontal = math.sqrt(speed * speed - climb * climb)
         psi = self.heading(time)
-        return np.array([horizontal * math.cos(psi), horizontal * math.sin(psi), -climb])
+        # 0.0 - climb, not -climb: level flight gives +0.0, not -0.0, in the results
+        return np.array([horizontal * math.cos(psi), horizontal * math.sin(psi), 0.0 - climb])
 
     def _displacement(self, t0: float, t1: float) -> np.ndarray:
         edges = [t0, *[b for b in self._breaks if t0 < b < t1], t1]

@@ -243,7 +243,10 @@ def _send_steps(
     ``previous`` is the (aircraft, body) display position at the level before ``data`` starts,
     so that trail segments join across flushes; None at the start of a run.
     """
-    times = [rr.TimeColumn(TIMELINE, duration=data.time)]
+    # whole nanoseconds, rounded: rerun truncates float seconds (4.1 s would land on
+    # 4.099999999 s, not on the level the results files hold)
+    nanoseconds = np.round(np.asarray(data.time, dtype=float) * 1e9).astype("timedelta64[ns]")
+    times = [rr.TimeColumn(TIMELINE, duration=nanoseconds)]
     counts = data.node_count.astype(int)
 
     # Cable: gather every level's valid nodes into flat arrays, partitioned by level.
