@@ -9,10 +9,9 @@
 - ``replay``: the prescribed mode driven by the coupled run's recorded tow-point path.
 
 and writes each as a normal results folder (``out_dir/prescribed``, ``out_dir/jsbsim``,
-``out_dir/replay``). The replay feeds the cable exactly the path the coupled run fed it, so
-prescribed-vs-replay is the effect of the flown (smooth, rolled-in) path, and replay-vs-jsbsim
-is what the force feedback does to the cable beyond the path it changes (nothing but solver
-tolerance: the cable sees the aircraft only through its path). What the force feedback does is
+``out_dir/replay``). The replay feeds the cable exactly the path the coupled run fed it, so it
+reproduces the coupled run to solver tolerance (the cable sees the aircraft only through its
+path): the force feedback reaches the cable only through the path it changes. What it does is
 measured against the same manoeuvre flown without the tow force (the untowed flight): to the
 aircraft (speed, throttle, path; see ``ThrottleCost``) and, through the path it changes, to the
 cable: a fourth run, ``out_dir/replay-untowed``, replays the untowed flight, so
@@ -26,8 +25,9 @@ It then writes into ``out_dir``:
   row per mode for the whole run: tension ripple, peak tensions at both ends, path differences,
   throttle;
 - ``comparison.md``: the same as tables, with the definitions;
-- ``untowed_flight.csv``: the flight without the tow force (time, position, airspeed, throttle);
-- figures (PNG): aircraft-end tension of the three modes, a zoom on each change, the paths
+- ``untowed_flight.csv``: the flight without the tow force (time, position, velocity,
+  airspeed, throttle);
+- figures (PNG): aircraft-end tension of every run, a zoom on each change, the paths
   from above with their differences, the coupled flight's throttle and airspeed.
 
 The tension ripple after a change at t_c is the RMS, over t_c <= t < t_c + 10 s, of the
@@ -35,7 +35,8 @@ aircraft-end tension minus its centred moving average: the mean of the samples w
 either side (51 samples at dt = 0.1 s). The moving average is defined only where its whole
 window lies inside the run, so near the run's ends the ripple window is cut short rather than
 biased by a lopsided average (the window actually used is reported). A centred mean removes a
-linear trend exactly, so the ripple measures oscillation, not the tension's slow change.
+linear trend exactly, so a steady ramp has no ripple; a smooth change over a few seconds (a
+flown turn exit's) still counts, which the "fast" ripple against a 1 s mean leaves out.
 
 ``staggering_error(scenario, out_dir)`` measures the error of the co-simulation's staggering
 (the tow point is advanced with the cable force of the previous step, held over the step) by
