@@ -50,7 +50,13 @@ def _parser() -> argparse.ArgumentParser:
         epilog=EXAMPLES,
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
-    run.add_argument("scenario", type=Path, help="scenario file (see scenarios/)")
+    run.add_argument(
+        "scenario",
+        type=Path,
+        nargs="?",
+        help="scenario file (see scenarios/); without it, the embedded default: the paper's "
+        "manoeuvre 1 (scenarios/paper-1-circle-payout.toml)",
+    )
     run.add_argument("--out", type=Path, required=True, metavar="DIR", help="results folder")
     run.add_argument(
         "--set",
@@ -162,11 +168,14 @@ def _run(args: argparse.Namespace) -> int:
     from towflight import assemble
     from towflight.runner import run_scenario
 
-    sc = scenario_io.load(args.scenario, args.overrides)
+    if args.scenario is None:
+        sc = scenario_io.load_default(args.overrides)
+    else:
+        sc = scenario_io.load(args.scenario, args.overrides)
     try:
         sim = assemble.simulation(sc)
     except ScenarioError as exc:
-        raise ScenarioError(f"{args.scenario}: {exc}") from None
+        raise ScenarioError(f"{args.scenario or 'the default scenario'}: {exc}") from None
     observers = []
     live = None
     if args.live:

@@ -115,3 +115,12 @@ def test_unknown_key_lists_the_allowed_ones(tmp_path):
     with pytest.raises(ScenarioError) as info:
         scenario_io.load(write(tmp_path, "[cable]\nnode = 3"))
     assert "allowed keys are: length_m, diameter_m" in str(info.value)
+
+
+def test_embedded_default_is_the_papers_manoeuvre_1_file():
+    from pathlib import Path
+
+    shipped = scenario_io.load(
+        Path(__file__).resolve().parents[2] / "scenarios" / "paper-1-circle-payout.toml"
+    )
+    assert scenario_io.load_default() == shipped
