@@ -68,7 +68,7 @@ def test_ripple_of_a_sine_on_a_ramp(period, measured):
     assert (first, last) == pytest.approx((20.0, 29.9))  # half-open: 100 samples, whole periods
 
 
-def test_ripple_window_is_cut_where_the_average_ends():
+def test_ripple_window_is_cut_where_the_average_ends(measured):
     """Near the run's end the centred mean does not exist: the ripple uses only what is left."""
     time = np.arange(0, 601) * 0.1
     signal = 3.0 * time + np.sin(time)
@@ -77,13 +77,15 @@ def test_ripple_window_is_cut_where_the_average_ends():
     assert np.isfinite(average[25:-25]).all()
     # a pure ramp has no ripple at all (the centred mean of a line is the line)
     ramp_rms, _, _ = tension_ripple(time, 5.0 + 2.0 * time, start=10.0)
-    assert ramp_rms < 1e-10
+    measured("ripple of a pure ramp, N", ramp_rms)
+    assert ramp_rms < 1e-10  # rounding of cumulative sums of values up to ~120
     _, first, last = tension_ripple(time, signal, start=54.0)
+    measured("ripple window cut at the run's end, last time used, s", last)
     assert (first, last) == pytest.approx((54.0, 57.5))
     assert all(math.isnan(v) for v in tension_ripple(time, signal, start=58.0))
 
 
-def test_changes_of_the_paper_manoeuvres():
+def test_changes_of_the_paper_manoeuvres(measured):
     """The breakpoints where the commanded turn or climb rate changes."""
     expected = {
         "paper-1-circle-payout.toml": [10.0, 94.0],
@@ -92,6 +94,7 @@ def test_changes_of_the_paper_manoeuvres():
     }
     for name, times in expected.items():
         changes = command_changes(scenario_io.load(SCENARIOS / name))
+        measured(f"changes of {name}, s", ", ".join(f"{c.time:g}" for c in changes))
         assert [c.time for c in changes] == times, name
     climbing = command_changes(scenario_io.load(SCENARIOS / "paper-2-climbing-circle-payout.toml"))
     # the turn and the climb start together: one change, ending when the climb ramp does
@@ -99,9 +102,11 @@ def test_changes_of_the_paper_manoeuvres():
     assert climbing[0].end == 11.0
 
 
-def test_circle_fit_recovers_a_known_circle():
+def test_circle_fit_recovers_a_known_circle(measured):
+    """An exact arc of 97 deg: the algebraic fit is exact for points on a circle (rounding)."""
     angle = np.linspace(0.3, 2.0, 200)
     x, y, r = circle_fit(1500.0 + 2005.0 * np.sin(angle), 2005.0 - 2005.0 * np.cos(angle))
+    measured("circle fit of an exact 2005 m arc, m", r)
     assert (x, y, r) == pytest.approx((1500.0, 2005.0, 2005.0), rel=1e-10)
 
 
