@@ -7,11 +7,15 @@ Four loops, each run once per JSBSim step (a discrete-time controller at the fli
   exactly (``Schedule.integral``); the climb-rate demand is the schedule plus a proportional
   correction towards that reference, and the climb-rate error drives the elevator through a PI
   law, with pitch-rate feedback for damping.
-- Turn-rate hold: a coordinated turn at rate w and true airspeed V needs the bank angle
-  atan(w V / g). That bank angle, plus a slow integral correction on the measured turn rate,
-  is the bank demand; the bank command follows it at a bounded roll rate (12 deg/s by
-  default), so a step in the commanded turn rate is flown as a pilot or a real autopilot would:
-  a roll-in of a few seconds, not an instantaneous bank. Bank error and roll rate -> aileron.
+- Turn-rate hold: the rate demand is the schedule; on straight legs (zero commanded rate)
+  plus a proportional correction towards a ground-track reference that integrates the
+  schedule, so that after a turn the aircraft settles on the commanded heading, the roll-in
+  and roll-out lags made up. A coordinated turn at rate w and true
+  airspeed V needs the bank angle atan(w V / g). That bank angle, plus a slow integral
+  correction on the measured turn rate, is the bank demand; the bank command follows it at a
+  bounded roll rate (12 deg/s by default), so a step in the commanded turn rate is flown as a
+  pilot or a real autopilot would: a roll-in of a few seconds, not an instantaneous bank.
+  Bank error and roll rate -> aileron.
 - Turn coordination: sideslip -> rudder, PI, so the turn stays balanced (sideslip near zero).
 
 Sign conventions are JSBSim's normalised controls as used by its bundled jets: positive elevator
@@ -55,6 +59,11 @@ class AutopilotGains:
     # a feedforward so the altitude does not sag while the integrator finds the turn's trim
     turn_compensation: float = 0.15
     turn_rate_i: float = 2.0  # rad of bank per (rad/s s) of turn-rate error
+    # straight legs: rad/s of turn-rate demand per rad of ground-track error. The track
+    # reference integrates the turn-rate schedule, so after a turn the aircraft settles on the
+    # commanded heading despite the roll-in and roll-out lags (10 s time constant, bounded)
+    track_p: float = 0.1
+    track_rate_limit_rad_s: float = 0.03
     bank_limit_rad: float = math.radians(60.0)
     roll_rate_limit_rad_s: float = math.radians(12.0)  # bound on the bank command's rate
     bank_p: float = 1.5  # aileron per rad of bank error
@@ -77,6 +86,8 @@ class FlightMeasurement:
         roll_rate_rad_s, pitch_rate_rad_s, yaw_rate_rad_s: body rates p, q and r.
         turn_rate_rad_s: rate of change of heading, positive turning right.
         sideslip_rad: beta, positive with the relative wind from the right.
+        track_rad: ground-track angle from the start's heading, positive right; None leaves
+            the heading unheld (only the turn rate is flown).
     """
 
     time: float
@@ -89,6 +100,7 @@ class FlightMeasurement:
     yaw_rate_rad_s: float
     turn_rate_rad_s: float
     sideslip_rad: float
+    track_rad: float | None = None
 
 
 @dataclass(frozen=True)
@@ -131,11 +143,20 @@ class Autopilot:
         self._aileron_integral = 0.0
         self._rudder_integral = 0.0
         self._bank_correction = 0.0
+        self.track_reference_rad = 0.0
 
-    def reset(self, time: float, altitude_m: float, trim: ControlCommands, roll_rad: float) -> None:
+    def reset(
+        self,
+        time: float,
+        altitude_m: float,
+        trim: ControlCommands,
+        roll_rad: float,
+        track_rad: float = 0.0,
+    ) -> None:
         """Start at ``time`` from a trimmed state with the trimmed controls ``trim``."""
         self._time = time
         self.altitude_reference_m = altitude_m
+        self.track_reference_rad = track_rad
         self.bank_command_rad = roll_rad
         self._throttle_integral = trim.throttle
         self._elevator_integral = trim.elevator
@@ -149,6 +170,7 @@ class Autopilot:
         dt = m.time - self._time
         self._time = m.time
         self.altitude_reference_m += self.climb_rate_m_s.integral(m.time - dt, m.time)
+        self.track_reference_rad += self.turn_rate_rad_s.integral(m.time - dt, m.time)
 
         throttle = self._speed_loop(m, dt, g)
         elevator = self._climb_loop(m, dt, g)
@@ -190,6 +212,12 @@ class Autopilot:
 
     def _roll_loop(self, m: FlightMeasurement, dt: float, g: AutopilotGains) -> float:
         commanded_rate = self.turn_rate_rad_s(m.time)
+        if m.track_rad is not None and commanded_rate == 0.0:
+            # heading hold on the straight legs only: in a turn the commanded rate is flown
+            # as such (its radius), and the lag of the roll-in is made up once straight again
+            track_error = math.remainder(self.track_reference_rad - m.track_rad, 2.0 * math.pi)
+            limit = g.track_rate_limit_rad_s
+            commanded_rate += _clip(g.track_p * track_error, -limit, limit)
         speed = max(m.airspeed_m_s, 1.0)
         coordinated_bank = math.atan(commanded_rate * speed / STANDARD_GRAVITY)
         target = _clip(

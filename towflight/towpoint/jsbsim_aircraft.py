@@ -401,7 +401,11 @@ class JSBSimTowPoint:
             self.speed_m_s, self.turn_rate_rad_s, self.climb_rate_m_s, self.gains
         )
         self.autopilot.reset(
-            0.0, f["position/h-sl-meters"], self.trim_controls, f["attitude/phi-rad"]
+            0.0,
+            f["position/h-sl-meters"],
+            self.trim_controls,
+            f["attitude/phi-rad"],
+            math.atan2(f["velocities/v-east-fps"], f["velocities/v-north-fps"]),
         )
         return self._state(0.0)
 
@@ -462,6 +466,8 @@ class JSBSimTowPoint:
             yaw_rate_rad_s=f["velocities/r-rad_sec"],
             turn_rate_rad_s=f["velocities/psidot-rad_sec"],
             sideslip_rad=f["aero/beta-rad"],
+            # the start heads north: the track angle from north is the one from the start
+            track_rad=math.atan2(f["velocities/v-east-fps"], f["velocities/v-north-fps"]),
         )
 
     def _tow_offset_and_body_to_ecef(self, lat: float, lon: float) -> tuple[np.ndarray, np.ndarray]:
