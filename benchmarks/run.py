@@ -19,6 +19,7 @@ import argparse
 import os
 import platform
 import time
+from functools import partial
 
 import numpy as np
 
@@ -102,6 +103,47 @@ def main() -> None:
 
         show(straight_then_turn(31, duration, module))
     coupled_case(30.0 if args.quick else 150.0, header)
+    kernel_costs()
+
+
+def best_of(call, repeats: int = 20) -> float:
+    """Fastest of ``repeats`` calls, microseconds (other load on the machine only adds)."""
+    times = []
+    for _ in range(repeats):
+        started = time.perf_counter()
+        call()
+        times.append(time.perf_counter() - started)
+    return 1e6 * min(times)
+
+
+def kernel_costs() -> None:
+    """The per-iteration kernels against the node count: what makes a step O(nodes)."""
+    from towflight.equilibrium import discrete_equilibrium
+    from towflight.numerics.banded import BandedLU, finite_difference_jacobian
+    from towflight.solver import StepSystem
+
+    print("kernels per call (best of 20): residual, coloured Jacobian + banded LU, LU solve")
+    print(
+        f"{'nodes':>11}{'residual us':>14}{'jacobian us':>14}{'solve us':>11}{'res. us/node':>14}"
+    )
+    env = Environment()
+    for nodes in (31, 100, 300, 1000):
+        arc = graded_arc_lengths(500.0, nodes, 1.15 ** (30.0 / (nodes - 1)))
+        system = StepSystem(CableProperties(), arc, Drogue(31.0, 0.05, env), env)
+        x = discrete_equilibrium(system, np.array([150.0, 0.0, 0.0]))
+        fun = system.step_equations(x, np.array([150.0, 1.0, 0.0]), 0.0, 0.1)
+        f0 = fun(x)
+        scales, _ = system.scales(1000.0, 150.0)
+
+        def refresh(fun=fun, x=x, f0=f0, system=system, scales=scales):
+            ab = finite_difference_jacobian(fun, x, f0, system.pattern, scales)
+            return BandedLU(ab, system.pattern.kl, system.pattern.ku)
+
+        lu = refresh()
+        residual = best_of(partial(fun, x))
+        jacobian = best_of(refresh)
+        solve = best_of(partial(lu.solve, f0))
+        print(f"{nodes:11d}{residual:14.1f}{jacobian:14.1f}{solve:11.1f}{residual / nodes:14.2f}")
 
 
 def coupled_case(duration: float, header: tuple[str, ...]) -> None:
