@@ -14,6 +14,7 @@ import numpy as np
 
 from towflight import assemble
 from towflight import scenario as scenario_io
+from towflight.compare import circle_fit, tension_ripple
 from towflight.results import load_timeseries
 from towflight.runner import run_scenario
 from towflight.viz.plots import write_figures
@@ -30,24 +31,9 @@ def at(ts: dict, column: str, time: float) -> float:
     return float(np.interp(time, ts["time_s"], ts[column]))
 
 
-def ripple(
-    ts: dict, column: str, start: float, window: float = 10.0, average: float = 5.0
-) -> float:
-    """RMS of the signal minus its centred moving average (``average`` s wide) over
-    [start, start + window]."""
-    t, x = ts["time_s"], ts[column]
-    dt = t[1] - t[0]
-    half = int(round(average / dt / 2))
-    kernel = np.ones(2 * half + 1) / (2 * half + 1)
-    smooth = np.convolve(np.pad(x, half, mode="edge"), kernel, mode="valid")
-    mask = (t >= start) & (t <= start + window)
-    return float(np.sqrt(np.mean((x[mask] - smooth[mask]) ** 2)))
-
-
-def circle_fit(x: np.ndarray, y: np.ndarray) -> tuple[float, float, float]:
-    A = np.column_stack([2 * x, 2 * y, np.ones_like(x)])
-    cx, cy, c = np.linalg.lstsq(A, x**2 + y**2, rcond=None)[0]
-    return cx, cy, float(np.sqrt(c + cx**2 + cy**2))
+def ripple(ts: dict, column: str, start: float) -> float:
+    """The comparison's ripple: RMS over 10 s of the signal minus its centred 5 s average."""
+    return tension_ripple(ts["time_s"], ts[column], start)[0]
 
 
 def settle_time(ts: dict, column: str, after: float, tolerance: float = 0.005) -> float:

@@ -57,15 +57,7 @@ def _parser() -> argparse.ArgumentParser:
         help="scenario file (see scenarios/); without it, the embedded default: the paper's "
         "manoeuvre 1 (scenarios/paper-1-circle-payout.toml)",
     )
-    run.add_argument("--out", type=Path, required=True, metavar="DIR", help="results folder")
-    run.add_argument(
-        "--set",
-        dest="overrides",
-        action="append",
-        default=[],
-        metavar="SECTION.KEY=VALUE",
-        help="override a scenario key; VALUE is read as TOML (a bare word as a string); repeatable",
-    )
+    _add_scenario_options(run)
     run.add_argument("--quiet", action="store_true", help="no progress bar")
     run.add_argument(
         "--rrd",
@@ -116,15 +108,7 @@ def _parser() -> argparse.ArgumentParser:
         "differences, the throttle the tow costs.",
     )
     compare.add_argument("scenario", type=Path, help="scenario file (see scenarios/)")
-    compare.add_argument("--out", type=Path, required=True, metavar="DIR", help="results folder")
-    compare.add_argument(
-        "--set",
-        dest="overrides",
-        action="append",
-        default=[],
-        metavar="SECTION.KEY=VALUE",
-        help="override a scenario key; VALUE is read as TOML (a bare word as a string); repeatable",
-    )
+    _add_scenario_options(compare)
     compare.add_argument("--quiet", action="store_true", help="no progress bars")
     compare.add_argument(
         "--staggering",
@@ -136,6 +120,18 @@ def _parser() -> argparse.ArgumentParser:
     keys = commands.add_parser("keys", help="list every scenario key with its default")
     keys.set_defaults(command="keys")
     return parser
+
+
+def _add_scenario_options(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--out", type=Path, required=True, metavar="DIR", help="results folder")
+    parser.add_argument(
+        "--set",
+        dest="overrides",
+        action="append",
+        default=[],
+        metavar="SECTION.KEY=VALUE",
+        help="override a scenario key; VALUE is read as TOML (a bare word as a string); repeatable",
+    )
 
 
 def _add_server_options(parser: argparse.ArgumentParser) -> None:
