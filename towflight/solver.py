@@ -28,8 +28,6 @@ from towflight.cable.properties import CableProperties
 from towflight.environment import Environment
 from towflight.numerics.banded import BandedPattern
 
-STATE_NAMES = ("tension", "azimuth", "depression", "u_t", "u_n", "u_b")
-
 
 @dataclass
 class StepSystem:

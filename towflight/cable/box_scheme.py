@@ -61,26 +61,6 @@ def prepare_cells(
     return cells
 
 
-def cell_residuals(
-    y_new: np.ndarray,
-    y_old: np.ndarray,
-    ds: np.ndarray,
-    dt: float,
-    cable: CableProperties,
-    env: Environment,
-) -> np.ndarray:
-    """Box-scheme residuals of every cell, shape (6, N-1), for node states of shape (6, N)."""
-    return prepare_cells(y_old, ds, dt, cable, env)(y_new)
-
-
-def steady_cell_residuals(
-    y: np.ndarray, ds: np.ndarray, cable: CableProperties, env: Environment
-) -> np.ndarray:
-    """The box scheme with y_t = 0: (y_{j+1} - y_j) - ds b(y_{j+1/2})."""
-    centre = 0.5 * (y[:, 1:] + y[:, :-1])
-    return (y[:, 1:] - y[:, :-1]) - ds * slope(centre, np.zeros_like(centre), cable, env)
-
-
 def node_positions(
     y: np.ndarray, ds: np.ndarray, compliance: float, aircraft_position: np.ndarray
 ) -> np.ndarray:
