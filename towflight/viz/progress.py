@@ -63,7 +63,7 @@ class Progress:
         wall = time.perf_counter() - self._started
         if wall > 0.0:
             # Only formatted when tqdm redraws (at most every min_interval_s): cheap per step.
-            self._bar.set_postfix_str(f", {now / wall:,.1f}x real time", refresh=False)
+            self._bar.set_postfix_str(f"{now / wall:,.1f}x real time", refresh=False)
         self._bar.update(advance)
 
     def close(self) -> None:
