@@ -11,6 +11,7 @@ import numpy as np
 from towflight import __version__
 from towflight.results import StepObserver, write_run
 from towflight.simulation import RunOutcome, Simulation, simulate
+from towflight.viz.progress import Progress
 
 
 def summary(outcome: RunOutcome, scenario_name: str) -> dict[str, Any]:
@@ -42,12 +43,7 @@ def run_scenario(
     """
     observers = list(observers)
     if not quiet:
-        try:
-            from towflight.viz.progress import Progress
-        except ImportError:
-            pass
-        else:
-            observers.append(Progress(sim.duration))
+        observers.append(Progress(sim.duration))
     outcome = simulate(sim, observers)
     for observer in observers:
         close = getattr(observer, "close", None)
