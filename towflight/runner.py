@@ -27,6 +27,7 @@ def summary(outcome: RunOutcome, scenario_name: str) -> dict[str, Any]:
         "jacobian_evaluations": outcome.jacobians,
         "scenario": scenario_name,
         "towflight_version": __version__,
+        **({"traceback": outcome.traceback} if outcome.traceback else {}),
     }
 
 

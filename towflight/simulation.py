@@ -11,6 +11,7 @@ keeps the records computed so far and says why.
 from __future__ import annotations
 
 import time as wallclock
+import traceback
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 
@@ -70,6 +71,7 @@ class RunOutcome:
     wall_time: float
     iterations: list[int]
     jacobians: int
+    traceback: str = ""  # of an internal error, for a bug report
 
     @property
     def steps(self) -> int:
@@ -117,6 +119,7 @@ class Run:
         self.iterations: list[int] = []
         self.jacobians = 0
         self.solver: QuasiNewtonSolver | None = None
+        self.traceback = ""
 
     def _record(self, x: np.ndarray, tow: TowPointState, iterations: int) -> StepRecord:
         system = self.system
@@ -258,6 +261,16 @@ class Run:
                 self._record(x, tow_new, stats.iterations)
         except TowflightError as exc:
             status, message = "failed", str(exc)
+        except KeyboardInterrupt:
+            reached = self.records[-1].time if self.records else 0.0
+            status, message = "failed", f"interrupted by the user at t = {reached:g} s"
+        except Exception as exc:  # a bug: keep what was computed, and say so
+            status = "failed"
+            message = (
+                f"internal error ({type(exc).__name__}: {exc}); please report it with the "
+                "scenario file and summary.json"
+            )
+            self.traceback = traceback.format_exc()
         finally:
             if self.solver is not None:
                 self.jacobians += self.solver.total_jacobians
@@ -269,6 +282,7 @@ class Run:
             wall_time=wallclock.perf_counter() - started,
             iterations=self.iterations,
             jacobians=self.jacobians,
+            traceback=self.traceback,
         )
 
 

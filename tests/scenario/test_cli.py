@@ -120,3 +120,26 @@ def test_vertical_cable_is_a_clear_failure(tmp_path):
     assert code == 1
     summary = json.loads((out / "summary.json").read_text())
     assert summary["status"] == "failed" and "vertical" in summary["message"]
+
+
+def test_an_observer_failing_part_way_still_leaves_the_results(tmp_path):
+    """A fault outside the physics (here an observer raising) ends the run as failed, with
+    the records so far written and the cause in summary.json."""
+    from towflight import assemble
+    from towflight import scenario as scenario_io
+    from towflight.runner import run_scenario
+
+    sc = scenario_io.load(SCENARIOS / "level-turn.toml", ["duration_s=5"])
+    calls = []
+
+    def observer(record):
+        calls.append(record.time)
+        if len(calls) == 11:
+            raise RuntimeError("viewer went away")
+
+    outcome = run_scenario(assemble.simulation(sc), sc, tmp_path / "r", [observer])
+    summary = json.loads((tmp_path / "r" / "summary.json").read_text())
+    assert outcome.status == "failed" and summary["status"] == "failed"
+    assert "RuntimeError: viewer went away" in summary["message"]
+    assert "Traceback" in summary["traceback"]
+    assert load_timeseries(tmp_path / "r")["time_s"].size == 11
