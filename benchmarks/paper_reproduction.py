@@ -127,6 +127,22 @@ def main() -> None:
             f"  t = {t} s: body {body_radius[k]:.1f} m from the centre (cable {m1['cable_length_m'][k]:.0f} m)"
         )
 
+    print("module drag sweep (manoeuvre 1, body.drag_coefficient):")
+    for cd in (1.3, 2.6, 5.19, 10.4):
+        sc = scenario_io.load(SCENARIOS[1], [f"body.drag_coefficient={cd}"])
+        out = args.out / f"drag-{cd}"
+        run_scenario(assemble.simulation(sc), sc, out)
+        ts = load_timeseries(out)
+        r = np.hypot(ts["body_x_m"] - cx, ts["body_y_m"] - cy)
+        picks = [np.searchsorted(ts["time_s"], t) for t in (30, 60, 90)]
+        print(
+            f"  C_D1 {cd}: T(L)/T(0) {ts[L][0] / ts[B][0]:.2f}; body radius "
+            + " / ".join(f"{r[k]:.0f}" for k in picks)
+            + " m; module-end tension "
+            + " / ".join(f"{ts[B][k]:.0f}" for k in picks)
+            + " N"
+        )
+
     print("\n## manoeuvre 2 against 1")
     for column in (L, B):
         diff = np.abs(m2[column] - m1[column]) / m1[column]
