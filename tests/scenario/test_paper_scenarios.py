@@ -80,3 +80,12 @@ def test_manoeuvre_3_full():
     last = outcome.records[-1]
     assert last.cable_length == pytest.approx(200.0, abs=1e-9)
     assert last.node_count == 25
+
+
+def test_coupled_level_turn_scenario_shortened():
+    # the shipped example of the jsbsim keys: it trims, flies into the turn and feels the ISA
+    sc, outcome = run("coupled-level-turn", 20.0)
+    assert sc["environment"]["atmosphere"] == "isa"
+    last = outcome.records[-1]
+    assert last.aircraft_outputs["aircraft_roll_rad"] > 0.5  # banked right into the turn
+    assert last.aircraft_position[1] > 0.0  # turning towards +y
