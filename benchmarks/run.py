@@ -164,9 +164,9 @@ def best_of(call, repeats: int = 20) -> float:
 
 def kernel_costs() -> None:
     """The per-iteration kernels against the node count: what makes a step O(nodes)."""
-    from towflight.equilibrium import discrete_equilibrium
     from towflight.numerics.banded import BandedLU
-    from towflight.solver import StepSystem
+    from towflight.simulation.step_system import StepSystem
+    from towflight.steady.straight import discrete_equilibrium
 
     print("kernels per call (best of 20): residual, compiled Jacobian + banded LU, LU solve")
     print(

@@ -11,16 +11,20 @@ scheme is centred:
 
 an O(dt^2) estimate, so the scheme stays second order (the error this leaves is measured by
 ``benchmarks/atmosphere_density_lag.py`` against a fixed-point pass on converged positions).
-The equilibrium start iterates density and shape to a fixed point instead.
+The equilibrium start iterates density and shape to a fixed point instead
+(``steady.straight.straight_equilibrium``).
 """
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 
 from towflight.cable.box_scheme import node_positions, node_velocities
-from towflight.equilibrium import discrete_equilibrium
-from towflight.solver import StepSystem
+
+if TYPE_CHECKING:
+    from towflight.simulation.step_system import StepSystem
 
 
 def node_depths(
@@ -71,30 +75,3 @@ def set_node_density_between(
     if previous is None:
         return float("inf")
     return float(np.max(np.abs(density / previous - 1.0)))
-
-
-def equilibrium(
-    system: StepSystem,
-    velocity: np.ndarray,
-    aircraft_position: np.ndarray | None = None,
-    tolerance: float = 1e-12,
-    max_passes: int = 20,
-) -> np.ndarray:
-    """The discrete equilibrium with each node (and the body) at its own density.
-
-    Uniform atmosphere: ``discrete_equilibrium`` itself. Layered: density and shape are
-    iterated to a fixed point (the shape depends on the density only through the drag, so a
-    few passes reach 1e-12: the depth changes by metres at most between passes).
-    """
-    x = discrete_equilibrium(system, velocity, tolerance)
-    if not system.env.layered:
-        return x
-    position = np.zeros(3) if aircraft_position is None else np.asarray(aircraft_position)
-    for _ in range(max_passes):
-        density = system.env.density_at(node_depths(system, x, position))
-        previous = system.node_density
-        system.node_density = density
-        if previous is not None and np.max(np.abs(density / previous - 1.0)) < tolerance:
-            return x
-        x = discrete_equilibrium(system, velocity, tolerance, guess=x)
-    return x

@@ -149,7 +149,7 @@ def _tow_system(body="drogue"):
     from towflight.cable.mesh import graded_arc_lengths
     from towflight.cable.properties import CableProperties
     from towflight.environment import Environment
-    from towflight.solver import StepSystem
+    from towflight.simulation.step_system import StepSystem
 
     env = Environment()
     return StepSystem(
@@ -161,8 +161,9 @@ def test_newton_homotopy_reaches_the_discrete_equilibrium_from_far_away():
     """From the steady profile of a 60 m/s tow (depression and tension far off) the homotopy
     F(x) - (1 - lam) F(x0) reaches the same discrete equilibrium Newton finds from the right
     profile, through more than one step in lam."""
-    from towflight.equilibrium import continuous_equilibrium, discrete_equilibrium
     from towflight.numerics.continuation import newton_homotopy
+    from towflight.steady.cable_ode import continuous_equilibrium
+    from towflight.steady.straight import discrete_equilibrium
 
     system = _tow_system()
     velocity = np.array([150.0, 0.0, 0.0])
@@ -179,8 +180,8 @@ def test_newton_homotopy_reaches_the_discrete_equilibrium_from_far_away():
 
 
 def test_equilibrium_falls_back_to_the_homotopy_and_says_so_when_all_fails(monkeypatch):
-    from towflight.equilibrium import discrete_equilibrium
     from towflight.errors import SolverError
+    from towflight.steady.straight import discrete_equilibrium
 
     system = _tow_system()
     velocity = np.array([150.0, 0.0, 0.0])

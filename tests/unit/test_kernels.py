@@ -16,10 +16,10 @@ from towflight.body.module import ModuleBody, ModuleParameters
 from towflight.cable.mesh import graded_arc_lengths
 from towflight.cable.properties import CableProperties
 from towflight.environment import Environment
-from towflight.equilibrium import discrete_equilibrium
 from towflight.numerics.banded import finite_difference_jacobian
 from towflight.numerics.generalized_alpha import TimeLevels
-from towflight.solver import StepSystem
+from towflight.simulation.step_system import StepSystem
+from towflight.steady.straight import discrete_equilibrium
 
 WIND = np.array([3.0, -2.0, 0.5])
 

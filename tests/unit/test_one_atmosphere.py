@@ -7,17 +7,17 @@ import pytest
 from scipy.integrate import solve_ivp
 
 from towflight import assemble
-from towflight.air import equilibrium, node_depths, prepare_node_density
+from towflight.air import node_depths, prepare_node_density
 from towflight.atmosphere import calibrated_airspeed, isa_density, speed_of_sound
 from towflight.body.drogue import Drogue
 from towflight.cable.box_scheme import node_velocities
 from towflight.cable.mesh import graded_arc_lengths
 from towflight.cable.properties import CableProperties
 from towflight.environment import Environment
-from towflight.equilibrium import discrete_equilibrium
 from towflight.errors import ScenarioError
 from towflight.scenario import validate
-from towflight.solver import StepSystem
+from towflight.simulation.step_system import StepSystem
+from towflight.steady.straight import discrete_equilibrium, straight_equilibrium
 
 ALTITUDE = 3000.0
 DOWN = np.array([0.0, 0.0, 1.0])
@@ -78,7 +78,7 @@ def test_each_node_feels_the_density_of_its_own_altitude(measured):
     results = {}
     for nodes in (41, 81):
         system = StepSystem(cable, graded_arc_lengths(3000.0, nodes, 1.05), drogue, env)
-        x = equilibrium(system, velocity)
+        x = straight_equilibrium(system, velocity)
         depth = node_depths(system, x, np.zeros(3))
         np.testing.assert_allclose(system.node_density, isa_density(ALTITUDE - depth), rtol=1e-10)
         results[nodes] = (system.split(x)[1][0, -1], depth[0])
@@ -110,7 +110,7 @@ def test_the_step_density_is_the_half_step_predictor():
     env = Environment.standard(ALTITUDE)
     drogue = Drogue(mass=31.0, drag_area=0.05, env=env)
     system = StepSystem(cable, graded_arc_lengths(500.0, 11, 1.15), drogue, env)
-    x = equilibrium(system, np.array([150.0, 0.0, 5.0]))  # a descent: nodes move down
+    x = straight_equilibrium(system, np.array([150.0, 0.0, 5.0]))  # a descent: nodes move down
     aircraft = np.array([10.0, 0.0, -20.0])
     prepare_node_density(system, x, aircraft, 0.1)
     depth = node_depths(system, x, aircraft) + 0.05 * node_velocities(system.split(x)[1])[:, 2]

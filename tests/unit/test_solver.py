@@ -7,10 +7,10 @@ from towflight.body.drogue import Drogue
 from towflight.cable.mesh import graded_arc_lengths
 from towflight.cable.properties import CableProperties
 from towflight.environment import Environment
-from towflight.equilibrium import discrete_equilibrium
 from towflight.numerics.banded import BandedLU, finite_difference_jacobian
 from towflight.numerics.broyden import QuasiNewtonSolver, SolverOptions
-from towflight.solver import StepSystem
+from towflight.simulation.step_system import StepSystem
+from towflight.steady.straight import discrete_equilibrium
 
 
 @pytest.fixture

@@ -10,8 +10,9 @@ from towflight.cable.box_scheme import node_positions
 from towflight.cable.mesh import graded_arc_lengths, refined_arc_lengths
 from towflight.cable.properties import CableProperties
 from towflight.environment import Environment
-from towflight.equilibrium import continuous_equilibrium, discrete_equilibrium
-from towflight.solver import StepSystem
+from towflight.simulation.step_system import StepSystem
+from towflight.steady.cable_ode import continuous_equilibrium
+from towflight.steady.straight import discrete_equilibrium
 
 
 def vector_form_steady(cable, env, drogue, velocity, s_eval):

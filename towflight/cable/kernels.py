@@ -251,7 +251,7 @@ def body_end(node):  # noqa: ANN001, ANN201
 @njit(cache=True)
 def _steady_shape_slope(shape, velocity, compliance, rho, params):  # noqa: ANN001, ANN201
     """(T_s, theta_s, phi_s) of the steady cable: (1)-(3) with y_t = 0 and the velocity on
-    the triad that of the tow point (cable/steady.py)."""
+    the triad that of the tow point (steady/cable_ode.py)."""
     theta, phi = shape[1], shape[2]
     ct, st = math.cos(theta), math.sin(theta)
     cp, sp = math.cos(phi), math.sin(phi)

@@ -1,8 +1,17 @@
-"""The graded mesh: element lengths grow geometrically from the body end (section 3)."""
+"""The graded mesh: element lengths grow geometrically from the body end (section 3).
+
+It also follows the winch: as the cable is paid out or reeled in, the aircraft-end node moves
+with the length and ideal nodes are inserted before it or removed (``remesh_end``).
+"""
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
+
+if TYPE_CHECKING:
+    from towflight.cable.history import CableHistory
 
 
 def first_element_length(length: float, nodes: int, ratio: float) -> float:
@@ -101,3 +110,71 @@ class GradedMesh:
         if last >= 1 and new_length < arc_length[last] + REMOVE_FRACTION * self.element(last):
             return "remove", last
         return "keep", -1
+
+
+class PayoutTooFastError(ValueError):
+    """The end would pass a whole new element in one step: more than the mesh can follow.
+
+    Attributes:
+        end: the end node's unstretched position before the step, m.
+        new_length: where the end moves, m.
+        new_node: the ideal node it would have to insert, m.
+    """
+
+    def __init__(self, end: float, new_length: float, new_node: float) -> None:
+        super().__init__(
+            f"the end moves from {end:.2f} m to {new_length:.2f} m past the new node at "
+            f"{new_node:.2f} m: more than an element per step"
+        )
+        self.end, self.new_length, self.new_node = end, new_length, new_node
+
+
+def insert_before_end(
+    arc_length: np.ndarray, nodes: np.ndarray, s_new: float
+) -> tuple[np.ndarray, np.ndarray]:
+    """(arc lengths, node states) with a node inserted at s_new inside the last element.
+
+    ``nodes`` has one column per node (shape (k, N)); the new column is interpolated linearly
+    along the last element, so the cable's shape and motion are unchanged.
+    """
+    w = (s_new - arc_length[-2]) / (arc_length[-1] - arc_length[-2])
+    inserted = (1.0 - w) * nodes[:, -2] + w * nodes[:, -1]
+    nodes = np.column_stack([nodes[:, :-1], inserted, nodes[:, -1]])
+    arc_length = np.concatenate([arc_length[:-1], [s_new], arc_length[-1:]])
+    return arc_length, nodes
+
+
+def remove_node(arc_length: np.ndarray, nodes: np.ndarray, j: int) -> tuple[np.ndarray, np.ndarray]:
+    """(arc lengths, node states) without node j."""
+    return np.delete(arc_length, j), np.delete(nodes, j, axis=1)
+
+
+def remesh_end(
+    mesh: GradedMesh,
+    arc_length: np.ndarray,
+    nodes: np.ndarray,
+    new_length: float,
+    history: CableHistory | None = None,
+) -> tuple[np.ndarray, np.ndarray, CableHistory | None, bool]:
+    """The mesh before the end node moves to ``new_length``: ideal nodes inserted before the
+    end or removed from it (``GradedMesh.adapt``) until the mesh keeps; the end node itself
+    stays where it is (the step moves it).
+
+    Returns (arc lengths, node states (k, N'), history on the new mesh, changed). Raises
+    ``PayoutTooFastError`` when an inserted node would not fall inside the last element.
+    """
+    changed = False
+    while True:
+        action, j = mesh.adapt(arc_length, new_length)
+        if action == "keep":
+            return arc_length, nodes, history, changed
+        if action == "insert":
+            s_new = mesh.ideal(j)
+            if not arc_length[-2] < s_new < arc_length[-1]:
+                raise PayoutTooFastError(float(arc_length[-1]), new_length, s_new)
+            history = history and history.inserted(nodes, arc_length, s_new)
+            arc_length, nodes = insert_before_end(arc_length, nodes, s_new)
+        else:
+            history = history and history.removed(j)
+            arc_length, nodes = remove_node(arc_length, nodes, j)
+        changed = True

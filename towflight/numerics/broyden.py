@@ -137,7 +137,7 @@ class QuasiNewtonSolver:
             )
 
     def _refresh(self, fun: Callable, x: np.ndarray, f: np.ndarray, stats: SolveStats) -> None:
-        # a residual may bring its own banded Jacobian (the step's compiled one, solver.py)
+        # a residual may bring its own banded Jacobian (the step system's compiled one)
         jacobian = getattr(fun, "banded_jacobian", None)
         if jacobian is not None:
             ab = jacobian(x, f, self.unknown_scales)

@@ -1,4 +1,7 @@
-"""The steady cable: equations (1)-(6) with every time derivative zero.
+"""The steady cable ODE: equations (1)-(6) with every time derivative zero, integrated.
+
+This is the integration independent of the box scheme: the first guess of the discrete
+straight-tow equilibrium (``steady.straight``) and the tests' reference for it.
 
 In steady straight flight every material point moves with the tow point's velocity, so
 (u_t, u_n, u_b) are that velocity's components on the local triad and only T, theta, phi are
@@ -13,6 +16,7 @@ what they give.)
 from __future__ import annotations
 
 from collections.abc import Callable
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -21,6 +25,9 @@ from towflight.cable.equations import kernel_params, steady_slope, to_triad
 from towflight.cable.properties import CableProperties
 from towflight.environment import Environment
 from towflight.errors import CableStateError
+
+if TYPE_CHECKING:
+    from towflight.simulation.step_system import StepSystem
 
 SLACK = (
     "the steady cable goes slack (T <= 0) before reaching the aircraft, where equations "
@@ -84,6 +91,35 @@ def steady_profile(
     if not solution.success:
         raise CableStateError(f"the steady cable integration failed: {solution.message}")
     return _checked(full_state, solution.y)
+
+
+def cable_end_angles(cable_force: np.ndarray) -> tuple[float, float, float]:
+    """(T, theta, phi) at s = 0 from the cable's force on the body, -T t."""
+    tension = float(np.linalg.norm(cable_force))
+    t = -cable_force / tension
+    depression = float(np.arcsin(np.clip(t[2], -1.0, 1.0)))
+    azimuth = float(np.arctan2(-t[1], -t[0]))
+    return tension, azimuth, depression
+
+
+def continuous_equilibrium(
+    system: StepSystem, velocity: np.ndarray, method: str = "DOP853"
+) -> np.ndarray:
+    """Unknown vector of the steady straight tow from the body's equilibrium and the steady
+    cable ODE integrated from it (``method``: that of ``steady_profile``)."""
+    body_eq = system.body.equilibrium(velocity)
+    tension, azimuth, depression = cable_end_angles(body_eq.cable_force)
+    y = steady_profile(
+        system.cable,
+        system.env,
+        system.arc_length,
+        velocity,
+        tension,
+        azimuth,
+        depression,
+        method,
+    )
+    return system.join(np.asarray(body_eq.state, dtype=float), y)
 
 
 def _checked(full_state: Callable[[np.ndarray], np.ndarray], shape: np.ndarray) -> np.ndarray:

@@ -4,7 +4,8 @@ The physics (a slack or vertical cable) is blamed only from a *converged* state:
 that converged, or the last time level. A diverged iterate proves nothing about the cable: a
 Newton or Broyden step that overshoots can make any tension negative. So when every fallback
 fails, the message says that the solver failed, on which step, after which fallbacks, what
-the last converged state looked like, and what to try.
+the last converged state looked like, and what to try. ``check_cable_state`` is that check
+on a converged state: a slack or vertical cable ends the run with the physics' message.
 """
 
 from __future__ import annotations
@@ -12,6 +13,11 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+
+from towflight.errors import CableStateError
+
+#: below this |cos(phi)| the cable counts as vertical: (2), (5), (6) divide by cos(phi)
+VERTICAL_COS_LIMIT = 1e-3
 
 #: a converged state whose smallest tension is below this fraction of the run's tension scale
 #: is reported as close to slack (the likely reason a smaller step still fails)
@@ -91,3 +97,24 @@ def step_failure_message(
         'smaller dt_s, a smoother schedule, more nodes, or solver.method = "newton"; if a '
         "taut cable still fails, please report it with the scenario file and summary.json"
     )
+
+
+def check_cable_state(y: np.ndarray, arc_length: np.ndarray, time: float) -> None:
+    """Raise CableStateError if the cable is slack or vertical anywhere."""
+    tension, depression = y[0], y[2]
+    if np.min(tension) <= 0.0:
+        j = int(np.argmin(tension))
+        raise CableStateError(
+            f"the cable went slack at t = {time:.3f} s, node {j} (s = {arc_length[j]:.1f} m, "
+            f"T = {tension[j]:.3g} N): equations (1)-(6) divide by the tension, so a slack cable "
+            "is outside the model; a gentler manoeuvre, a slower retrieval or a draggier body "
+            "keeps it taut"
+        )
+    cos_phi = np.abs(np.cos(depression))
+    if np.min(cos_phi) < VERTICAL_COS_LIMIT:
+        j = int(np.argmin(cos_phi))
+        raise CableStateError(
+            f"the cable became vertical at t = {time:.3f} s, node {j} (s = {arc_length[j]:.1f} m, "
+            f"phi = {np.degrees(depression[j]):.2f} deg): equations (2), (5), (6) divide by "
+            "cos(phi); the tow is too slow for this cable and body"
+        )

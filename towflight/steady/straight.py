@@ -1,52 +1,34 @@
-"""The equilibrium start: body, then the steady cable, then the scheme's own steady state.
+"""The discrete straight-tow equilibrium (the run's start): body, then the steady cable, then
+the scheme's own steady state.
 
 1. The body's equilibrium at the tow velocity gives the cable force on it, hence the tension
    and the cable direction at s = 0.
-2. The steady form of (1)-(6) is integrated from the body end (``cable.steady``).
+2. The steady form of (1)-(6) is integrated from the body end (``steady.cable_ode``).
 3. Newton on the box scheme with y_t = 0 (``StepSystem.steady_residual``), started from that
    profile, makes it the discrete steady state: a run started there in steady straight flight
    stays there to the solver's tolerance, instead of ringing with the O(ds^2) mismatch.
    Newton is globalised by a line search, and by a homotopy should that fail (issue 9).
+4. In a layered atmosphere, density and shape are iterated to a fixed point
+   (``straight_equilibrium``, the entry point).
+
+The interface is the step system and the tow velocity in, the unknown vector out (body state,
+then the node states), like every steady solve beside it.
 """
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 
-from towflight.cable.steady import steady_profile
+from towflight.air import node_depths
 from towflight.errors import SolverError
 from towflight.numerics.broyden import ConvergenceError, QuasiNewtonSolver, SolverOptions
 from towflight.numerics.continuation import newton_homotopy
-from towflight.solver import StepSystem
+from towflight.steady.cable_ode import continuous_equilibrium
 
-
-def cable_end_angles(cable_force: np.ndarray) -> tuple[float, float, float]:
-    """(T, theta, phi) at s = 0 from the cable's force on the body, -T t."""
-    tension = float(np.linalg.norm(cable_force))
-    t = -cable_force / tension
-    depression = float(np.arcsin(np.clip(t[2], -1.0, 1.0)))
-    azimuth = float(np.arctan2(-t[1], -t[0]))
-    return tension, azimuth, depression
-
-
-def continuous_equilibrium(
-    system: StepSystem, velocity: np.ndarray, method: str = "DOP853"
-) -> np.ndarray:
-    """Unknown vector of the steady state from the body equilibrium and the steady ODE
-    (``method``: that of ``steady_profile``)."""
-    body_eq = system.body.equilibrium(velocity)
-    tension, azimuth, depression = cable_end_angles(body_eq.cable_force)
-    y = steady_profile(
-        system.cable,
-        system.env,
-        system.arc_length,
-        velocity,
-        tension,
-        azimuth,
-        depression,
-        method,
-    )
-    return system.join(np.asarray(body_eq.state, dtype=float), y)
+if TYPE_CHECKING:
+    from towflight.simulation.step_system import StepSystem
 
 
 def discrete_equilibrium(
@@ -106,3 +88,30 @@ def discrete_equilibrium(
 
 #: what the equilibrium's solves may fail with
 SOLVE_FAILURES = (ConvergenceError, np.linalg.LinAlgError, FloatingPointError)
+
+
+def straight_equilibrium(
+    system: StepSystem,
+    velocity: np.ndarray,
+    aircraft_position: np.ndarray | None = None,
+    tolerance: float = 1e-12,
+    max_passes: int = 20,
+) -> np.ndarray:
+    """The discrete straight-tow equilibrium with each node (and the body) at its own density.
+
+    Uniform atmosphere: ``discrete_equilibrium`` itself. Layered: density and shape are
+    iterated to a fixed point (the shape depends on the density only through the drag, so a
+    few passes reach 1e-12: the depth changes by metres at most between passes).
+    """
+    x = discrete_equilibrium(system, velocity, tolerance)
+    if not system.env.layered:
+        return x
+    position = np.zeros(3) if aircraft_position is None else np.asarray(aircraft_position)
+    for _ in range(max_passes):
+        density = system.env.density_at(node_depths(system, x, position))
+        previous = system.node_density
+        system.node_density = density
+        if previous is not None and np.max(np.abs(density / previous - 1.0)) < tolerance:
+            return x
+        x = discrete_equilibrium(system, velocity, tolerance, guess=x)
+    return x
