@@ -39,18 +39,18 @@ class FixedPointRun(Run):
         sim = self.sim
         x, tow = self._start()
         self._record(x, tow, 0)
-        tension_scale = float(np.max(self.system.split(x)[1][0]))
-        speed = max(float(np.linalg.norm(tow.velocity)), 1.0)
-        solver = self._new_solver(tension_scale, speed)
+        self.tension_scale = float(np.max(self.system.split(x)[1][0]))
+        self.speed = max(float(np.linalg.norm(tow.velocity)), 1.0)
+        solver = self._new_solver()
         passes: list[int] = []
         x_previous = None
         for n in range(1, int(round(sim.duration / sim.dt)) + 1):
             t_new = round(n * sim.dt, 10)
             tow_new = sim.tow_point.advance(t_new, self.system.tension_on_aircraft(x))
-            new_length = sim.cable.length + tow_new.paid_out
+            new_length = self.initial_length + tow_new.paid_out
             x, remeshed = self._adapt_mesh(x, new_length, t_new)
             if remeshed:
-                solver = self._new_solver(tension_scale, speed)
+                solver = self._new_solver()
                 x_previous = None
             system = self.system
             prepare_node_density(system, x, tow.position, sim.dt)
