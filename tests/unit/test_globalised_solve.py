@@ -210,3 +210,8 @@ def test_equilibrium_falls_back_to_the_homotopy_and_says_so_when_all_fails(monke
     assert message.startswith("the discrete equilibrium did not converge (Newton with line search")
     assert "homotopy" in message and "taut and far from vertical" in message
     assert "the failure is the solver's" in message
+
+
+def test_an_unknown_method_is_refused_rather_than_run_as_broyden():
+    with pytest.raises(ValueError, match="must be one of broyden, newton"):
+        SolverOptions(method="newtn")

@@ -48,7 +48,7 @@ def prepare_cells(
     is recovered as y_t|_s = y_t|_nodes - sdot y_s, with sdot = end_speed / 2 the material
     speed at the cell's centre (the body-end node is fixed): still centred, still second
     order. (s is the unstretched coordinate, so sdot is the winch speed itself, stretch or
-    not: the stretch enters at the aircraft-end boundary, ``aircraft_end_velocity``.)
+    not: the stretch enters at the aircraft-end boundary, ``kernels.aircraft_end_rows``.)
 
     ``levels`` (default: centred, the paper's scheme) places the equations in time: states at
     y_a = y_old + alpha_f (y_new - y_old), rates v_m from the old rates in ``history``

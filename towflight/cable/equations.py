@@ -57,27 +57,6 @@ def from_triad(components: np.ndarray, azimuth: np.ndarray, depression: np.ndarr
     return components[0] * t + components[1] * n + components[2] * b
 
 
-def aircraft_end_velocity(
-    azimuth: float,
-    depression: float,
-    velocity: np.ndarray,
-    payout_speed: float,
-    strain: float = 0.0,
-) -> np.ndarray:
-    """(u_t, u_n, u_b) at s = L: the tow point velocity (U, V, W) plus (1 + strain) u_c along t.
-
-    The tow point holds the material point s = L(t), so R(L(t), t) = R_tow(t) and
-    V(L) = V_tow - L' dR/ds = V_tow + (1 + strain) u_c t: the winch releases stretched cable
-    (docs/derivation.md, "The payout boundary"). The paper's section 2 writes u_c alone, which
-    is the limit strain -> 0; ``strain`` = 0 reproduces it.
-    """
-    out = np.empty(3)
-    state = np.array([0.0, azimuth, depression, 0.0, 0.0, 0.0])
-    release = (1.0 + strain) * payout_speed
-    kernels.aircraft_end_rows(state, np.asarray(velocity, dtype=float), release, out)
-    return -out
-
-
 def kernel_params(cable: CableProperties, env: Environment) -> np.ndarray:
     """The constants of the compiled kernels (cable/kernels.py's ``params``)."""
     wind = np.asarray(env.wind, dtype=float)

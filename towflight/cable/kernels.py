@@ -223,8 +223,13 @@ def cell_jacobian(  # noqa: ANN201, PLR0913
 @njit(cache=True)
 def aircraft_end_rows(top, tow_velocity, release, out):  # noqa: ANN001, ANN201
     """The three aircraft-end rows into out (3,): (u_t, u_n, u_b) at s = L minus the tow
-    point's velocity on the triad and ``release`` = (1 + strain) u_c along t
-    (``equations.aircraft_end_velocity``)."""
+    point's velocity (U, V, W) on the triad and ``release`` = (1 + strain) u_c along t.
+
+    The tow point holds the material point s = L(t), so R(L(t), t) = R_tow(t) and
+    V(L) = V_tow - L' dR/ds = V_tow + (1 + strain) u_c t: the winch releases stretched cable
+    (docs/derivation.md, "The payout boundary"). The paper's section 2 writes u_c alone, the
+    limit strain -> 0.
+    """
     theta, phi = top[1], top[2]
     U, V, W = tow_velocity[0], tow_velocity[1], tow_velocity[2]
     ct, st = math.cos(theta), math.sin(theta)

@@ -81,6 +81,10 @@ class SolverOptions:
     newton_restart: bool = True
     max_halvings: int = 6
 
+    def __post_init__(self) -> None:
+        if self.method not in METHODS:
+            raise ValueError(f"method = {self.method!r}: must be one of {', '.join(METHODS)}")
+
 
 @dataclass
 class SolveStats:
