@@ -305,17 +305,6 @@ class StepSystem:
             return self.body
         return with_density(float(self.node_density[0]))
 
-    def residual(
-        self,
-        x_new: np.ndarray,
-        x_old: np.ndarray,
-        tow_velocity: np.ndarray,
-        payout_speed: float,
-        dt: float,
-    ) -> np.ndarray:
-        """All equations of the step from x_old to x_new (zero when x_new is the solution)."""
-        return self.step_equations(x_old, tow_velocity, payout_speed, dt)(x_new)
-
     def set_length(self, length: float) -> None:
         """Move the aircraft-end node to the unstretched length ``length``."""
         self.arc_length = self.arc_length.copy()
