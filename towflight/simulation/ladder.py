@@ -10,8 +10,8 @@ the message blames the cable only from a converged state (``diagnosis``).
 ``StepLadder`` is the part of the run (``loop.Run``) that solves one step: it owns the
 per-step solver (rebuilt after a remesh, invalidated when the step size changes), the mesh's
 following of the winch (``cable.mesh.remesh_end``) and the rungs. It works on the run's
-state: ``sim``, ``system``, ``mesh``, ``solver``, ``x``, ``tension_scale``, ``speed``,
-``jacobians`` and ``_solver_dt``.
+state (the attributes listed on the class: ``sim``, ``initial_length``, ``system``, ``mesh``,
+``solver``, ``x``, ``tension_scale``, ``speed``, ``jacobians``, ``fallbacks``, ``_solver_dt``).
 """
 
 from __future__ import annotations
