@@ -26,6 +26,7 @@ examples:
   towflight run scenarios/level-turn.toml --out runs/turn --live      watch it in the browser
   towflight view runs/turn       replay a finished run in the browser
   towflight plot runs/turn       figures (PNG) in runs/turn/figures
+  towflight steady scenarios/level-turn.toml --out runs/st --turn-rate-rad-s 0.0748
   towflight keys                 every scenario key, its default and meaning
 """
 
@@ -125,6 +126,31 @@ def _parser() -> argparse.ArgumentParser:
         "about five times the cost)",
     )
 
+    steady = commands.add_parser(
+        "steady",
+        help="solve the steady tow (straight, climbing, turning or helical flight) directly",
+        description="Solve the relative equilibrium of cable and body for the scenario's speed "
+        "at t = 0 and the given turn and climb rates, on the dynamic scheme's mesh and time "
+        "step; write DIR/steady.json (tensions, orbit radii, depth, lag) and "
+        "DIR/steady_cable.csv (node positions, tension, angles).",
+    )
+    steady.add_argument("scenario", type=Path, help="scenario file (see scenarios/)")
+    _add_scenario_options(steady)
+    steady.add_argument(
+        "--turn-rate-rad-s",
+        type=_finite_number,
+        default=0.0,
+        metavar="W",
+        help="turn rate, rad/s, positive to the right (default 0: straight)",
+    )
+    steady.add_argument(
+        "--climb-rate-m-s",
+        type=_finite_number,
+        default=0.0,
+        metavar="C",
+        help="climb rate, m/s, positive up (default 0: level)",
+    )
+
     keys = commands.add_parser("keys", help="list every scenario key with its default")
     keys.set_defaults(command="keys")
     return parser
@@ -160,6 +186,16 @@ def _non_negative_number(text: str) -> float:
         raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
     if not math.isfinite(value) or value < 0.0:
         raise argparse.ArgumentTypeError(f"{text!r}: must be a finite number, zero or positive")
+    return value
+
+
+def _finite_number(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
+    if not math.isfinite(value):
+        raise argparse.ArgumentTypeError(f"{text!r}: must be a finite number")
     return value
 
 
@@ -309,6 +345,29 @@ def _compare(args: argparse.Namespace) -> int:
     return 0 if result.completed else 1
 
 
+def _steady(args: argparse.Namespace) -> int:
+    from towflight.outputs import check_results_folder
+    from towflight.steady.tow import steady
+
+    sc = scenario_io.load(args.scenario, args.overrides)
+    check_results_folder(args.out)
+    try:
+        result = steady(sc, args.turn_rate_rad_s, args.climb_rate_m_s)
+    except ScenarioError as exc:
+        raise ScenarioError(f"{args.scenario}: {exc}") from None
+    except TowflightError as exc:  # no steady state found: the solver says where it stopped
+        print(f"towflight: steady: {exc}", file=sys.stderr)
+        return 1
+    result.write(args.out)
+    s = result.summary
+    print(
+        f"towflight: {sc['name']}: steady tow in {s['solve_time_s']:.3f} s: tension "
+        f"{s['tension_aircraft_end_N']:.1f} N at the aircraft, {s['tension_body_end_N']:.1f} N "
+        f"at the body, {s['body_below_aircraft_m']:.1f} m below; results in {args.out}"
+    )
+    return 0
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = _parser()
     args = parser.parse_args(argv)
@@ -323,6 +382,8 @@ def main(argv: list[str] | None = None) -> int:
             return _run(args)
         if args.command == "compare":
             return _compare(args)
+        if args.command == "steady":
+            return _steady(args)
         if args.command == "view":
             return _view(args)
         if args.command == "plot":
