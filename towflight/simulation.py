@@ -48,6 +48,7 @@ from towflight.numerics.broyden import (
 from towflight.numerics.generalized_alpha import TimeLevels
 from towflight.results import StepObserver, StepRecord
 from towflight.solver import StepSystem
+from towflight.steady.turn import turning_start  # issue 14
 from towflight.step_diagnosis import Attempt, ConvergedState, step_failure_message
 from towflight.towpoint.base import TowPoint, TowPointState, state_within_step
 
@@ -320,6 +321,8 @@ class Run:
         if not np.allclose(tow.velocity, velocity, rtol=1e-12, atol=1e-12):
             # a flown aircraft trims to a slightly different velocity: re-balance the cable
             x = discrete_equilibrium(system, np.asarray(tow.velocity, float))
+        # issue 14: a tow point already turning at t = 0 starts in the steady turn
+        x = turning_start(system, tow_point, x, self.sim.dt)
         if self.disturbance is not None:
             x = self.disturbance(system, x.copy())
         check_cable_state(system.split(x)[1], system.arc_length, 0.0)
