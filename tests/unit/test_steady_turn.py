@@ -86,7 +86,7 @@ def test_weightless_dragless_cable_gives_the_drogue_circle():
         angle = -math.pi / 2 - lag  # the aircraft is at -pi/2 on the orbit, the body behind
         body = centre + np.array([r * math.cos(angle), r * math.sin(angle), depth])
         velocity = 0.1 * r * np.array([-math.sin(angle), math.cos(angle), 0.0])
-        accel = -0.1**2 * (body - centre) * np.array([1.0, 1.0, 0.0])
+        accel = -(0.1**2) * (body - centre) * np.array([1.0, 1.0, 0.0])
         chord = -body
         e = chord / np.linalg.norm(chord)
         force = tension * e + drogue.drag(velocity) + np.array([0.0, 0.0, drogue.mass * 9.81])
@@ -127,9 +127,7 @@ def test_a_run_started_in_the_turn_has_no_transient(overrides):
     """A run whose turn rate is W from t = 0 starts at the steady turn and stays there: both
     end tensions within 1e-4 N of the direct solution over 20 steps, where the straight
     start (the old behaviour, given as a disturbance) is off by tens of newtons."""
-    sc = scenario.load(
-        LEVEL_TURN, ["duration_s=2.0", f"tow.turn_rate_rad_s={W}", *overrides]
-    )
+    sc = scenario.load(LEVEL_TURN, ["duration_s=2.0", f"tow.turn_rate_rad_s={W}", *overrides])
     direct = steady(sc, W).summary
     target = np.array([direct["tension_aircraft_end_N"], direct["tension_body_end_N"]])
     started = tensions(Run(assemble.simulation(sc)).run())
@@ -144,11 +142,13 @@ def test_a_run_started_in_the_turn_has_no_transient(overrides):
     assert np.max(np.abs(old - target)) > 10.0
 
 
-def settle(duration):
+def settle(duration, overrides=()):
     """The level-turn scenario's turn (entered over 2 s at t = 10 s, a half-cosine) held to
     ``duration``: the run enters it from the straight state, 146 N below the turn's tension."""
     entry = f"{{ times_s = [10.0, 12.0], values = [0.0, {W}], interp = 'cosine' }}"
-    sc = scenario.load(LEVEL_TURN, [f"duration_s={duration}", f"tow.turn_rate_rad_s={entry}"])
+    sc = scenario.load(
+        LEVEL_TURN, [f"duration_s={duration}", f"tow.turn_rate_rad_s={entry}", *overrides]
+    )
     direct = steady(sc, W)
     outcome = Run(assemble.simulation(sc)).run()
     time = np.array([r.time for r in outcome.records])
@@ -177,10 +177,13 @@ def test_a_dynamic_run_settles_towards_the_steady_turn():
 @pytest.mark.slow
 def test_a_long_dynamic_run_settles_to_the_steady_turn_to_solver_tolerance():
     """Full version: 190 s in the turn; over the last 20 s both end tensions agree with the
-    direct solution to 1e-5 N (1e-8 relative; the per-step solve's tolerance is 1e-10 of the
-    row scales, and a run started at the steady turn drifts by ~1e-6 N over its first
-    seconds)."""
-    time, deviation, _, _ = settle(200.0)
+    direct solution to 1e-5 N (1e-8 relative; a run started at the steady turn stays within
+    4e-6 N of it for 100 s). With generalised-alpha (rho_inf = 0.5): the paper's centred box
+    scheme does not damp its highest, unresolved modes, and the turn entry leaves ~1e-3 N
+    of them ringing for good (measured: 0.9-1.2e-3 N from 100 s to 200 s)."""
+    time, deviation, _, _ = settle(
+        200.0, ["solver.time_scheme=generalized_alpha", "solver.rho_infinity=0.5"]
+    )
     assert deviation[time >= 180.0].max() < 1e-5
 
 
@@ -198,7 +201,7 @@ def test_cli_writes_steady_json_and_csv(tmp_path, capsys):
         "body_lag_angle_rad",
         "body_lag_distance_m",
         "wall_time_s",
-        "newton_iterations",
+        "solver_iterations",
         "residual",
     ):
         assert key in summary

@@ -115,7 +115,7 @@ def steady(
         "speed_m_s": flight.speed,
         "dt_s": sc["dt_s"],
         "nodes": system.nodes,
-        "newton_iterations": solution.iterations,
+        "solver_iterations": solution.iterations,
         "jacobian_evaluations": solution.jacobians,
         "continuation_steps": solution.continuation_steps,
         "residual": solution.residual,

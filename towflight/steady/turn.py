@@ -22,9 +22,9 @@ boundary-value problem on the dynamic scheme's own mesh, cells, body rows and to
 with the step's banded pattern (each cell couples nodes j and j+1 of both levels, which are
 here the same unknowns). At W = 0 it is the straight discrete equilibrium. Generalised-alpha
 carries rates; those of the relative equilibrium are the fixed point of its rate update
-under the turn (``relative_history``). Solved by Newton with the solvers' line search on the
-coloured finite-difference Jacobian, continued in W from the straight equilibrium (the step
-in W halved when a solve fails).
+under the turn (``relative_history``). Solved by Broyden's method (then Newton) with the
+solvers' line search on the coloured finite-difference banded Jacobian, continued in W from
+the straight equilibrium (the step in W halved when a solve fails).
 """
 
 from __future__ import annotations
@@ -39,7 +39,7 @@ from towflight.air import prepare_node_density
 from towflight.cable.history import CableHistory
 from towflight.equilibrium import SOLVE_FAILURES, discrete_equilibrium
 from towflight.errors import SolverError
-from towflight.numerics.broyden import QuasiNewtonSolver, SolverOptions
+from towflight.numerics.broyden import QuasiNewtonSolver, SolverOptions, SolveStats
 from towflight.solver import StepSystem
 
 #: index of the yaw angle in the six-degree-of-freedom module's state (body/module.py)
@@ -71,7 +71,7 @@ class TurnSolution:
 
     Attributes:
         x: the unknowns at t = 0 (aircraft at heading 0).
-        iterations: residual evaluations of every Newton solve (Jacobians aside).
+        iterations: residual evaluations of every solve (Jacobians aside).
         jacobians: Jacobians built.
         continuation_steps: solves in W after the straight equilibrium.
         residual: the largest scaled residual of G at x (the solver's convergence measure).
@@ -172,7 +172,7 @@ def turn_equilibrium(
         system.pattern,
         unknown_scales,
         row_scales,
-        SolverOptions(method="newton", tolerance=tolerance, max_iterations=30),
+        SolverOptions(method="broyden", tolerance=tolerance, max_iterations=60),
     )
     iterations = jacobians = steps = 0
     x = straight
@@ -211,8 +211,7 @@ def _continued(
         rate = target * (position + size) / units
         fun = turn_residual(system, Flight(flight.speed, rate, flight.climb_rate), dt)
         try:
-            with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
-                x, stats = solver.solve(fun, x)
+            x, stats = _solved(solver, fun, x)
         except SOLVE_FAILURES as exc:
             stats = getattr(exc, "stats", None)
             if stats is not None:
@@ -235,6 +234,18 @@ def _continued(
         position += size
         size *= 2
     return x, (iterations, jacobians, steps)
+
+
+def _solved(
+    solver: QuasiNewtonSolver, fun: Callable[[np.ndarray], np.ndarray], x: np.ndarray
+) -> tuple[np.ndarray, SolveStats]:
+    """Broyden (the cheaper: ~2 Jacobians against Newton's ~5), then Newton from a fresh
+    Jacobian, as the time loop's first two rungs."""
+    with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
+        try:
+            return solver.solve(fun, x)
+        except SOLVE_FAILURES:
+            return solver.solve(fun, x, method="newton")
 
 
 def turning_start(
