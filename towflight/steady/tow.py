@@ -163,6 +163,8 @@ def describe(
         **geometry,
         "body_below_aircraft_m": float(body[2]),
         "body_position_m": [float(v) for v in body],
+        # the module's attitude and rates (body/module.py); none for a drogue
+        **{k: float(v) for k, v in system.body.outputs(body_state).items()},
     }
     cable = {
         "node": np.arange(system.nodes),
