@@ -229,3 +229,65 @@ def test_cli_bad_input_exits_2_naming_the_key(tmp_path, capsys, arguments, named
     assert code == 2
     assert named in capsys.readouterr().err
     assert not (tmp_path / "x" / "steady.json").exists()
+
+
+def test_turning_the_state_turns_the_triad_and_the_module():
+    """The relative equilibrium's premise (towflight/steady/turn.py), symbolically: adding
+    alpha to the azimuth turns t, n and b by alpha about the fixed vertical, so the velocity
+    components on the triad are those of the turned velocity; adding alpha to the yaw of the
+    3-2-1 sequence turns the module's axes the same way."""
+    import sympy as sp
+
+    from towflight.body.rigid_body import body_to_fixed
+
+    theta, phi, alpha = sp.symbols("theta phi alpha", real=True)
+    turn = sp.Matrix(
+        [[sp.cos(alpha), -sp.sin(alpha), 0], [sp.sin(alpha), sp.cos(alpha), 0], [0, 0, 1]]
+    )
+
+    def triad(az):  # cable/equations.py's (t, n, b)
+        t = sp.Matrix([-sp.cos(az) * sp.cos(phi), -sp.sin(az) * sp.cos(phi), sp.sin(phi)])
+        n = sp.Matrix([sp.cos(az) * sp.sin(phi), sp.sin(az) * sp.sin(phi), sp.cos(phi)])
+        b = sp.Matrix([-sp.sin(az), sp.cos(az), 0])
+        return t, n, b
+
+    for turned_vector, vector in zip(triad(theta + alpha), triad(theta), strict=True):
+        assert sp.simplify(sp.expand_trig(turned_vector - turn * vector)) == sp.zeros(3, 1)
+    from towflight.cable.equations import triad as code_triad
+
+    numeric = [np.asarray(v, float) for v in code_triad(np.array(0.7), np.array(0.3))]
+    symbolic = [np.array(v.subs({theta: 0.7, phi: 0.3}), float).ravel() for v in triad(theta)]
+    assert np.allclose(numeric, symbolic, atol=1e-15)
+    a = 0.37
+    rz = np.array([[math.cos(a), -math.sin(a), 0], [math.sin(a), math.cos(a), 0], [0, 0, 1]])
+    rotation = np.asarray(body_to_fixed(0.2, -0.1, 0.05), float).reshape(3, 3)
+    turned_rotation = np.asarray(body_to_fixed(0.2 + a, -0.1, 0.05), float).reshape(3, 3)
+    assert np.allclose(turned_rotation, rz @ rotation, atol=1e-14)
+
+
+def test_the_drogue_rates_are_the_fixed_point_of_the_rate_update():
+    """relative_history's drogue rate a solves (gamma R + (1 - gamma) I) a = (R - I) V / dt,
+    so TimeLevels.new_rate(R V, V, a, dt) = R a: the rate turns with the state."""
+    from towflight.numerics.generalized_alpha import TimeLevels
+    from towflight.steady.turn import relative_history
+
+    env = Environment(air_density=1.22, gravity=9.81)
+    levels = TimeLevels.generalized_alpha(0.5)
+    system = StepSystem(
+        CableProperties(), graded_arc_lengths(500.0, 11, 1.15), Drogue(31.0, 0.05, env), env, levels
+    )
+    flight, dt = Flight(150.0, 0.0748), 0.1
+    x = turn_equilibrium(system, flight, dt).x
+    _, rates = relative_history(system, x, flight, dt)
+    _, velocity = system.end_force_and_velocity(system.split(x)[1])
+    c, s = math.cos(0.0748 * dt), math.sin(0.0748 * dt)
+    turn = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+    new = levels.new_rate(turn @ velocity, velocity, rates, dt)
+    assert np.allclose(new, turn @ rates, rtol=1e-12, atol=1e-12)
+    # and it is the continuous centripetal acceleration W k x V to first order in W dt:
+    # (e^{i a} - 1) / (gamma e^{i a} + 1 - gamma) = i a (1 + i a (1/2 - gamma) + O(a^2)), the
+    # generalised-alpha rates being first order at the levels (second at the alpha levels)
+    centripetal = 0.0748 * np.cross([0.0, 0.0, 1.0], velocity)
+    error = np.linalg.norm(rates - centripetal) / np.linalg.norm(centripetal)
+    expected = 0.0748 * dt * abs(levels.gamma - 0.5)
+    assert 0.9 * expected < error < 1.1 * expected
