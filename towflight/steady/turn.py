@@ -38,7 +38,7 @@ import numpy as np
 from towflight.air import prepare_node_density
 from towflight.cable.history import CableHistory
 from towflight.equilibrium import SOLVE_FAILURES, discrete_equilibrium
-from towflight.errors import SolverError
+from towflight.errors import CableStateError, SolverError
 from towflight.numerics.broyden import QuasiNewtonSolver, SolverOptions, SolveStats
 from towflight.solver import StepSystem
 
@@ -186,10 +186,27 @@ def turn_equilibrium(
         iterations, jacobians, steps = iterations + counts[0], jacobians + counts[1], counts[2]
         if density is None:  # uniform air: one solve
             break
+    _check_taut(system, x, flight)
     g = turn_residual(system, flight, dt)(x)
     system.history, system.body_rates = relative_history(system, x, flight, dt)
     residual = float(np.max(np.abs(g) / row_scales))
     return TurnSolution(x, iterations, jacobians, steps, residual)
+
+
+def _check_taut(system: StepSystem, x: np.ndarray, flight: Flight) -> None:
+    """A converged steady turn outside the model's domain (slack or vertical somewhere, where
+    (1)-(6) divide by T or cos phi) is no steady tow: say so, from the converged state."""
+    _, y = system.split(x)
+    slack = np.flatnonzero(y[0] <= 0.0)
+    vertical = np.flatnonzero(np.abs(np.cos(y[2])) < 1e-3)
+    where = "slack (T <= 0)" if slack.size else "vertical (cos phi ~ 0)" if vertical.size else ""
+    if where:
+        node = int((slack if slack.size else vertical)[0])
+        raise CableStateError(
+            f"the converged steady turn at W = {flight.turn_rate:g} rad/s is {where} at node "
+            f"{node} (s = {system.arc_length[node]:.2f} m): this cable and body have no taut "
+            "steady turn here; fly faster, turn less or give the body more drag"
+        )
 
 
 def _continued(
