@@ -6,7 +6,7 @@
 Whole process: ``towflight steady scenarios/level-turn.toml --turn-rate-rad-s 0.0748`` in a
 fresh interpreter (imports, numba's cached kernels loaded, scenario, solve, files), wall
 time, median of the repeats. Solve alone: ``turn_equilibrium`` in this process once the
-kernels are loaded (median), and the first call (which loads them). Also the import time
+kernels are loaded (median), and the first call (where numba sets up its typing context and loads the cached kernels). Also the import time
 of the command's modules. The machine's load average is printed: under load all of these
 grow several times.
 """
@@ -81,7 +81,7 @@ def main() -> None:
             print(
                 f"{nodes} nodes: whole process {statistics.median(walls):.3f} s "
                 f"(min {min(walls):.3f}), imports alone {statistics.median(imps):.3f} s, "
-                f"solve: first call {first:.3f} s (loads the compiled kernels), "
+                f"solve: first call {first:.3f} s (numba sets itself up at the first compiled call: ~3.3 s of 3.9 s in a cProfile), "
                 f"then {warm * 1e3:.1f} ms (median of {args.repeats})"
             )
     print(f"load average after: {os.getloadavg()[0]:.2f}")
