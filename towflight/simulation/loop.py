@@ -40,6 +40,7 @@ from towflight.simulation.diagnosis import check_cable_state
 from towflight.simulation.ladder import FallbackCounts, StepLadder
 from towflight.simulation.step_system import StepSystem
 from towflight.steady.straight import straight_equilibrium
+from towflight.steady.turn import turning_start
 from towflight.towpoint.base import TowPoint, TowPointState
 
 #: the cable's length (``CableProperties.length``) and the mesh's end may differ by this
@@ -260,6 +261,8 @@ class Run(StepLadder):
         if not np.allclose(tow.velocity, velocity, rtol=1e-12, atol=1e-12):
             # a flown aircraft trims to a slightly different velocity: re-balance the cable
             x = straight_equilibrium(system, np.asarray(tow.velocity, float))
+        # a tow point already turning at t = 0 starts in the steady turn (issue 14)
+        x = turning_start(system, tow_point, x, self.sim.dt)
         if self.disturbance is not None:
             x = self.disturbance(system, x.copy())
         check_cable_state(system.split(x)[1], system.arc_length, 0.0)
