@@ -52,7 +52,9 @@ def test_spatial_gust_has_the_specification_shape_and_peak():
     points = np.column_stack([x, np.full_like(x, 30.0), np.full_like(x, -80.0)])
     out = gust.velocity(points, 12.0)  # no drift: time does not matter
     into = x - start
-    expected = np.where((into >= 0) & (into <= 2 * d_m), v_m / 2 * (1 - np.cos(np.pi * into / d_m)), 0)
+    expected = np.where(
+        (into >= 0) & (into <= 2 * d_m), v_m / 2 * (1 - np.cos(np.pi * into / d_m)), 0
+    )
     np.testing.assert_allclose(out[:, 2], -expected, atol=1e-12)
     np.testing.assert_array_equal(out[:, :2], 0.0)
     assert -out[:, 2].min() == pytest.approx(v_m, rel=1e-6)
@@ -134,18 +136,42 @@ def test_configuration_builds_the_sum_of_its_parts():
     "change, key",
     [
         ({"turbulence": {"model": "kolmogorov"}}, "environment.turbulence.model"),
-        ({"turbulence": {"model": "dryden", "intensity": "strong"}}, "environment.turbulence.intensity"),
+        (
+            {"turbulence": {"model": "dryden", "intensity": "strong"}},
+            "environment.turbulence.intensity",
+        ),
         ({"turbulence": {"model": "dryden"}}, "environment.turbulence"),
         ({"turbulence": {"model": "dryden", "sigma_m_s": -1}}, "environment.turbulence.sigma_m_s"),
-        ({"turbulence": {"model": "dryden", "intensity": "light", "seed": 1.5}}, "environment.turbulence.seed"),
-        ({"turbulence": {"model": "dryden", "intensity": "light", "sead": 1}}, "environment.turbulence.sead"),
+        (
+            {"turbulence": {"model": "dryden", "intensity": "light", "seed": 1.5}},
+            "environment.turbulence.seed",
+        ),
+        (
+            {"turbulence": {"model": "dryden", "intensity": "light", "sead": 1}},
+            "environment.turbulence.sead",
+        ),
         ({"gust": [{"amplitude_m_s": 1.0, "start_m": 3.0}]}, "environment.gust[0]"),
-        ({"gust": [{"amplitude_m_s": 1.0, "start_m": 3.0, "length_m": 5, "start_s": 1}]}, "environment.gust[0]"),
+        (
+            {"gust": [{"amplitude_m_s": 1.0, "start_m": 3.0, "length_m": 5, "start_s": 1}]},
+            "environment.gust[0]",
+        ),
         ({"gust": [{"start_m": 3.0, "length_m": 5.0}]}, "environment.gust[0].amplitude_m_s"),
-        ({"gust": [{"amplitude_m_s": 1, "start_s": 0, "duration_s": 1, "direction": [0, 0, 0]}]}, "environment.gust[0].direction"),
-        ({"wind_profile": {"altitude_m": [0, 0], "wind_m_s": [[0, 0, 0], [1, 0, 0]]}}, "environment.wind_profile.altitude_m"),
-        ({"wind_profile": {"altitude_m": [0], "wind_m_s": [[0, 0]]}}, "environment.wind_profile.wind_m_s"),
-        ({"wind_m_s": [1, 0, 0], "wind_profile": {"altitude_m": [0], "wind_m_s": [[1, 0, 0]]}}, "environment.wind_m_s"),
+        (
+            {"gust": [{"amplitude_m_s": 1, "start_s": 0, "duration_s": 1, "direction": [0, 0, 0]}]},
+            "environment.gust[0].direction",
+        ),
+        (
+            {"wind_profile": {"altitude_m": [0, 0], "wind_m_s": [[0, 0, 0], [1, 0, 0]]}},
+            "environment.wind_profile.altitude_m",
+        ),
+        (
+            {"wind_profile": {"altitude_m": [0], "wind_m_s": [[0, 0]]}},
+            "environment.wind_profile.wind_m_s",
+        ),
+        (
+            {"wind_m_s": [1, 0, 0], "wind_profile": {"altitude_m": [0], "wind_m_s": [[1, 0, 0]]}},
+            "environment.wind_m_s",
+        ),
     ],
 )
 def test_bad_settings_are_refused_naming_the_key(change, key):
