@@ -14,8 +14,8 @@ from towflight.weather import (
     WindProfile,
     build_wind_field,
     from_mapping,
+    milspec,
 )
-from towflight.weather import milspec
 
 
 def test_steady_wind_is_the_same_everywhere_and_always():

@@ -49,7 +49,7 @@ def test_von_karman_constant_makes_L_the_integral_scale_and_normalises():
     integral = sp.integrate((1 + x**2) ** sp.Rational(-5, 6), (x, 0, sp.oo))  # x = a L Omega
     assert sp.simplify(2 / (sp.pi * A) * integral - 1) == 0
     assert float(A) == pytest.approx(1.339, abs=5e-4)
-    assert spectra.VON_KARMAN_A == pytest.approx(float(A), rel=1e-14)
+    assert pytest.approx(float(A), rel=1e-14) == spectra.VON_KARMAN_A
     # the energy spectrum's constant 55 / (9 pi): int E dk = 3/2 sigma^2
     shape = sp.integrate(x**4 * (1 + x**2) ** sp.Rational(-17, 6), (x, 0, sp.oo))  # x = a k L
     assert sp.simplify(sp.Rational(55) / (9 * sp.pi) / A * shape - sp.Rational(3, 2)) == 0
