@@ -156,7 +156,7 @@ def test_fitted_longitudinal_scale_is_the_specification(ensemble):
 
 def test_every_realisation_has_the_variance_not_only_the_ensemble():
     # one realisation sampled at independent points: each component's variance is sigma^2
-    # (the modes' triads); with independent mode directions it is off by ~15 % here
+    # (the modes' triads); with independently drawn directions it is off by 12.5 % rms here
     points = np.random.default_rng(0).uniform(-1e6, 1e6, size=(20000, 3))
     tolerance = 4 * math.sqrt(2.0 / len(points))
     for seed in range(3):

@@ -120,8 +120,8 @@ def random_modes(
     isotropic one (k uniform on the sphere, s uniform across it), so the ensemble statistics
     are those of independent modes; the triad makes sum_j s_j s_j^T = I, so that every
     realisation, not only the average of many, has the variance sigma^2 in every direction
-    (with independent directions 170 energetic modes leave it 7 % off, component by
-    component).
+    (with independently drawn directions it is off by 6.7 % rms with 510 modes, 12.5 % with
+    150, component by component).
     """
     bins = max(n_modes // 3, 1)
     k_max = 2.0 * np.pi / shortest_wavelength_m
