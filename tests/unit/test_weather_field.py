@@ -7,9 +7,12 @@ import pytest
 from towflight.weather import (
     CompositeWind,
     FrozenTurbulence,
+    GustConfig,
     SpatialGust,
     SteadyWind,
     TimedGust,
+    TurbulenceConfig,
+    WeatherConfig,
     WeatherConfigError,
     WindProfile,
     build_wind_field,
@@ -179,6 +182,22 @@ def test_bad_settings_are_refused_naming_the_key(change, key):
         from_mapping(change)
     assert caught.value.key == key
     assert str(caught.value).startswith(key + ":")
+
+
+def test_dataclasses_validate_when_built_directly():
+    with pytest.raises(WeatherConfigError, match=r"environment.gust\[2\].duration_s"):
+        GustConfig(amplitude_m_s=1.0, start_s=0.0, duration_s=-1.0, index=2)
+    gust = GustConfig(amplitude_m_s=1.0, direction=(3.0, 0.0, 4.0), start_m=0.0, length_m=9.0)
+    assert gust.direction == pytest.approx((0.6, 0.0, 0.8))
+    with pytest.raises(WeatherConfigError, match="environment.turbulence.sigma_m_s"):
+        TurbulenceConfig(model="dryden", sigma_m_s=(1.0, 0.0, 1.0))
+    config = WeatherConfig(
+        turbulence=TurbulenceConfig(
+            model="dryden", sigma_m_s=1.0, length_scale_m=50.0, shortest_wavelength_m=80.0
+        )  # fmt: skip
+    )
+    with pytest.raises(WeatherConfigError, match="shortest_wavelength_m"):
+        build_wind_field(config, 1000.0)
 
 
 def test_no_weather_is_the_steady_wind():

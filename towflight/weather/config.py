@@ -103,6 +103,13 @@ class GustConfig:
 
     def __post_init__(self) -> None:
         key = f"environment.gust[{self.index}]"
+        _finite(f"{key}.amplitude_m_s", self.amplitude_m_s)
+        object.__setattr__(self, "direction", _unit(f"{key}.direction", self.direction))
+        object.__setattr__(self, "front_normal", _unit(f"{key}.front_normal", self.front_normal))
+        if self.length_m is not None:
+            _positive(f"{key}.length_m", self.length_m)
+        if self.duration_s is not None:
+            _positive(f"{key}.duration_s", self.duration_s)
         spatial = self.start_m is not None or self.length_m is not None
         timed = self.start_s is not None or self.duration_s is not None
         if spatial == timed:
@@ -146,6 +153,13 @@ class TurbulenceConfig:
             raise WeatherConfigError(
                 key, "give either intensity (light, moderate, severe) or sigma_m_s"
             )
+        if self.sigma_m_s is not None:
+            object.__setattr__(self, "sigma_m_s", _triple(f"{key}.sigma_m_s", self.sigma_m_s))
+        if self.length_scale_m is not None:
+            object.__setattr__(
+                self, "length_scale_m", _triple(f"{key}.length_scale_m", self.length_scale_m)
+            )
+        _positive(f"{key}.shortest_wavelength_m", self.shortest_wavelength_m)
         if isinstance(self.seed, bool) or not isinstance(self.seed, int) or self.seed < 0:
             raise WeatherConfigError(
                 f"{key}.seed", f"must be a whole number >= 0, not {self.seed!r}"
@@ -329,6 +343,12 @@ def build_wind_field(
         else:
             lengths = t.length_scale_m or milspec.scales_at(t.model, "light", 1e4).length_scale_m
             sigma_kwargs = {"sigma_m_s": t.sigma_m_s}
+        if t.shortest_wavelength_m >= min(lengths):
+            raise WeatherConfigError(
+                "environment.turbulence.shortest_wavelength_m",
+                f"{t.shortest_wavelength_m:g} m must be below the scale lengths "
+                f"({min(lengths):g} m here)",
+            )
         components.append(
             FrozenTurbulence(
                 model=t.model,

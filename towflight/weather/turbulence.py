@@ -182,7 +182,7 @@ class FrozenTurbulence:
     origin_height_m: float = 0.0
     axes: np.ndarray = field(default_factory=lambda: np.eye(3))
     advection_m_s: tuple[float, float, float] = (0.0, 0.0, 0.0)
-    n_modes: int = 512
+    n_modes: int = 510
     shortest_wavelength_m: float = 1.0
 
     def __post_init__(self) -> None:
