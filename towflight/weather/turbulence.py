@@ -65,8 +65,12 @@ class FourierModes:
     phase: np.ndarray
     captured_variance: float
 
-    def velocity(self, points: np.ndarray, chunk: int = 4096) -> np.ndarray:
-        """(N, 3) velocity of the unit-sigma field at (N, 3) points (in the air's frame)."""
+    def velocity(self, points: np.ndarray, chunk: int = 128) -> np.ndarray:
+        """(N, 3) velocity of the unit-sigma field at (N, 3) points (in the air's frame).
+
+        In blocks of ``chunk`` points, so the (chunk, M) cosines stay in cache (128 x 510
+        doubles: 0.5 MB; a single 1000 x 510 block was 1.5-2x slower,
+        benchmarks/weather_field.py)."""
         out = np.empty((points.shape[0], 3))
         for start in range(0, points.shape[0], chunk):
             block = points[start : start + chunk]
