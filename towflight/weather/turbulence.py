@@ -3,7 +3,7 @@ von Karman spectra, carried by the mean wind (Taylor's hypothesis).
 
 Why a 3-D field of random Fourier modes. A towed cable is hundreds of metres to kilometres
 long: its nodes trail behind the aircraft, hang below it (a 500 m cable at 30-60 degrees of
-depression spans 250-450 m of height) and swing sideways in a turn, so points are separated
+depression spans 250-430 m of height) and swing sideways in a turn, so points are separated
 along, across and down, by distances comparable with the scale length (533 m Dryden, 762 m
 von Karman above 2000 ft). A 1-D field along the flight path would give the body the gust
 the aircraft met earlier, perfectly correlated, whatever its depth: wrong once the separation
