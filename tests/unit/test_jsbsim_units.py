@@ -29,29 +29,23 @@ def _geodetic_to_ecef(lat_rad: float, lon_rad: float, height_m: float) -> np.nda
 def test_constants_are_the_defined_values() -> None:
     # exact definitions (international foot and inch, lbf of standard gravity, slug): a typo in
     # any constant shows here at the 1e-9 level
-    assert units.feet_to_metres(1.0) == pytest.approx(0.3048, rel=1e-12)
-    assert units.inches_to_metres(12.0) == pytest.approx(units.feet_to_metres(1.0), rel=1e-12)
-    assert units.pounds_to_newtons(1.0) == pytest.approx(0.45359237 * 9.80665, rel=1e-7)
+    assert math.isclose(units.METRES_PER_FOOT, 0.3048, rel_tol=1e-12)
+    assert math.isclose(12.0 * units.METRES_PER_INCH, units.METRES_PER_FOOT, rel_tol=1e-12)
+    assert math.isclose(units.NEWTONS_PER_POUND_FORCE, 0.45359237 * 9.80665, rel_tol=1e-7)
     # slug = lbf s^2 / ft, so its kg value follows from the other two constants
-    assert units.slugs_to_kilograms(1.0) == pytest.approx(4.4482216 / 0.3048, rel=1e-5)
-    assert units.degrees_to_radians(180.0) == pytest.approx(math.pi, rel=1e-15)
+    assert math.isclose(units.KILOGRAMS_PER_SLUG, 4.4482216 / 0.3048, rel_tol=1e-5)
 
 
-@pytest.mark.parametrize(
-    ("forward", "back"),
-    [
-        (units.feet_to_metres, units.metres_to_feet),
-        (units.pounds_to_newtons, units.newtons_to_pounds),
-        (units.slugs_to_kilograms, units.kilograms_to_slugs),
-        (units.inches_to_metres, units.metres_to_inches),
-        (units.degrees_to_radians, units.radians_to_degrees),
-    ],
-)
-def test_round_trips(forward, back) -> None:
+def test_the_converters_in_use() -> None:
     values = RNG.normal(scale=1e4, size=50)
-    # a round trip is a multiplication and a division: exact to a few ulps
-    np.testing.assert_allclose(back(forward(values)), values, rtol=1e-14)
-    assert forward(2.0) != pytest.approx(2.0)  # each pair really converts
+    # each is one multiplication or division by its constant: exact to a few ulps
+    np.testing.assert_allclose(units.metres_to_feet(values) * 0.3048, values, rtol=1e-14)
+    np.testing.assert_allclose(
+        units.newtons_to_pounds(values) * units.NEWTONS_PER_POUND_FORCE, values, rtol=1e-14
+    )
+    np.testing.assert_allclose(
+        units.slugs_to_kilograms(values) / units.KILOGRAMS_PER_SLUG, values, rtol=1e-14
+    )
 
 
 def test_ned_axes_at_equator_and_greenwich() -> None:
@@ -115,22 +109,6 @@ def test_vector_to_local_ned_tilts_with_distance() -> None:
         -force[0] * math.sin(tilt) + force[2] * math.cos(tilt),
     ]
     np.testing.assert_allclose(local, expected, atol=1e-9)
-
-
-def test_body_to_ned_matrix() -> None:
-    # yaw 90 deg: body x points east; pitch 90 deg: body x points up (-down)
-    np.testing.assert_allclose(
-        units.body_to_ned_matrix(0.0, 0.0, math.pi / 2) @ [1, 0, 0], [0, 1, 0], atol=1e-15
-    )
-    np.testing.assert_allclose(
-        units.body_to_ned_matrix(0.0, math.pi / 2, 0.0) @ [1, 0, 0], [0, 0, -1], atol=1e-15
-    )
-    # roll 90 deg right: body y (right wing) points down
-    np.testing.assert_allclose(
-        units.body_to_ned_matrix(math.pi / 2, 0.0, 0.0) @ [0, 1, 0], [0, 0, 1], atol=1e-15
-    )
-    matrix = units.body_to_ned_matrix(0.3, -0.2, 2.0)
-    np.testing.assert_allclose(matrix @ matrix.T, np.eye(3), atol=1e-15)
 
 
 def test_structural_offsets() -> None:

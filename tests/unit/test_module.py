@@ -15,9 +15,9 @@ from towflight.body.module import (
     free_body_matrices,
     oscillatory_mode,
 )
-from towflight.body.rigid_body import body_to_fixed
 from towflight.environment import Environment
 from towflight.errors import ScenarioError, TowflightError
+from towflight.rotation import body_to_fixed
 
 RHO = 1.22
 G = 9.81

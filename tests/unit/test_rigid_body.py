@@ -9,12 +9,12 @@ from scipy.integrate import solve_ivp
 
 from towflight.body.rigid_body import (
     Inertia,
-    body_to_fixed,
     euler_angle_rates,
     rotational_rates,
     state_rates,
 )
 from towflight.errors import TowflightError
+from towflight.rotation import body_to_fixed
 
 # An asymmetric body with a product of inertia, so every term of (10)-(12) is exercised.
 INERTIA = Inertia(ixx=2.0, iyy=3.0, izz=4.0, ixz=0.5)

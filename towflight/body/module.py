@@ -5,8 +5,8 @@
     u, v, w, p, q, r, psi, vartheta, varphi
 
 (velocity of the centre of mass relative to the ground in body axes, body rates, 3-2-1 Euler
-angles yaw, pitch, roll; see rigid_body.py for the frames). Per time step it contributes the
-nine discretised equations of motion (the trapezoidal rule by default, backward Euler as in the
+angles yaw, pitch, roll; see rigid_body.py for the frames, towflight/rotation.py for the
+rotation). Per time step it contributes the nine discretised equations of motion (the trapezoidal rule by default, backward Euler as in the
 paper, or generalised-alpha with the cable)
 and three velocity-matching rows: the velocity of the attachment point in the fixed frame must
 equal the cable's velocity at s = 0. With the attachment at the centre of mass these rows are
@@ -31,8 +31,6 @@ from towflight.body.aerodynamics import AerodynamicModel, LinearAerodynamics
 from towflight.body.base import BodyEquilibrium
 from towflight.body.rigid_body import (
     Inertia,
-    body_to_fixed,
-    body_to_fixed_rows,
     euler_angle_rates,
     rotational_rates,
     translational_rates,
@@ -40,6 +38,7 @@ from towflight.body.rigid_body import (
 from towflight.environment import Environment
 from towflight.errors import ScenarioError, SolverError, TowflightError
 from towflight.numerics.generalized_alpha import TimeLevels
+from towflight.rotation import body_to_fixed, body_to_fixed_rows
 
 #: the paper's under-relaxation parameter for the equilibrium fixed-point iteration (section 3)
 PAPER_RELAXATION = 0.38

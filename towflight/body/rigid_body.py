@@ -50,35 +50,6 @@ class Inertia:
     ixz: float = 0.0
 
 
-def body_to_fixed(yaw: float, pitch: float, roll: float) -> np.ndarray:
-    """Rotation matrix C with v_fixed = C v_body for 3-2-1 Euler angles (psi, vartheta, varphi).
-
-    Its product with (u, v, w) is the left-hand side of the paper's velocity-matching
-    equation (section 3).
-    """
-    return np.array(body_to_fixed_rows(yaw, pitch, roll)).reshape(3, 3)
-
-
-def body_to_fixed_rows(
-    yaw: float, pitch: float, roll: float
-) -> tuple[float, float, float, float, float, float, float, float, float]:
-    """The nine entries of ``body_to_fixed`` row by row, as plain floats (the fast path)."""
-    s_psi, c_psi = math.sin(yaw), math.cos(yaw)
-    s_th, c_th = math.sin(pitch), math.cos(pitch)
-    s_ph, c_ph = math.sin(roll), math.cos(roll)
-    return (
-        c_th * c_psi,
-        s_ph * s_th * c_psi - c_ph * s_psi,
-        c_ph * s_th * c_psi + s_ph * s_psi,
-        c_th * s_psi,
-        s_ph * s_th * s_psi + c_ph * c_psi,
-        c_ph * s_th * s_psi - s_ph * c_psi,
-        -s_th,
-        s_ph * c_th,
-        c_ph * c_th,
-    )
-
-
 def translational_rates(
     u: float,
     v: float,

@@ -44,6 +44,7 @@ import jsbsim
 import numpy as np
 
 from towflight.errors import TowflightError
+from towflight.rotation import body_to_fixed
 from towflight.schedule import Schedule
 from towflight.towpoint import jsbsim_units as units
 from towflight.towpoint.autopilot import (
@@ -541,8 +542,8 @@ class JSBSimTowPoint:
     def _tow_offset_and_body_to_ecef(self, lat: float, lon: float) -> tuple[np.ndarray, np.ndarray]:
         """The tow point's offset from the CG (body axes, m) and the body-to-ECEF rotation."""
         f = self.fdm
-        body_to_ned = units.body_to_ned_matrix(
-            f["attitude/phi-rad"], f["attitude/theta-rad"], f["attitude/psi-rad"]
+        body_to_ned = body_to_fixed(
+            f["attitude/psi-rad"], f["attitude/theta-rad"], f["attitude/phi-rad"]
         )
         body_to_ecef = units.ecef_to_ned_matrix(lat, lon).T @ body_to_ned
         return self.tow_point_body_m, body_to_ecef

@@ -30,22 +30,11 @@ METRES_PER_FOOT = 0.3048
 NEWTONS_PER_POUND_FORCE = 4.4482216
 KILOGRAMS_PER_SLUG = 14.5939
 METRES_PER_INCH = 0.0254
-KILOGRAM_M2_PER_SLUG_FT2 = KILOGRAMS_PER_SLUG * METRES_PER_FOOT**2
-
-
-def feet_to_metres(value: float | np.ndarray) -> float | np.ndarray:
-    """Length or speed: ft (or ft/s) to m (or m/s)."""
-    return value * METRES_PER_FOOT
 
 
 def metres_to_feet(value: float | np.ndarray) -> float | np.ndarray:
     """Length or speed: m (or m/s) to ft (or ft/s)."""
     return value / METRES_PER_FOOT
-
-
-def pounds_to_newtons(value: float | np.ndarray) -> float | np.ndarray:
-    """Force: lbf to N."""
-    return value * NEWTONS_PER_POUND_FORCE
 
 
 def newtons_to_pounds(value: float | np.ndarray) -> float | np.ndarray:
@@ -56,31 +45,6 @@ def newtons_to_pounds(value: float | np.ndarray) -> float | np.ndarray:
 def slugs_to_kilograms(value: float | np.ndarray) -> float | np.ndarray:
     """Mass: slug to kg."""
     return value * KILOGRAMS_PER_SLUG
-
-
-def kilograms_to_slugs(value: float | np.ndarray) -> float | np.ndarray:
-    """Mass: kg to slug."""
-    return value / KILOGRAMS_PER_SLUG
-
-
-def inches_to_metres(value: float | np.ndarray) -> float | np.ndarray:
-    """Length: in to m."""
-    return value * METRES_PER_INCH
-
-
-def metres_to_inches(value: float | np.ndarray) -> float | np.ndarray:
-    """Length: m to in."""
-    return value / METRES_PER_INCH
-
-
-def degrees_to_radians(value: float | np.ndarray) -> float | np.ndarray:
-    """Angle: deg to rad."""
-    return value * (math.pi / 180.0)
-
-
-def radians_to_degrees(value: float | np.ndarray) -> float | np.ndarray:
-    """Angle: rad to deg."""
-    return value * (180.0 / math.pi)
 
 
 def ecef_to_ned_matrix(latitude_geodetic_rad: float, longitude_rad: float) -> np.ndarray:
@@ -96,20 +60,6 @@ def ecef_to_ned_matrix(latitude_geodetic_rad: float, longitude_rad: float) -> np
             [-sin_lat * cos_lon, -sin_lat * sin_lon, cos_lat],
             [-sin_lon, cos_lon, 0.0],
             [-cos_lat * cos_lon, -cos_lat * sin_lon, -sin_lat],
-        ]
-    )
-
-
-def body_to_ned_matrix(roll_rad: float, pitch_rad: float, yaw_rad: float) -> np.ndarray:
-    """Rotation taking body-axis components to local NED components (3-2-1 Euler angles)."""
-    sr, cr = math.sin(roll_rad), math.cos(roll_rad)
-    sp, cp = math.sin(pitch_rad), math.cos(pitch_rad)
-    sy, cy = math.sin(yaw_rad), math.cos(yaw_rad)
-    return np.array(
-        [
-            [cp * cy, sr * sp * cy - cr * sy, cr * sp * cy + sr * sy],
-            [cp * sy, sr * sp * sy + cr * cy, cr * sp * sy - sr * cy],
-            [-sp, sr * cp, cr * cp],
         ]
     )
 
