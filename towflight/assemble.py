@@ -23,6 +23,7 @@ from towflight.simulation import Simulation
 from towflight.towpoint.base import TowPoint
 from towflight.towpoint.prescribed import PrescribedPath
 from towflight.towpoint.replay import ReplayPath
+from towflight.winch.schedule import PayoutSchedule
 
 
 def environment(sc: dict[str, Any]) -> Environment:
@@ -167,10 +168,11 @@ def replay_path(path: str, payout: Schedule) -> ReplayPath:
 
 def check_cable_length(sc: dict[str, Any], mesh: GradedMesh) -> None:
     """Refuse, before the run, a winch schedule that would leave fewer than two elements."""
-    c, payout = sc["cable"], scenario_io.schedule(sc["tow"]["payout_speed_m_s"])
+    c = sc["cable"]
+    winch = PayoutSchedule(scenario_io.schedule(sc["tow"]["payout_speed_m_s"]))
     steps = int(round(sc["duration_s"] / sc["dt_s"]))
     times = np.arange(steps + 1) * sc["dt_s"]
-    lengths = c["length_m"] + np.array([payout.integral(0.0, t) for t in times])
+    lengths = np.array([winch.length(c["length_m"], float(t)) for t in times])
     k = int(np.argmin(lengths))
     shortest = lengths[k]
     if shortest <= 0.0 or mesh.arc_lengths(shortest).size < 3:

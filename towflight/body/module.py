@@ -6,11 +6,11 @@
 
 (velocity of the centre of mass relative to the ground in body axes, body rates, 3-2-1 Euler
 angles yaw, pitch, roll; see rigid_body.py for the frames, towflight/rotation.py for the
-rotation). Per time step it contributes the nine discretised equations of motion (the trapezoidal rule by default, backward Euler as in the
-paper, or generalised-alpha with the cable)
-and three velocity-matching rows: the velocity of the attachment point in the fixed frame must
-equal the cable's velocity at s = 0. With the attachment at the centre of mass these rows are
-the paper's matrix equation of section 3.
+rotation). Per time step it contributes the nine discretised equations of motion (the
+trapezoidal rule by default, backward Euler as in the paper, or generalised-alpha with the
+cable) and three velocity-matching rows: the velocity of the attachment point in the fixed
+frame must equal the cable's velocity at s = 0. With the attachment at the centre of mass
+these rows are the paper's matrix equation of section 3.
 
 The cable's pull on the body, -T t(0), arrives in the fixed frame and is rotated into body
 axes; the paper's planar X = ... + T cos(theta(0, t) - vartheta) is its x' component in level

@@ -55,6 +55,7 @@ from towflight.towpoint.autopilot import (
     Saturation,
 )
 from towflight.towpoint.base import TowPointState
+from towflight.winch.schedule import PayoutSchedule
 
 # our own models: <repository>/aircraft/<name>/<name>.xml
 REPOSITORY_AIRCRAFT_DIR = Path(__file__).resolve().parents[2] / "aircraft"
@@ -219,7 +220,8 @@ class JSBSimTowPoint:
         altitude_m: start altitude above sea level.
         speed_m_s, turn_rate_rad_s, climb_rate_m_s: the autopilot's schedules (true airspeed;
             positive turn rate turns right, towards +y; positive climb rate climbs).
-        payout_speed_m_s: the winch schedule, passed through into ``TowPointState``.
+        payout_speed_m_s: the winch speed schedule (``winch.schedule.PayoutSchedule``), passed
+            through into ``TowPointState``.
         dt: JSBSim's time step, s.
         latitude_deg, longitude_deg: the start point (geodetic latitude).
         gains: autopilot gains; default: ``GAINS_FOR_AIRCRAFT`` or ``AutopilotGains()``.
@@ -252,7 +254,7 @@ class JSBSimTowPoint:
         self.speed_m_s = speed_m_s or Schedule.constant(150.0)
         self.turn_rate_rad_s = turn_rate_rad_s or Schedule.constant(0.0)
         self.climb_rate_m_s = climb_rate_m_s or Schedule.constant(0.0)
-        self.payout_speed_m_s = payout_speed_m_s or Schedule.constant(0.0)
+        self.winch = PayoutSchedule(payout_speed_m_s or Schedule.constant(0.0))
         self.dt = float(dt)
         self.latitude_deg = float(latitude_deg)
         self.longitude_deg = float(longitude_deg)
@@ -599,7 +601,7 @@ class JSBSimTowPoint:
             time=float(time),
             position=position,
             velocity=velocity,
-            payout_speed=float(self.payout_speed_m_s(time)),
-            paid_out=float(self.payout_speed_m_s.integral(0.0, time)),
+            payout_speed=self.winch.payout_speed(time),
+            paid_out=self.winch.paid_out(time),
             outputs=outputs,
         )

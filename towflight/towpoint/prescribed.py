@@ -20,6 +20,7 @@ import numpy as np
 from towflight.errors import ScenarioError
 from towflight.schedule import Schedule
 from towflight.towpoint.base import TowPointState
+from towflight.winch.schedule import PayoutSchedule
 
 _GAUSS_NODES, _GAUSS_WEIGHTS = np.polynomial.legendre.leggauss(5)
 
@@ -38,7 +39,7 @@ class PrescribedPath:
         self.speed = speed
         self.turn_rate = turn_rate
         self.climb_rate = climb_rate
-        self.payout_speed = payout_speed
+        self.winch = PayoutSchedule(payout_speed)
         self._breaks = sorted(
             set(speed.breakpoints + turn_rate.breakpoints + climb_rate.breakpoints)
         )
@@ -83,8 +84,8 @@ class PrescribedPath:
             time=time,
             position=position,
             velocity=self.velocity(time),
-            payout_speed=self.payout_speed(time),
-            paid_out=self.payout_speed.integral(0.0, time),
+            payout_speed=self.winch.payout_speed(time),
+            paid_out=self.winch.paid_out(time),
         )
 
     def state_at(self, time: float) -> TowPointState:

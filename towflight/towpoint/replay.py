@@ -14,6 +14,7 @@ import numpy as np
 from towflight.errors import ScenarioError
 from towflight.schedule import Schedule
 from towflight.towpoint.base import TowPointState
+from towflight.winch.schedule import PayoutSchedule
 
 
 class ReplayPath:
@@ -23,7 +24,7 @@ class ReplayPath:
         time: recorded times, s, increasing, shape (K,).
         position: recorded tow-point positions, m, shape (K, 3).
         velocity: recorded tow-point velocities, m/s, shape (K, 3).
-        payout_speed: the winch schedule.
+        payout_speed: the winch speed schedule (``winch.schedule.PayoutSchedule``).
     """
 
     def __init__(
@@ -38,7 +39,7 @@ class ReplayPath:
             raise ScenarioError("the replayed positions and velocities must be (times, 3) arrays")
         if not (np.all(np.isfinite(self.position)) and np.all(np.isfinite(self.velocity))):
             raise ScenarioError("the replayed trajectory has missing (NaN) values")
-        self.payout_speed = payout_speed
+        self.winch = PayoutSchedule(payout_speed)
 
     def _at(self, values: np.ndarray, time: float) -> np.ndarray:
         if not self.time[0] - 1e-9 <= time <= self.time[-1] + 1e-9:
@@ -57,8 +58,8 @@ class ReplayPath:
             time=time,
             position=self._at(self.position, time),
             velocity=self._at(self.velocity, time),
-            payout_speed=self.payout_speed(time),
-            paid_out=self.payout_speed.integral(0.0, time),
+            payout_speed=self.winch.payout_speed(time),
+            paid_out=self.winch.paid_out(time),
         )
 
     # --- TowPoint protocol --------------------------------------------------------------
