@@ -64,7 +64,7 @@ class Simulation:
         arc_length: initial node positions along the unstretched cable, body end first.
         body: the towed body.
         tow_point: the aircraft end's driver.
-        env: the air.
+        env: the air, gravity and wind of cable and body (the body is put in it).
         dt: time step, s.
         duration: simulated time, s.
         solver: per-step nonlinear solver settings.
@@ -83,6 +83,9 @@ class Simulation:
     mesh: GradedMesh | None = None
     levels: TimeLevels = field(default_factory=TimeLevels.centred)
     output_every: int = 1
+
+    def __post_init__(self) -> None:
+        self.body = self.body.with_environment(self.env)  # one air for cable and body
 
 
 @dataclass

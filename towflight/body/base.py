@@ -14,6 +14,7 @@ from typing import Protocol
 
 import numpy as np
 
+from towflight.environment import Environment
 from towflight.numerics.generalized_alpha import TimeLevels
 
 
@@ -38,6 +39,10 @@ class TowedBody(Protocol):
     n_states: int
     #: size of the quantity whose rate a multistage time scheme carries (``rated``)
     n_rates: int
+
+    def with_environment(self, environment: Environment) -> "TowedBody":
+        """The same body in ``environment`` (the simulation's one air, gravity and wind)."""
+        ...
 
     def state_scales(self) -> np.ndarray:
         """Typical magnitude of each body unknown, shape (n_states,), for convergence tests."""

@@ -35,6 +35,10 @@ class Drogue:
     n_states: int = 0
     n_rates: int = 3
 
+    def with_environment(self, environment: Environment) -> Drogue:
+        """The same drogue in ``environment``."""
+        return replace(self, env=environment)
+
     def with_air_density(self, density: float) -> Drogue:
         """The same drogue in air of density ``density`` (kg/m^3), for a layered atmosphere."""
         return replace(self, env=replace(self.env, air_density=density))

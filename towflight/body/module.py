@@ -236,6 +236,14 @@ class ModuleBody:
         self._roll_stiffness = float(p.roll_stiffness_n_m_per_rad)
         self._loads = self.aerodynamics.forces_and_moments
 
+    def with_environment(self, environment: Environment) -> "ModuleBody":
+        """The same module in ``environment``; the paper's linear model is rebuilt at its
+        density, a given aerodynamic model is kept (it owns its density)."""
+        if environment is self.environment:
+            return self
+        given = self.aerodynamics if self._given_aerodynamics else None
+        return ModuleBody(self.parameters, environment, given)
+
     def with_air_density(self, density: float) -> "ModuleBody":
         """The same module in air of density ``density`` (kg/m^3), for a layered atmosphere.
 
