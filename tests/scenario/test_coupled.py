@@ -111,6 +111,7 @@ def test_circle_fit_recovers_a_known_circle(measured):
 
 
 # ----------------------------------------------------------------- coupled runs
+@pytest.mark.integration
 def test_coupled_straight_tow_stays_steady(tmp_path, measured):
     """A straight coupled tow from the trimmed equilibrium stays steady for 60 s.
 
@@ -139,6 +140,7 @@ def test_coupled_straight_tow_stays_steady(tmp_path, measured):
     assert lateral < 1.0  # a straight flight stays on its line (measured: 6 mm)
 
 
+@pytest.mark.integration
 def test_manoeuvre_1_coupled_turn_radius(tmp_path, measured):
     """Manoeuvre 1 flown coupled through the turn entry and 30 s of turn: the flown circle.
 
@@ -163,6 +165,7 @@ def test_manoeuvre_1_coupled_turn_radius(tmp_path, measured):
     assert 0.5 < lag_s < 6.0  # a roll-in, neither instantaneous nor a lost turn
 
 
+@pytest.mark.integration
 @pytest.mark.slow
 def test_manoeuvre_1_full_length_coupled_ripple(tmp_path, measured):
     """The whole manoeuvre 1 compared: at the turn exit (t = 94 s, payout constant, so only
@@ -208,6 +211,7 @@ SHORT_TURN = [
 ]
 
 
+@pytest.mark.integration
 def test_compare_end_to_end(tmp_path, measured, capsys):
     """`towflight compare` on a 24 s turn: the results folders (the three modes and the
     replay of the untowed flight), the tables, the figures."""
@@ -259,6 +263,7 @@ def test_compare_bad_input_exits_2(tmp_path, capsys):
     assert not (tmp_path / "x").exists()
 
 
+@pytest.mark.integration
 def test_staggering_error_is_first_order_and_small(tmp_path, measured):
     """The staggered coupling's error, from coupled runs at dt, dt/2 and dt/4 (20 s of
     manoeuvre 1, through the turn entry).

@@ -26,6 +26,7 @@ def _run(overrides: list[str], out: Path) -> dict[str, np.ndarray]:
     return load_timeseries(out)
 
 
+@pytest.mark.integration
 def test_coupled_tow_at_3000_m_pulls_as_the_prescribed_isa_run(tmp_path, measured):
     """Before, JSBSim flew in the standard atmosphere (0.909 kg/m3 at 3000 m) while cable and
     body felt the uniform 1.22: 1192 N against 931 N. Now both are in the standard
@@ -42,6 +43,7 @@ def test_coupled_tow_at_3000_m_pulls_as_the_prescribed_isa_run(tmp_path, measure
     assert difference < 0.02
 
 
+@pytest.mark.integration
 def test_headwind_is_felt_by_the_aircraft_too(tmp_path, measured):
     """A 10 m/s headwind: JSBSim flies 150 m/s through the air, so over the ground it makes
     140 m/s, and the cable (which sees the same air) pulls as in still air at 150 m/s."""
@@ -58,6 +60,7 @@ def test_headwind_is_felt_by_the_aircraft_too(tmp_path, measured):
     )
 
 
+@pytest.mark.integration
 def test_saturation_reaches_summary_json_and_the_terminal(tmp_path, capsys):
     """A speed step the engines cannot follow at once: full throttle from the step on."""
     out = tmp_path / "step"

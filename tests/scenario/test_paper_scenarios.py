@@ -82,6 +82,7 @@ def test_manoeuvre_3_full():
     assert last.node_count == 25
 
 
+@pytest.mark.integration
 def test_coupled_level_turn_scenario_shortened():
     # the shipped example of the jsbsim keys: it trims, flies into the turn and feels the ISA
     sc, outcome = run("coupled-level-turn", 20.0)

@@ -114,6 +114,7 @@ def test_replay_run_resumes_identically(tmp_path, small_chunks):
     _interrupt_and_resume(replay, tmp_path, small_chunks + 2, 1e9)
 
 
+@pytest.mark.integration
 def test_jsbsim_run_resumes_identically(tmp_path, small_chunks):
     """JSBSim is re-flown from t = 0 with the recorded tow forces."""
     sc = _scenario("coupled-level-turn", ["duration_s=3"])

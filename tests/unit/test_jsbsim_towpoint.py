@@ -22,6 +22,9 @@ from towflight.towpoint.jsbsim_aircraft import (
     TrimError,
 )
 
+#: every test here flies JSBSim
+pytestmark = pytest.mark.integration
+
 SPEED = 150.0
 TURN_RATE = 0.0748  # rad/s: radius 150 / 0.0748 = 2005 m, bank atan(w V / g) = 48.9 deg
 # a steady level-tow cable force of the 1 kN class: aft and down (the cable hangs behind)

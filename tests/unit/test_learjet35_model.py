@@ -17,6 +17,9 @@ from towflight.towpoint.jsbsim_aircraft import (
     TrimError,
 )
 
+#: every test here flies JSBSim
+pytestmark = pytest.mark.integration
+
 XML = REPOSITORY_AIRCRAFT_DIR / "learjet35" / "learjet35.xml"
 SLUG_LB = 32.174049  # lb per slug (standard gravity)
 TOW_FORCE = np.array([-900.0, 0.0, 450.0])
