@@ -23,6 +23,7 @@ from typing import Any
 from towflight.body.module import TIME_SCHEMES, ModuleParameters
 from towflight.errors import ScenarioError
 from towflight.limits import check_sizes
+from towflight.package_data import DEFAULT_SCENARIO, scenario_file
 from towflight.schedule import INTERPOLATIONS, Schedule
 
 
@@ -563,49 +564,15 @@ def load(path: str | Path, overrides: list[str] | None = None) -> dict[str, Any]
     return scenario
 
 
-#: the embedded default scenario: the paper's manoeuvre 1 (scenarios/paper-1-circle-payout.toml
-#: holds the same, with comments; a test keeps the two equal)
-DEFAULT_SCENARIO = """
-name = "paper-1-circle-payout"
-description = "Chin, May and Connell manoeuvre 1: circle with payout 500 -> 1500 m"
-duration_s = 150.0
-dt_s = 0.1
-[environment]
-air_density_kg_m3 = 1.22
-gravity_m_s2 = 9.81
-[cable]
-length_m = 500.0
-diameter_m = 0.002
-mass_per_length_kg_m = 0.030
-compliance_1_N = 1.516e-6
-drag_coeff_tangential = 0.01
-drag_coeff_normal = 0.5
-nodes = 31
-grading_ratio = 1.15
-inertia_form = "printed"
-[body]
-model = "module"
-mass_kg = 31.0
-[tow]
-mode = "prescribed"
-speed_m_s = 150.0
-climb_rate_m_s = 0.0
-[tow.turn_rate_rad_s]
-times_s = [10.0, 10.0, 94.0, 94.0]
-values = [0.0, 0.07479983, 0.07479983, 0.0]
-[tow.payout_speed_m_s]
-times_s = [10.0, 20.0, 110.0, 120.0]
-values = [0.0, 10.0, 10.0, 0.0]
-"""
-
-
 def load_default(overrides: list[str] | None = None) -> dict[str, Any]:
-    """The embedded default scenario (the paper's manoeuvre 1), overridden and validated."""
-    raw = tomllib.loads(DEFAULT_SCENARIO)
+    """The default scenario (the paper's manoeuvre 1, shipped in the package), overridden and
+    validated."""
+    path = scenario_file(DEFAULT_SCENARIO)
     try:
-        return validate(apply_overrides(raw, overrides or []))
+        return load(path, overrides)
     except ScenarioError as exc:
-        raise ScenarioError(f"the default scenario: {exc}") from None
+        # say "the default scenario" rather than a path inside the installed package
+        raise ScenarioError(f"the default scenario: {str(exc).removeprefix(f'{path}: ')}") from None
 
 
 def schedule(value: Any) -> Schedule:

@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 
 from towflight.errors import TowflightError
+from towflight.package_data import aircraft_dir
 from towflight.schedule import Schedule
 from towflight.towpoint.autopilot import (
     Autopilot,
@@ -16,7 +17,6 @@ from towflight.towpoint.autopilot import (
 )
 from towflight.towpoint.base import TowPoint
 from towflight.towpoint.jsbsim_aircraft import (
-    REPOSITORY_AIRCRAFT_DIR,
     AircraftModelError,
     JSBSimTowPoint,
     TrimError,
@@ -218,7 +218,7 @@ def test_bundled_global5000_loads_with_a_tow_point_and_trims(tmp_path, monkeypat
     tow_point = JSBSimTowPoint("global5000")
     # the XML copy lives in a temporary folder outside the repository
     model_dir = Path(tow_point._aircraft_path)
-    repository = REPOSITORY_AIRCRAFT_DIR.parent
+    repository = aircraft_dir().resolve().parent
     assert repository not in model_dir.parents and model_dir != repository
     assert (model_dir / "global5000" / "global5000.xml").is_file()
     # default tail point: AERORP x + horizontal tail arm = 790.8 in + 31 ft, at the CG height

@@ -8,11 +8,11 @@ import xml.etree.ElementTree as ET
 import numpy as np
 import pytest
 
+from towflight.package_data import aircraft_dir
 from towflight.schedule import Schedule
 from towflight.towpoint import jsbsim_units as units
 from towflight.towpoint.autopilot import Autopilot, ControlCommands, FlightMeasurement
 from towflight.towpoint.jsbsim_aircraft import (
-    REPOSITORY_AIRCRAFT_DIR,
     JSBSimTowPoint,
     TrimError,
 )
@@ -20,7 +20,7 @@ from towflight.towpoint.jsbsim_aircraft import (
 #: every test here flies JSBSim
 pytestmark = pytest.mark.integration
 
-XML = REPOSITORY_AIRCRAFT_DIR / "learjet35" / "learjet35.xml"
+XML = aircraft_dir() / "learjet35" / "learjet35.xml"
 SLUG_LB = 32.174049  # lb per slug (standard gravity)
 TOW_FORCE = np.array([-900.0, 0.0, 450.0])
 POD_FORCE = np.array([-4800.0, 0.0, 2400.0])  # a 5.4 kN pull: the wire's breaking strength

@@ -118,10 +118,12 @@ def test_unknown_key_lists_the_allowed_ones(tmp_path):
     assert "allowed keys are: length_m, diameter_m" in str(info.value)
 
 
-def test_embedded_default_is_the_papers_manoeuvre_1_file():
+def test_default_is_the_papers_manoeuvre_1_file():
     from pathlib import Path
 
-    shipped = scenario_io.load(
-        Path(__file__).resolve().parents[2] / "scenarios" / "paper-1-circle-payout.toml"
-    )
+    repository = Path(__file__).resolve().parents[2]
+    shipped = scenario_io.load(repository / "scenarios" / "paper-1-circle-payout.toml")
     assert scenario_io.load_default() == shipped
+    assert shipped["tow"]["payout_speed_m_s"]["values"] == [0.0, 10.0, 10.0, 0.0]
+    with pytest.raises(ScenarioError, match=r"^the default scenario: \[cable\] nodes: must be"):
+        scenario_io.load_default(["cable.nodes=1"])

@@ -1,7 +1,8 @@
 """Coupled-mode tow point: JSBSim flies the towing aircraft, with the cable force acting on it.
 
 ``JSBSimTowPoint`` implements the ``TowPoint`` protocol. The aircraft is a JSBSim model: our own
-``learjet35`` (repository folder ``aircraft/``), or any aircraft bundled with the jsbsim package
+``learjet35`` (repository folder ``aircraft/``, shipped in the package:
+``package_data.aircraft_dir``), or any aircraft bundled with the jsbsim package
 by name (for example ``global5000``). Bundled models carry no tow point, so at load time a copy
 of the model's XML with an ``<external_reactions>`` force named ``tow`` inserted (and its
 ``<output>`` blocks removed, so it writes no CSV) is written to a temporary folder outside the
@@ -44,6 +45,7 @@ import jsbsim
 import numpy as np
 
 from towflight.errors import TowflightError
+from towflight.package_data import aircraft_dir
 from towflight.rotation import body_to_fixed
 from towflight.schedule import Schedule
 from towflight.towpoint import jsbsim_units as units
@@ -57,8 +59,6 @@ from towflight.towpoint.autopilot import (
 from towflight.towpoint.base import TowPointState
 from towflight.winch.schedule import PayoutSchedule
 
-# our own models: <repository>/aircraft/<name>/<name>.xml
-REPOSITORY_AIRCRAFT_DIR = Path(__file__).resolve().parents[2] / "aircraft"
 TOW_FORCE_NAME = "tow"
 _TOW = f"external_reactions/{TOW_FORCE_NAME}"
 
@@ -298,15 +298,16 @@ class JSBSimTowPoint:
     def _find_model(self) -> str:
         """The aircraft path to give JSBSim (a folder holding ``<name>/<name>.xml``)."""
         name = self.aircraft
-        if (REPOSITORY_AIRCRAFT_DIR / name / f"{name}.xml").is_file():
-            return str(REPOSITORY_AIRCRAFT_DIR)
+        own = aircraft_dir()  # our own models: <package>/aircraft/<name>/<name>.xml
+        if (own / name / f"{name}.xml").is_file():
+            return str(own)
         bundled = Path(jsbsim.get_default_root_dir()) / "aircraft" / name
         if (bundled / f"{name}.xml").is_file():
             self._temporary_dir = _write_tow_model_copy(bundled, name)
             weakref.finalize(self, _remove_folder, self._temporary_dir)
             return self._temporary_dir
         raise AircraftModelError(
-            f"unknown aircraft {name!r}: neither {REPOSITORY_AIRCRAFT_DIR / name} nor a model "
+            f"unknown aircraft {name!r}: neither {own / name} nor a model "
             f"bundled with jsbsim ({bundled.parent}); use 'learjet35' or e.g. 'global5000'"
         )
 
