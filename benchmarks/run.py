@@ -24,7 +24,8 @@ from functools import partial
 import numpy as np
 
 from towflight.body.drogue import Drogue
-from towflight.body.module import ModuleBody, ModuleParameters
+from towflight.body.module import ModuleBody
+from towflight.body.module_parameters import ModuleParameters
 from towflight.cable.mesh import graded_arc_lengths
 from towflight.cable.properties import CableProperties
 from towflight.environment import Environment

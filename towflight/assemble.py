@@ -10,7 +10,8 @@ from towflight import scenario as scenario_io
 from towflight.atmosphere import calibrated_airspeed, speed_of_sound
 from towflight.body.base import TowedBody
 from towflight.body.drogue import Drogue
-from towflight.body.module import ModuleBody, ModuleParameters
+from towflight.body.module import ModuleBody
+from towflight.body.module_parameters import ModuleParameters
 from towflight.cable.mesh import REMOVE_FRACTION, GradedMesh, graded_arc_lengths
 from towflight.cable.properties import CableProperties
 from towflight.environment import Environment
@@ -70,8 +71,7 @@ def body(sc: dict[str, Any], env: Environment) -> TowedBody:
     if b["model"] == "drogue":
         return Drogue(mass=b["mass_kg"], drag_area=b["drag_area_m2"], env=env)
     if b["model"] == "module":
-        keys = {k: v for k, v in b.items() if k in scenario_io.BODY_MODELS["module"]}
-        return ModuleBody(ModuleParameters(**keys), env)
+        return ModuleBody(scenario_io.build_model(ModuleParameters, "body", b), env)
     raise ScenarioError(f"[body] model: {b['model']!r} has no builder")
 
 

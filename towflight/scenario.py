@@ -4,8 +4,9 @@ Every key is declared below with its type, default, allowed range and meaning; a
 a wrong type or a value out of range raises ``ScenarioError`` naming the key and what is
 allowed (a typo must not pass silently). The result has every key filled in, so it can be
 written back as the resolved scenario of a run. It knows the models' parameters (the module's keys
-are the fields of ``ModuleParameters``) but builds nothing: ``towflight.assemble`` turns a
-validated scenario into a simulation.
+are the fields of ``ModuleParameters``, declared from their metadata by ``model_keys``) and
+turns a model's own ``ModelError`` into a message naming the key (``build_model``), but builds
+no simulation: ``towflight.assemble`` turns a validated scenario into one.
 """
 
 from __future__ import annotations
@@ -20,8 +21,8 @@ from dataclasses import fields as dataclass_fields
 from pathlib import Path
 from typing import Any
 
-from towflight.body.module import TIME_SCHEMES, ModuleParameters
-from towflight.errors import ScenarioError
+from towflight.body.module_parameters import ModuleParameters
+from towflight.errors import ModelError, ScenarioError
 from towflight.limits import check_sizes
 from towflight.package_data import DEFAULT_SCENARIO, scenario_file
 from towflight.schedule import INTERPOLATIONS, Schedule
@@ -237,49 +238,36 @@ BODY_MODELS: dict[str, dict[str, Field]] = {
 }
 
 
-def _attribute_docs(cls: type) -> dict[str, str]:
-    """The "Attributes:" entries of a dataclass docstring, by field name."""
-    docs: dict[str, str] = {}
-    names: list[str] = []
-    in_attributes = False
-    for line in (cls.__doc__ or "").splitlines():
-        stripped = line.strip()
-        if stripped == "Attributes:":
-            in_attributes = True
-            continue
-        if not in_attributes or not stripped:
-            continue
-        head, sep, text = stripped.partition(": ")
-        candidates = [n.strip() for n in head.split(",")]
-        if sep and all(n.isidentifier() for n in candidates):
-            names = candidates
-            for n in names:
-                docs[n] = text
-        else:  # a continuation line
-            for n in names:
-                docs[n] += " " + stripped
-    return docs
-
-
-def _module_fields() -> dict[str, Field]:
-    """The module's keys: one per ``ModuleParameters`` field, its default and its doc."""
-    docs = _attribute_docs(ModuleParameters)
-    fields: dict[str, Field] = {}
-    for item in dataclass_fields(ModuleParameters):
-        if item.name == "time_scheme":
-            fields[item.name] = Field(
-                "string", item.default, docs.get(item.name, ""), choices=TIME_SCHEMES
-            )
+def model_keys(model: type) -> dict[str, Field]:
+    """The scenario keys of a model's parameter dataclass: one per field (the key is the
+    field's name, which carries its unit), its default, and its meaning from the field's
+    metadata (``body.module_parameters.parameter``)."""
+    keys: dict[str, Field] = {}
+    for item in dataclass_fields(model):
+        meta = item.metadata
+        doc = f"{meta['description']}, {meta['unit']}" if meta["unit"] else meta["description"]
+        if meta["choices"]:
+            keys[item.name] = Field("string", item.default, doc, choices=meta["choices"])
         else:
-            fields[item.name] = Field("number", float(item.default), docs.get(item.name, ""))
-    return fields
+            keys[item.name] = Field("number", float(item.default), doc)
+    return keys
 
 
-BODY_MODELS["module"] = _module_fields()
+def build_model(model: type, section: str, values: Mapping[str, Any]) -> Any:
+    """The model ``model`` from a section's validated values: each key to the field of its
+    name; a ``ModelError`` becomes a ``ScenarioError`` naming the key (exit 2)."""
+    names = {item.name for item in dataclass_fields(model)}
+    try:
+        return model(**{key: value for key, value in values.items() if key in names})
+    except ModelError as exc:
+        raise ScenarioError(f"[{section}] {exc.parameter} {exc.problem}") from None
+
+
+BODY_MODELS["module"] = model_keys(ModuleParameters)
 
 #: whole-body checks beyond single keys (they raise ScenarioError naming the key)
 BODY_CHECKS: dict[str, Callable[[dict[str, Any]], Any]] = {
-    "module": lambda keys: ModuleParameters(**keys),
+    "module": lambda keys: build_model(ModuleParameters, "body", keys),
 }
 
 

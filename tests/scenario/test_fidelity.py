@@ -5,7 +5,8 @@ import numpy as np
 import pytest
 
 from towflight.body.drogue import Drogue
-from towflight.body.module import ModuleBody, ModuleParameters
+from towflight.body.module import ModuleBody
+from towflight.body.module_parameters import ModuleParameters
 from towflight.cable.mesh import GradedMesh, graded_arc_lengths
 from towflight.cable.properties import CableProperties
 from towflight.compare import tension_ripple

@@ -4,7 +4,8 @@ import numpy as np
 import pytest
 from settling import assert_settles, lateral_kick
 
-from towflight.body.module import ModuleBody, ModuleParameters
+from towflight.body.module import ModuleBody
+from towflight.body.module_parameters import ModuleParameters
 from towflight.cable.mesh import graded_arc_lengths
 from towflight.cable.properties import CableProperties
 from towflight.environment import Environment

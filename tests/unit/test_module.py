@@ -9,14 +9,11 @@ import scipy.optimize
 from scipy.integrate import solve_ivp
 
 from towflight.body.base import TowedBody
-from towflight.body.module import (
-    ModuleBody,
-    ModuleParameters,
-    free_body_matrices,
-    oscillatory_mode,
-)
+from towflight.body.linear_analysis import free_body_matrices, oscillatory_mode
+from towflight.body.module import ModuleBody
+from towflight.body.module_parameters import ModuleParameters
 from towflight.environment import Environment
-from towflight.errors import ScenarioError, TowflightError
+from towflight.errors import ModelError, TowflightError
 from towflight.rotation import body_to_fixed
 
 RHO = 1.22
@@ -355,13 +352,16 @@ def test_time_scheme_order_on_free_flight(scheme, order, wind):
     np.testing.assert_allclose(measured, order, atol=0.15)
 
 
-def test_parameters_are_checked():
-    with pytest.raises(ScenarioError, match="time_scheme"):
+def test_parameters_are_checked_in_the_models_words():
+    with pytest.raises(ModelError, match="time_scheme = 'rk4': use one of") as info:
         ModuleParameters(time_scheme="rk4")
-    with pytest.raises(ScenarioError, match="mass_kg"):
-        ModuleParameters(mass_kg=-1.0)
-    with pytest.raises(ScenarioError, match="ixz"):
+    assert info.value.parameter == "time_scheme" and "[body]" not in str(info.value)
+    with pytest.raises(ValueError, match="mass_kg = -1.0: must be a positive number"):
+        ModuleParameters(mass_kg=-1.0)  # a ModelError is a ValueError
+    with pytest.raises(ModelError, match="ixz"):
         ModuleParameters(ixz_kg_m2=10.0)
+    with pytest.raises(ModelError, match="cz_q = nan: must be a finite number"):
+        ModuleParameters(cz_q=float("nan"))
     with pytest.raises(TowflightError, match="statically stable"):
         ModuleBody(ModuleParameters(cm_alpha_per_rad=1.0)).equilibrium(LEVEL)
 

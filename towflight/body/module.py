@@ -16,179 +16,36 @@ The cable's pull on the body, -T t(0), arrives in the fixed frame and is rotated
 axes; the paper's planar X = ... + T cos(theta(0, t) - vartheta) is its x' component in level
 flight. An attachment offset r_att from the centre of mass adds the moment r_att x F.
 
-The default parameters (``ModuleParameters``) describe a finned cylindrical target with a drag
-skirt; docs/module-default.md derives every number. A weak restoring roll moment (a parameter,
+The parameters (``module_parameters.ModuleParameters``) default to a finned cylindrical target
+with a drag skirt; docs/module-default.md derives every number; linear_analysis.py holds the
+free-body modes. A weak restoring roll moment (a parameter,
 default 0.01 N m/rad) fixes the otherwise neutral roll angle so the solver's steady start is
 determinate.
 """
 
 import math
-from dataclasses import dataclass, fields, replace
+from dataclasses import replace
 
 import numpy as np
 
-from towflight.body.aerodynamics import AerodynamicModel, LinearAerodynamics
+from towflight.body.aerodynamics import AerodynamicModel
 from towflight.body.base import BodyEquilibrium
+from towflight.body.module_parameters import ModuleParameters
 from towflight.body.rigid_body import (
-    Inertia,
     euler_angle_rates,
     rotational_rates,
     translational_rates,
 )
 from towflight.environment import Environment
-from towflight.errors import ScenarioError, SolverError, TowflightError
+from towflight.errors import SolverError, TowflightError
 from towflight.numerics.generalized_alpha import TimeLevels
 from towflight.rotation import body_to_fixed, body_to_fixed_rows
 
 #: the paper's under-relaxation parameter for the equilibrium fixed-point iteration (section 3)
 PAPER_RELAXATION = 0.38
 
-TIME_SCHEMES = ("backward_euler", "trapezoidal")
-
 #: names of the nine unknowns, in order
 STATE_NAMES = ("u", "v", "w", "p", "q", "r", "psi", "vartheta", "varphi")
-
-
-@dataclass(frozen=True)
-class ModuleParameters:
-    """Physical and aerodynamic parameters of the towed module (SI, angles in rad).
-
-    Every field can be overridden (scenario ``[body] model = "module"`` plus these keys). The
-    defaults are a 31 kg finned cylinder, 2.8 m long and 0.2 m in diameter, with a 0.5 m drag
-    skirt at the tail (docs/module-default.md). The fields are independent: changing
-    ``length_m`` does not recompute the inertia or the coefficients derived from it.
-
-    Aerodynamic coefficients are Etkin's body-axis coefficients on ``reference_area_m2`` and
-    ``reference_length_m`` (the length serves as both chord and span); rate coefficients are
-    per unit of (rate) l / (2 U1). Dimensional derivatives are formed at
-    ``reference_speed_m_s`` and the environment's air density (``LinearAerodynamics``).
-
-    Attributes:
-        mass_kg: m (the paper's 31 kg).
-        length_m, diameter_m: overall size (informative, used by viewers).
-        ixx_kg_m2, iyy_kg_m2, izz_kg_m2: moments of inertia about the centre of mass.
-        ixz_kg_m2: product of inertia (integral of x z dm), zero for the symmetric body.
-        reference_area_m2: S (body cross-section pi d^2 / 4).
-        reference_length_m: l.
-        reference_speed_m_s: U1, the steady speed of the linear model.
-        drag_coefficient: C_D1 on S at U1.
-        cz_alpha_per_rad: C_Z_alpha (minus the normal-force slope), < 0.
-        cm_alpha_per_rad: C_m_alpha, < 0 for static stability in pitch (M_w < 0).
-        cz_q, cm_q: C_Z_q, C_m_q (pitch-rate derivatives).
-        cy_beta_per_rad: C_Y_beta, < 0.
-        cn_beta_per_rad: C_n_beta, > 0 for static stability in yaw (N_v > 0).
-        cy_r, cn_r: C_Y_r, C_n_r (yaw-rate derivatives).
-        cl_p: C_l_p, roll damping.
-        added_mass_kg: apparent mass of the body in cross-flow (-Z_wdot = -Y_vdot).
-        cm_alpha_dot: C_m_alphadot (downwash lag; zero: no lifting surface ahead of the fins).
-        roll_stiffness_n_m_per_rad: k in a restoring roll moment -k sin(varphi). The symmetric
-            body has no roll stiffness of its own, so its roll angle is neutral and the steady
-            equations (old level = new level) leave varphi undetermined: the solver's steady
-            Jacobian is singular. The default 0.01 N m/rad fixes varphi = 0 there while being
-            dynamically negligible (it is the pendulum stiffness of a centre of mass 0.03 mm
-            below the attachment; against L_p it returns the roll angle with a time constant of
-            ~3 minutes). 0 gives the pure model.
-        attachment_x_m, attachment_y_m, attachment_z_m: cable attachment point relative to
-            the centre of mass, body axes (x forward, y right, z down).
-        time_scheme: "trapezoidal" (the default: second order, centred like the box scheme)
-            or "backward_euler" (the paper's section 3, first order). Used with the box
-            scheme; generalised-alpha ([solver] time_scheme) integrates the body itself.
-    """
-
-    mass_kg: float = 31.0
-    length_m: float = 2.8
-    diameter_m: float = 0.2
-    ixx_kg_m2: float = 0.155
-    iyy_kg_m2: float = 20.33
-    izz_kg_m2: float = 20.33
-    ixz_kg_m2: float = 0.0
-    reference_area_m2: float = 0.031416
-    reference_length_m: float = 2.8
-    reference_speed_m_s: float = 150.0
-    drag_coefficient: float = 5.19
-    cz_alpha_per_rad: float = -19.72
-    cm_alpha_per_rad: float = -6.12
-    cz_q: float = -12.24
-    cm_q: float = -6.34
-    cy_beta_per_rad: float = -19.72
-    cn_beta_per_rad: float = 6.12
-    cy_r: float = 12.24
-    cn_r: float = -6.34
-    cl_p: float = -0.155
-    added_mass_kg: float = 0.177
-    cm_alpha_dot: float = 0.0
-    roll_stiffness_n_m_per_rad: float = 0.01
-    attachment_x_m: float = 0.0
-    attachment_y_m: float = 0.0
-    attachment_z_m: float = 0.0
-    time_scheme: str = "trapezoidal"
-
-    def __post_init__(self) -> None:
-        positive = (
-            "mass_kg",
-            "length_m",
-            "diameter_m",
-            "ixx_kg_m2",
-            "iyy_kg_m2",
-            "izz_kg_m2",
-            "reference_area_m2",
-            "reference_length_m",
-            "reference_speed_m_s",
-        )
-        for name in positive:
-            value = getattr(self, name)
-            if not (isinstance(value, int | float) and math.isfinite(value) and value > 0):
-                raise ScenarioError(f"[body] {name} = {value!r}: must be a positive number")
-        for item in fields(self):
-            value = getattr(self, item.name)
-            if item.name != "time_scheme" and not (
-                isinstance(value, int | float) and math.isfinite(value)
-            ):
-                raise ScenarioError(f"[body] {item.name} = {value!r}: must be a finite number")
-        if self.ixx_kg_m2 * self.izz_kg_m2 <= self.ixz_kg_m2**2:
-            raise ScenarioError(
-                "[body] ixz_kg_m2 too large: the inertia tensor must be positive definite "
-                "(ixx_kg_m2 * izz_kg_m2 > ixz_kg_m2^2)"
-            )
-        if self.time_scheme not in TIME_SCHEMES:
-            raise ScenarioError(
-                f"[body] time_scheme = {self.time_scheme!r}: use one of {', '.join(TIME_SCHEMES)}"
-            )
-        if self.roll_stiffness_n_m_per_rad < 0:
-            raise ScenarioError("[body] roll_stiffness_n_m_per_rad must be >= 0")
-        if self.added_mass_kg < 0 or self.added_mass_kg >= self.mass_kg:
-            raise ScenarioError("[body] added_mass_kg must lie in [0, mass_kg)")
-
-    @property
-    def inertia(self) -> Inertia:
-        """The inertia as used by (10)-(12)."""
-        return Inertia(self.ixx_kg_m2, self.iyy_kg_m2, self.izz_kg_m2, self.ixz_kg_m2)
-
-    @property
-    def attachment(self) -> np.ndarray:
-        """r_att, the attachment point relative to the centre of mass, body axes, m."""
-        return np.array([self.attachment_x_m, self.attachment_y_m, self.attachment_z_m])
-
-    def linear_aerodynamics(self, air_density: float) -> LinearAerodynamics:
-        """The paper's linear aerodynamic model for these coefficients at ``air_density``."""
-        return LinearAerodynamics.from_coefficients(
-            air_density=air_density,
-            reference_speed=self.reference_speed_m_s,
-            reference_area=self.reference_area_m2,
-            reference_length=self.reference_length_m,
-            drag_coefficient=self.drag_coefficient,
-            cz_alpha=self.cz_alpha_per_rad,
-            cm_alpha=self.cm_alpha_per_rad,
-            cz_q=self.cz_q,
-            cm_q=self.cm_q,
-            cy_beta=self.cy_beta_per_rad,
-            cn_beta=self.cn_beta_per_rad,
-            cy_r=self.cy_r,
-            cn_r=self.cn_r,
-            cl_p=self.cl_p,
-            added_mass=self.added_mass_kg,
-            cm_alpha_dot=self.cm_alpha_dot,
-        )
 
 
 class ModuleBody:
@@ -643,68 +500,3 @@ class ModuleBody:
             "body_q_rad_s": float(state[4]),
             "body_r_rad_s": float(state[5]),
         }
-
-
-#: indices of the longitudinal (u, w, q, vartheta) and lateral (v, p, r, varphi, psi) unknowns
-LONGITUDINAL = (0, 2, 4, 7)
-LATERAL = (1, 3, 5, 8, 6)
-
-
-def free_body_matrices(
-    parameters: ModuleParameters | None = None,
-    environment: Environment | None = None,
-    aerodynamics: AerodynamicModel | None = None,
-    speed: float | None = None,
-) -> tuple[np.ndarray, np.ndarray]:
-    """Linearised free-body (no cable) equations (7)-(15): longitudinal and lateral matrices.
-
-    Linearised about straight flight along x' at ``speed`` (default U1) with zero incidence,
-    rates and attitude. A body without a cable can only fly that way steadily if its weight and
-    drag are held: gravity is switched off and a thrust along x' equal to the drag is applied
-    (the standard frame for the short-period and Dutch-roll modes, which gravity barely
-    touches). Central finite differences of ``ModuleBody.state_derivative``, so any
-    aerodynamic model works.
-
-    Returns:
-        (A_long, A_lat): d/dt of (du, w, q, vartheta) = A_long (du, w, q, vartheta) and of
-        (v, p, r, varphi, psi) = A_lat (v, p, r, varphi, psi).
-    """
-    parameters = parameters if parameters is not None else ModuleParameters()
-    environment = environment if environment is not None else Environment()
-    free = ModuleBody(
-        parameters,
-        Environment(air_density=environment.air_density, gravity=0.0, wind=np.zeros(3)),
-        aerodynamics,
-    )
-    speed = parameters.reference_speed_m_s if speed is None else float(speed)
-    reference = np.zeros(9)
-    reference[0] = speed
-    loads = free.aerodynamics.forces_and_moments(
-        (speed, 0.0, 0.0), (0.0, 0.0, 0.0), (0.0, 0.0, 0.0)
-    )
-    thrust = np.array([-loads[0], 0.0, 0.0])
-    steps = np.array([1e-4 * speed] * 3 + [1e-4] * 6)
-    jacobian = np.empty((9, 9))
-    for k in range(9):
-        plus, minus = reference.copy(), reference.copy()
-        plus[k] += steps[k]
-        minus[k] -= steps[k]
-        jacobian[:, k] = (
-            free.state_derivative(plus, extra_body_force=thrust)
-            - free.state_derivative(minus, extra_body_force=thrust)
-        ) / (2 * steps[k])
-    return jacobian[np.ix_(LONGITUDINAL, LONGITUDINAL)], jacobian[np.ix_(LATERAL, LATERAL)]
-
-
-def oscillatory_mode(matrix: np.ndarray) -> tuple[float, float]:
-    """Natural frequency (rad/s) and damping ratio of the matrix's complex eigenvalue pair.
-
-    For ``free_body_matrices``: the short period from A_long, the Dutch roll from A_lat.
-    """
-    eigenvalues = np.linalg.eigvals(matrix)
-    complex_ones = eigenvalues[eigenvalues.imag > 1e-9]
-    if complex_ones.size != 1:
-        raise TowflightError(f"expected one oscillatory mode, eigenvalues {eigenvalues}")
-    pole = complex_ones[0]
-    natural = abs(pole)
-    return float(natural), float(-pole.real / natural)
