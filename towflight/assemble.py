@@ -15,7 +15,7 @@ from towflight.body.module_parameters import ModuleParameters
 from towflight.cable.mesh import REMOVE_FRACTION, GradedMesh, graded_arc_lengths
 from towflight.cable.properties import CableProperties
 from towflight.environment import Environment
-from towflight.errors import ScenarioError
+from towflight.errors import ModelError, ScenarioError
 from towflight.numerics.broyden import SolverOptions
 from towflight.numerics.generalized_alpha import TimeLevels
 from towflight.results import load_timeseries
@@ -75,15 +75,25 @@ def body(sc: dict[str, Any], env: Environment) -> TowedBody:
     raise ScenarioError(f"[body] model: {b['model']!r} has no builder")
 
 
+#: the prescribed path's arguments and the [tow] keys that give them
+PRESCRIBED_KEYS = {
+    "speed": "speed_m_s",
+    "turn_rate": "turn_rate_rad_s",
+    "climb_rate": "climb_rate_m_s",
+    "payout_speed": "payout_speed_m_s",
+}
+
+
 def tow_point(sc: dict[str, Any]) -> TowPoint:
     tow = sc["tow"]
     if tow["mode"] == "prescribed":
-        return PrescribedPath(
-            speed=scenario_io.schedule(tow["speed_m_s"]),
-            turn_rate=scenario_io.schedule(tow["turn_rate_rad_s"]),
-            climb_rate=scenario_io.schedule(tow["climb_rate_m_s"]),
-            payout_speed=scenario_io.schedule(tow["payout_speed_m_s"]),
-        )
+        try:
+            return PrescribedPath(
+                **{name: scenario_io.schedule(tow[key]) for name, key in PRESCRIBED_KEYS.items()}
+            )
+        except ModelError as exc:
+            key = PRESCRIBED_KEYS.get(exc.parameter, exc.parameter)
+            raise ScenarioError(f"[tow] {key} {exc.problem}") from None
     payout = scenario_io.schedule(tow["payout_speed_m_s"])
     if tow["mode"] == "replay":
         return replay_path(tow["replay_file"], payout)

@@ -17,12 +17,30 @@ import math
 
 import numpy as np
 
-from towflight.errors import ScenarioError
+from towflight.errors import ModelError
 from towflight.schedule import Schedule
 from towflight.towpoint.base import TowPointState
 from towflight.winch.schedule import PayoutSchedule
 
 _GAUSS_NODES, _GAUSS_WEIGHTS = np.polynomial.legendre.leggauss(5)
+
+#: samples per piece (between consecutive breakpoints) at which the path's schedules are
+#: checked against each other; a piece's ends are included (approached from inside)
+_CHECK_SAMPLES = 64
+
+
+def _check_times(schedules: tuple[Schedule, ...]) -> list[float]:
+    """Times from t = 0 on that see every value the schedules take together: t = 0, each
+    breakpoint, and every piece through to both of its ends (a schedule is constant before
+    its first breakpoint and after its last)."""
+    breaks = sorted({t for s in schedules for t in s.breakpoints})
+    times = [0.0, *breaks]
+    for a, b in zip(breaks, breaks[1:], strict=False):
+        span = b - a
+        times += [a + span * k / _CHECK_SAMPLES for k in range(_CHECK_SAMPLES)]
+        times.append(b - 1e-9 * span)  # the left limit at b, where a schedule may jump
+    # in time order, so that the first time a check fails is the one reported
+    return sorted(t for t in times if t >= 0.0)
 
 
 class PrescribedPath:
@@ -36,6 +54,15 @@ class PrescribedPath:
         payout_speed: Schedule,
         start_position: np.ndarray | None = None,
     ) -> None:
+        """A path flying the schedules (speed: the flight-path speed, m/s; turn rate, rad/s,
+        positive right; climb rate, m/s, positive up; winch speed, m/s).
+
+        Raises:
+            ModelError: a speed that is not positive, or a climb rate not below the speed, at
+                some time (checked at every breakpoint and through every piece).
+        """
+        for time in _check_times((speed, climb_rate)):
+            self._check_speeds(speed(time), climb_rate(time), time)
         self.speed = speed
         self.turn_rate = turn_rate
         self.climb_rate = climb_rate
@@ -53,15 +80,23 @@ class PrescribedPath:
     def heading(self, time: float) -> float:
         return self.turn_rate.integral(0.0, time)
 
+    @staticmethod
+    def _check_speeds(speed: float, climb: float, time: float) -> None:
+        if not speed > 0.0:
+            raise ModelError(
+                "PrescribedPath", "speed", f"must be positive; it is {speed} at t = {time:g} s"
+            )
+        if not abs(climb) < speed:
+            raise ModelError(
+                "PrescribedPath",
+                "climb_rate",
+                f"({climb} m/s at t = {time:g} s) must be smaller than the speed ({speed} m/s): "
+                "the speed is the flight-path speed",
+            )
+
     def velocity(self, time: float) -> np.ndarray:
         speed, climb = self.speed(time), self.climb_rate(time)
-        if speed <= 0.0:
-            raise ScenarioError(f"tow.speed_m_s must be positive; it is {speed} at t = {time} s")
-        if abs(climb) >= speed:
-            raise ScenarioError(
-                f"tow.climb_rate_m_s ({climb} m/s at t = {time} s) must be smaller than the "
-                f"speed ({speed} m/s): the speed is the flight-path speed"
-            )
+        self._check_speeds(speed, climb, time)  # two comparisons; the path was checked whole
         horizontal = math.sqrt(speed * speed - climb * climb)
         psi = self.heading(time)
         # 0.0 - climb, not -climb: level flight gives +0.0, not -0.0, in the results
