@@ -96,7 +96,15 @@ def tow_point(sc: dict[str, Any]) -> TowPoint:
             raise ScenarioError(f"[tow] {key} {exc.problem}") from None
     payout = scenario_io.schedule(tow["payout_speed_m_s"])
     if tow["mode"] == "replay":
-        return replay_path(tow["replay_file"], payout)
+        replay = replay_path(tow["replay_file"], payout)
+        first, last = float(replay.time[0]), float(replay.time[-1])
+        if not (first <= 1e-9 and sc["duration_s"] <= last + 1e-9):
+            raise ScenarioError(
+                f"[tow] replay_file {tow['replay_file']!r} covers {first:g}-{last:g} s, but the "
+                f"run needs 0-{sc['duration_s']:g} s (duration_s): shorten duration_s or "
+                "record a longer run"
+            )
+        return replay
     if tow["mode"] == "jsbsim":
         # imported here: JSBSim is needed only in this mode
         from towflight.towpoint.jsbsim_aircraft import POD_TOW_POINTS_IN, JSBSimTowPoint
@@ -173,7 +181,13 @@ def replay_path(path: str, payout: Schedule) -> ReplayPath:
         raise ScenarioError(f"[tow] replay_file {path!r}: no column {', '.join(missing)}")
     position = np.column_stack([columns[f"aircraft_{c}_m"] for c in "xyz"])
     velocity = np.column_stack([columns[f"aircraft_v{c}_m_s"] for c in "xyz"])
-    return ReplayPath(columns["time_s"], position, velocity, payout)
+    try:
+        path_model = ReplayPath(columns["time_s"], position, velocity, payout)
+    except ModelError as exc:
+        raise ScenarioError(
+            f"[tow] replay_file {path!r}: the recorded {exc.parameter} {exc.problem}"
+        ) from None
+    return path_model
 
 
 def check_cable_length(sc: dict[str, Any], mesh: GradedMesh) -> None:

@@ -77,6 +77,8 @@ def _cases(tmp_path: Path) -> list[Case]:
         ),
         Case([*run, "--set", "cable.nodes"], "expected section.key=value"),
         Case([*run, "--set", "dt_s=nan"], "dt_s: must be a number, not nan"),
+        # the prescribed path refuses a speed that is not positive when it is built
+        Case([*run, "--set", "tow.speed_m_s=0"], "[tow] speed_m_s must be positive"),
         Case([*run, "--resume"], "holds no run to resume"),
         Case(["plot", str(tmp_path / "none")], "no such folder"),
         Case(["view", str(f["folder"])], "not a results folder"),
@@ -151,14 +153,13 @@ def test_through_the_command_no_traceback(tmp_path, argv):
 @pytest.mark.parametrize(
     "overrides",
     [
-        ["tow.speed_m_s=0"],
         ["environment.air_density_kg_m3=0"],
         ["body.mass_kg=1e30"],
         ["tow.speed_m_s=3000", "duration_s=1"],
         ["dt_s=10", "duration_s=40"],
         ["tow.climb_rate_m_s=-100", "duration_s=20", "dt_s=0.5"],
     ],
-    ids=["zero-speed", "zero-density", "huge-mass", "hypersonic", "dt-10s", "dive"],
+    ids=["zero-density", "huge-mass", "hypersonic", "dt-10s", "dive"],
 )
 def test_extreme_legal_scenarios_end_cleanly(tmp_path, capsys, overrides):
     out = tmp_path / "o"

@@ -1,4 +1,5 @@
-"""The prescribed path checks its schedules when it is built, in its own words."""
+"""The prescribed and replayed paths check their arguments when they are built, in their own
+words; the scenario layer names the keys."""
 
 import pytest
 
@@ -39,3 +40,19 @@ def test_the_scenario_names_the_key_and_the_cli_exits_2() -> None:
     ):
         assemble.tow_point(sc)
     assert PrescribedPath(CRUISE, STILL, STILL, STILL).velocity(3.0)[0] == 150.0
+
+
+def test_a_replay_shorter_than_the_run_is_refused_before_it(tmp_path) -> None:
+    recording = tmp_path / "timeseries.csv"
+    columns = ",".join(["time_s"] + [f"aircraft_{c}_m" for c in "xyz"])
+    columns += "," + ",".join(f"aircraft_v{c}_m_s" for c in "xyz")
+    rows = [f"{t},{150.0 * t},0,0,150,0,0" for t in (0.0, 0.5, 1.0)]
+    recording.write_text("\n".join([columns, *rows]) + "\n")
+    overrides = ["tow.mode=replay", f"tow.replay_file='{recording}'", "tow.payout_speed_m_s=0"]
+    sc = scenario_io.load_default([*overrides, "duration_s=1"])
+    assert assemble.tow_point(sc).state(1.0).position[0] == 150.0
+    sc = scenario_io.load_default([*overrides, "duration_s=2"])
+    with pytest.raises(
+        ScenarioError, match=r"covers 0-1 s, but the run needs 0-2 s \(duration_s\)"
+    ):
+        assemble.tow_point(sc)

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from towflight.errors import ScenarioError
+from towflight.errors import ModelError
 from towflight.schedule import Schedule
 from towflight.towpoint.base import TowPointState
 from towflight.winch.schedule import PayoutSchedule
@@ -34,18 +34,19 @@ class ReplayPath:
         self.position = np.asarray(position, dtype=float)
         self.velocity = np.asarray(velocity, dtype=float)
         if self.time.ndim != 1 or self.time.size < 2 or np.any(np.diff(self.time) <= 0):
-            raise ScenarioError("the replayed trajectory needs at least two increasing times")
+            raise ModelError("ReplayPath", "time", "needs at least two increasing times")
         if self.position.shape != (self.time.size, 3) or self.velocity.shape != self.position.shape:
-            raise ScenarioError("the replayed positions and velocities must be (times, 3) arrays")
+            raise ModelError("ReplayPath", "position", "and velocity must be (times, 3) arrays")
         if not (np.all(np.isfinite(self.position)) and np.all(np.isfinite(self.velocity))):
-            raise ScenarioError("the replayed trajectory has missing (NaN) values")
+            raise ModelError("ReplayPath", "position", "or velocity has missing (NaN) values")
         self.winch = PayoutSchedule(payout_speed)
 
     def _at(self, values: np.ndarray, time: float) -> np.ndarray:
         if not self.time[0] - 1e-9 <= time <= self.time[-1] + 1e-9:
-            raise ScenarioError(
-                f"the replayed trajectory covers {self.time[0]:g}-{self.time[-1]:g} s, but the "
-                f"run needs t = {time:g} s: shorten duration_s or record a longer run"
+            raise ModelError(
+                "ReplayPath",
+                "time",
+                f"t = {time:g} s is outside the recording ({self.time[0]:g}-{self.time[-1]:g} s)",
             )
         return np.array([np.interp(time, self.time, values[:, k]) for k in range(3)])
 
