@@ -10,11 +10,12 @@ from towflight import scenario as scenario_io
 from towflight.atmosphere import calibrated_airspeed, speed_of_sound
 from towflight.body.base import TowedBody
 from towflight.body.drogue import Drogue
-from towflight.body.module import ModuleBody, ModuleParameters
+from towflight.body.module import ModuleBody
+from towflight.body.module_parameters import ModuleParameters
 from towflight.cable.mesh import REMOVE_FRACTION, GradedMesh, graded_arc_lengths
 from towflight.cable.properties import CableProperties
 from towflight.environment import Environment
-from towflight.errors import ScenarioError
+from towflight.errors import ModelError, ScenarioError
 from towflight.numerics.broyden import SolverOptions
 from towflight.numerics.generalized_alpha import TimeLevels
 from towflight.results import load_timeseries
@@ -23,6 +24,7 @@ from towflight.simulation import Simulation
 from towflight.towpoint.base import TowPoint
 from towflight.towpoint.prescribed import PrescribedPath
 from towflight.towpoint.replay import ReplayPath
+from towflight.winch.schedule import PayoutSchedule
 
 
 def environment(sc: dict[str, Any]) -> Environment:
@@ -69,23 +71,40 @@ def body(sc: dict[str, Any], env: Environment) -> TowedBody:
     if b["model"] == "drogue":
         return Drogue(mass=b["mass_kg"], drag_area=b["drag_area_m2"], env=env)
     if b["model"] == "module":
-        keys = {k: v for k, v in b.items() if k in scenario_io.BODY_MODELS["module"]}
-        return ModuleBody(ModuleParameters(**keys), env)
+        return ModuleBody(scenario_io.build_model(ModuleParameters, "body", b), env)
     raise ScenarioError(f"[body] model: {b['model']!r} has no builder")
+
+
+#: the prescribed path's arguments and the [tow] keys that give them
+PRESCRIBED_KEYS = {
+    "speed": "speed_m_s",
+    "turn_rate": "turn_rate_rad_s",
+    "climb_rate": "climb_rate_m_s",
+    "payout_speed": "payout_speed_m_s",
+}
 
 
 def tow_point(sc: dict[str, Any]) -> TowPoint:
     tow = sc["tow"]
     if tow["mode"] == "prescribed":
-        return PrescribedPath(
-            speed=scenario_io.schedule(tow["speed_m_s"]),
-            turn_rate=scenario_io.schedule(tow["turn_rate_rad_s"]),
-            climb_rate=scenario_io.schedule(tow["climb_rate_m_s"]),
-            payout_speed=scenario_io.schedule(tow["payout_speed_m_s"]),
-        )
+        try:
+            return PrescribedPath(
+                **{name: scenario_io.schedule(tow[key]) for name, key in PRESCRIBED_KEYS.items()}
+            )
+        except ModelError as exc:
+            key = PRESCRIBED_KEYS.get(exc.parameter, exc.parameter)
+            raise ScenarioError(f"[tow] {key} {exc.problem}") from None
     payout = scenario_io.schedule(tow["payout_speed_m_s"])
     if tow["mode"] == "replay":
-        return replay_path(tow["replay_file"], payout)
+        replay = replay_path(tow["replay_file"], payout)
+        first, last = float(replay.time[0]), float(replay.time[-1])
+        if not (first <= 1e-9 and sc["duration_s"] <= last + 1e-9):
+            raise ScenarioError(
+                f"[tow] replay_file {tow['replay_file']!r} covers {first:g}-{last:g} s, but the "
+                f"run needs 0-{sc['duration_s']:g} s (duration_s): shorten duration_s or "
+                "record a longer run"
+            )
+        return replay
     if tow["mode"] == "jsbsim":
         # imported here: JSBSim is needed only in this mode
         from towflight.towpoint.jsbsim_aircraft import POD_TOW_POINTS_IN, JSBSimTowPoint
@@ -162,15 +181,22 @@ def replay_path(path: str, payout: Schedule) -> ReplayPath:
         raise ScenarioError(f"[tow] replay_file {path!r}: no column {', '.join(missing)}")
     position = np.column_stack([columns[f"aircraft_{c}_m"] for c in "xyz"])
     velocity = np.column_stack([columns[f"aircraft_v{c}_m_s"] for c in "xyz"])
-    return ReplayPath(columns["time_s"], position, velocity, payout)
+    try:
+        path_model = ReplayPath(columns["time_s"], position, velocity, payout)
+    except ModelError as exc:
+        raise ScenarioError(
+            f"[tow] replay_file {path!r}: the recorded {exc.parameter} {exc.problem}"
+        ) from None
+    return path_model
 
 
 def check_cable_length(sc: dict[str, Any], mesh: GradedMesh) -> None:
     """Refuse, before the run, a winch schedule that would leave fewer than two elements."""
-    c, payout = sc["cable"], scenario_io.schedule(sc["tow"]["payout_speed_m_s"])
+    c = sc["cable"]
+    winch = PayoutSchedule(scenario_io.schedule(sc["tow"]["payout_speed_m_s"]))
     steps = int(round(sc["duration_s"] / sc["dt_s"]))
     times = np.arange(steps + 1) * sc["dt_s"]
-    lengths = c["length_m"] + np.array([payout.integral(0.0, t) for t in times])
+    lengths = np.array([winch.length(c["length_m"], float(t)) for t in times])
     k = int(np.argmin(lengths))
     shortest = lengths[k]
     if shortest <= 0.0 or mesh.arc_lengths(shortest).size < 3:

@@ -58,7 +58,7 @@ class Simulation:
             the last is the initial unstretched length (the one quantity the run uses).
         body: the towed body.
         tow_point: the aircraft end's driver.
-        env: the air.
+        env: the air, gravity and wind of cable and body (the body is put in it).
         dt: time step, s.
         duration: simulated time, s.
         solver: per-step nonlinear solver settings.
@@ -80,6 +80,7 @@ class Simulation:
 
     def __post_init__(self) -> None:
         check_initial_length(self.cable, self.arc_length)
+        self.body = self.body.with_environment(self.env)  # one air for cable and body
 
     @property
     def initial_length(self) -> float:

@@ -1,7 +1,8 @@
 """Coupled-mode tow point: JSBSim flies the towing aircraft, with the cable force acting on it.
 
 ``JSBSimTowPoint`` implements the ``TowPoint`` protocol. The aircraft is a JSBSim model: our own
-``learjet35`` (repository folder ``aircraft/``), or any aircraft bundled with the jsbsim package
+``learjet35`` (repository folder ``aircraft/``, shipped in the package:
+``package_data.aircraft_dir``), or any aircraft bundled with the jsbsim package
 by name (for example ``global5000``). Bundled models carry no tow point, so at load time a copy
 of the model's XML with an ``<external_reactions>`` force named ``tow`` inserted (and its
 ``<output>`` blocks removed, so it writes no CSV) is written to a temporary folder outside the
@@ -44,6 +45,8 @@ import jsbsim
 import numpy as np
 
 from towflight.errors import TowflightError
+from towflight.package_data import aircraft_dir
+from towflight.rotation import body_to_fixed
 from towflight.schedule import Schedule
 from towflight.towpoint import jsbsim_units as units
 from towflight.towpoint.autopilot import (
@@ -54,9 +57,8 @@ from towflight.towpoint.autopilot import (
     Saturation,
 )
 from towflight.towpoint.base import TowPointState
+from towflight.winch.schedule import PayoutSchedule
 
-# our own models: <repository>/aircraft/<name>/<name>.xml
-REPOSITORY_AIRCRAFT_DIR = Path(__file__).resolve().parents[2] / "aircraft"
 TOW_FORCE_NAME = "tow"
 _TOW = f"external_reactions/{TOW_FORCE_NAME}"
 
@@ -218,7 +220,8 @@ class JSBSimTowPoint:
         altitude_m: start altitude above sea level.
         speed_m_s, turn_rate_rad_s, climb_rate_m_s: the autopilot's schedules (true airspeed;
             positive turn rate turns right, towards +y; positive climb rate climbs).
-        payout_speed_m_s: the winch schedule, passed through into ``TowPointState``.
+        payout_speed_m_s: the winch speed schedule (``winch.schedule.PayoutSchedule``), passed
+            through into ``TowPointState``.
         dt: JSBSim's time step, s.
         latitude_deg, longitude_deg: the start point (geodetic latitude).
         gains: autopilot gains; default: ``GAINS_FOR_AIRCRAFT`` or ``AutopilotGains()``.
@@ -251,7 +254,7 @@ class JSBSimTowPoint:
         self.speed_m_s = speed_m_s or Schedule.constant(150.0)
         self.turn_rate_rad_s = turn_rate_rad_s or Schedule.constant(0.0)
         self.climb_rate_m_s = climb_rate_m_s or Schedule.constant(0.0)
-        self.payout_speed_m_s = payout_speed_m_s or Schedule.constant(0.0)
+        self.winch = PayoutSchedule(payout_speed_m_s or Schedule.constant(0.0))
         self.dt = float(dt)
         self.latitude_deg = float(latitude_deg)
         self.longitude_deg = float(longitude_deg)
@@ -295,15 +298,16 @@ class JSBSimTowPoint:
     def _find_model(self) -> str:
         """The aircraft path to give JSBSim (a folder holding ``<name>/<name>.xml``)."""
         name = self.aircraft
-        if (REPOSITORY_AIRCRAFT_DIR / name / f"{name}.xml").is_file():
-            return str(REPOSITORY_AIRCRAFT_DIR)
+        own = aircraft_dir()  # our own models: <package>/aircraft/<name>/<name>.xml
+        if (own / name / f"{name}.xml").is_file():
+            return str(own)
         bundled = Path(jsbsim.get_default_root_dir()) / "aircraft" / name
         if (bundled / f"{name}.xml").is_file():
             self._temporary_dir = _write_tow_model_copy(bundled, name)
             weakref.finalize(self, _remove_folder, self._temporary_dir)
             return self._temporary_dir
         raise AircraftModelError(
-            f"unknown aircraft {name!r}: neither {REPOSITORY_AIRCRAFT_DIR / name} nor a model "
+            f"unknown aircraft {name!r}: neither {own / name} nor a model "
             f"bundled with jsbsim ({bundled.parent}); use 'learjet35' or e.g. 'global5000'"
         )
 
@@ -541,8 +545,8 @@ class JSBSimTowPoint:
     def _tow_offset_and_body_to_ecef(self, lat: float, lon: float) -> tuple[np.ndarray, np.ndarray]:
         """The tow point's offset from the CG (body axes, m) and the body-to-ECEF rotation."""
         f = self.fdm
-        body_to_ned = units.body_to_ned_matrix(
-            f["attitude/phi-rad"], f["attitude/theta-rad"], f["attitude/psi-rad"]
+        body_to_ned = body_to_fixed(
+            f["attitude/psi-rad"], f["attitude/theta-rad"], f["attitude/phi-rad"]
         )
         body_to_ecef = units.ecef_to_ned_matrix(lat, lon).T @ body_to_ned
         return self.tow_point_body_m, body_to_ecef
@@ -598,7 +602,7 @@ class JSBSimTowPoint:
             time=float(time),
             position=position,
             velocity=velocity,
-            payout_speed=float(self.payout_speed_m_s(time)),
-            paid_out=float(self.payout_speed_m_s.integral(0.0, time)),
+            payout_speed=self.winch.payout_speed(time),
+            paid_out=self.winch.paid_out(time),
             outputs=outputs,
         )
