@@ -23,6 +23,11 @@ from towflight.simulation import Simulation
 from towflight.towpoint.base import TowPoint
 from towflight.towpoint.prescribed import PrescribedPath
 from towflight.towpoint.replay import ReplayPath
+from towflight.towpoint.winched import WinchedTowPoint
+from towflight.winch.base import Winch
+from towflight.winch.constant_tension import ConstantTensionWinch, TensionLoop
+from towflight.winch.drum import DrumParameters
+from towflight.winch.motor import MotorWinch
 
 
 def environment(sc: dict[str, Any]) -> Environment:
@@ -74,7 +79,32 @@ def body(sc: dict[str, Any], env: Environment) -> TowedBody:
     raise ScenarioError(f"[body] model: {b['model']!r} has no builder")
 
 
+def winch(sc: dict[str, Any]) -> Winch | None:
+    """The [winch] model, or None for the schedule (the tow point's schedule is u_c)."""
+    w = sc["winch"]
+    if w["model"] == "schedule":
+        return None
+    drum = DrumParameters(**{k: w[k] for k in DrumParameters.__dataclass_fields__})
+    if w["model"] == "motor":
+        return MotorWinch(drum)
+    loop = TensionLoop(
+        tension_setpoint_N=w["tension_setpoint_N"],
+        max_speed_m_s=w["max_speed_m_s"],
+        design_stiffness_N_m=w["tension_loop_stiffness_N_m"],
+        frequency_rad_s=w["tension_loop_frequency_rad_s"],
+        damping=w["tension_loop_damping"],
+    )
+    return ConstantTensionWinch(loop, drum)
+
+
 def tow_point(sc: dict[str, Any]) -> TowPoint:
+    """The tow point driver, with the [winch] model beside it unless that is the schedule."""
+    driver = tow_point_driver(sc)
+    model = winch(sc)
+    return driver if model is None else WinchedTowPoint(driver, model)
+
+
+def tow_point_driver(sc: dict[str, Any]) -> TowPoint:
     tow = sc["tow"]
     if tow["mode"] == "prescribed":
         return PrescribedPath(
@@ -166,7 +196,10 @@ def replay_path(path: str, payout: Schedule) -> ReplayPath:
 
 
 def check_cable_length(sc: dict[str, Any], mesh: GradedMesh) -> None:
-    """Refuse, before the run, a winch schedule that would leave fewer than two elements."""
+    """Refuse, before the run, a winch schedule that would leave fewer than two elements
+    (a winch model's length is known only as it runs: the loop's mesh checks it then)."""
+    if sc["winch"]["model"] != "schedule":
+        return
     c, payout = sc["cable"], scenario_io.schedule(sc["tow"]["payout_speed_m_s"])
     steps = int(round(sc["duration_s"] / sc["dt_s"]))
     times = np.arange(steps + 1) * sc["dt_s"]

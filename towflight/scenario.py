@@ -24,6 +24,8 @@ from towflight.body.module import TIME_SCHEMES, ModuleParameters
 from towflight.errors import ScenarioError
 from towflight.limits import check_sizes
 from towflight.schedule import INTERPOLATIONS, Schedule
+from towflight.winch.constant_tension import TensionLoop
+from towflight.winch.drum import DrumParameters
 
 
 @dataclass(frozen=True)
@@ -88,6 +90,9 @@ TOP_LEVEL: dict[str, Field] = {
         positive,
     ),
 }
+
+#: the winch keys' defaults (docs/winch.md gives their sources)
+DRUM, TENSION_LOOP = DrumParameters(), TensionLoop()
 
 SECTIONS: dict[str, dict[str, Field]] = {
     "environment": {
@@ -199,6 +204,73 @@ SECTIONS: dict[str, dict[str, Field]] = {
             "",
             "replay mode: a timeseries.csv with time_s, aircraft_{x,y,z}_m and "
             "aircraft_v{x,y,z}_m_s (e.g. of a jsbsim run); relative to the scenario file",
+        ),
+    },
+    "winch": {
+        "model": Field(
+            "string",
+            "schedule",
+            "what sets the payout speed u_c (docs/winch.md): schedule (the paper: "
+            "tow.payout_speed_m_s is u_c), motor (tow.payout_speed_m_s is the command of a "
+            "drum with inertia, torque and acceleration limits, a speed controller and a slip "
+            "clutch), constant_tension (the drum holds tension_setpoint_N at the aircraft end)",
+            choices=("schedule", "motor", "constant_tension"),
+        ),
+        "inertia_kg_m2": Field(
+            "number", DRUM.inertia_kg_m2, "drum with its wound cable, J, kg m^2", positive
+        ),
+        "radius_m": Field("number", DRUM.radius_m, "drum radius r, m", positive),
+        "friction_N_m_s": Field(
+            "number", DRUM.friction_N_m_s, "viscous bearing friction c, N m s/rad", non_negative
+        ),
+        "motor_torque_limit_N_m": Field(
+            "number", DRUM.motor_torque_limit_N_m, "motor torque limit either way, N m", positive
+        ),
+        "max_acceleration_m_s2": Field(
+            "number", DRUM.max_acceleration_m_s2, "largest |du_c/dt| commanded, m/s^2", positive
+        ),
+        "max_tension_N": Field(
+            "number",
+            DRUM.max_tension_N,
+            "the slip clutch (brake) slips above this tension and the cable runs out, N",
+            positive,
+        ),
+        "speed_loop_frequency_rad_s": Field(
+            "number",
+            DRUM.speed_loop_frequency_rad_s,
+            "natural frequency of the drum's speed loop, rad/s",
+            positive,
+        ),
+        "speed_loop_damping": Field(
+            "number", DRUM.speed_loop_damping, "damping ratio of the drum's speed loop", positive
+        ),
+        "tension_setpoint_N": Field(
+            "number",
+            TENSION_LOOP.tension_setpoint_N,
+            "constant_tension: the tension held at the aircraft end, N",
+            positive,
+        ),
+        "max_speed_m_s": Field(
+            "number",
+            TENSION_LOOP.max_speed_m_s,
+            "constant_tension: the largest payout or reel-in speed, m/s",
+            positive,
+        ),
+        "tension_loop_stiffness_N_m": Field(
+            "number",
+            TENSION_LOOP.design_stiffness_N_m,
+            "constant_tension: the cable stiffness k the tension loop is designed for, N/m "
+            "(EA/L of the paper's 500 m steel cable)",
+            positive,
+        ),
+        "tension_loop_frequency_rad_s": Field(
+            "number",
+            TENSION_LOOP.frequency_rad_s,
+            "constant_tension: the tension loop's natural frequency against that k, rad/s",
+            positive,
+        ),
+        "tension_loop_damping": Field(
+            "number", TENSION_LOOP.damping, "constant_tension: its damping ratio", positive
         ),
     },
     "solver": {

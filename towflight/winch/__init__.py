@@ -1,0 +1,1 @@
+"""The winch: how fast the cable leaves the drum (the paper's u_c) and what drives it."""

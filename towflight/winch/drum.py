@@ -1,0 +1,147 @@
+"""The drum, its motor, its slip clutch and its speed controller (docs/winch.md).
+
+The drum with its wound cable is one rotating mass (the motor's inertia is lumped into it):
+
+    J d(omega)/dt = T r - tau - c omega,        u_c = omega r,
+
+with T the tension at the aircraft end, r the drum radius, tau the holding torque the motor
+transmits through the slip clutch (positive resists payout) and c a viscous bearing
+friction. In the cable's speed, with the equivalent mass M = J / r^2:
+
+    M du_c/dt = T - tau / r - (c / r^2) u_c.
+
+The speed controller follows a reference u_ref that moves towards the command at no more
+than the acceleration limit a_max, with the reference's acceleration and the measured
+tension fed forward and a PI loop on the speed error e = u_ref - u_c:
+
+    a_d = clip(du_ref/dt + 2 zeta omega_n e + omega_n^2 integral(e), -a_max, a_max),
+    tau = clip(T r - c omega - J a_d / r, -tau_max, tau_max), then clip(tau, -T_max r, T_max r).
+
+Where nothing saturates the error obeys e'' + 2 zeta omega_n e' + omega_n^2 e = 0 (the
+closed loop's natural frequency omega_n and damping zeta are the gains); a step command
+ramps u_c at exactly a_max; the motor's torque limit tau_max caps the acceleration below
+a_max; and above the clutch capacity T_max r the clutch slips and the cable drags the drum
+out until the tension falls back to T_max. The integral is frozen while anything saturates
+(anti-windup). The drum is integrated in substeps of at most 0.05 / omega_n with the
+tension held (explicit Euler, exact for a constant acceleration).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+
+@dataclass(frozen=True)
+class DrumParameters:
+    """Drum, motor, clutch and speed loop; the defaults and their sources are in docs/winch.md.
+
+    Attributes:
+        inertia_kg_m2: J, the drum with its wound cable (and the motor), kg m^2.
+        radius_m: r, the radius the cable leaves the drum at, m.
+        friction_N_m_s: c, viscous bearing friction, N m s/rad.
+        motor_torque_limit_N_m: tau_max, the largest torque the motor exerts either way, N m.
+        max_acceleration_m_s2: a_max, the largest |du_c/dt| the drive commands, m/s^2.
+        max_tension_N: T_max, the tension at which the slip clutch (brake) slips, N.
+        speed_loop_frequency_rad_s: omega_n, the speed loop's natural frequency, rad/s.
+        speed_loop_damping: zeta, the speed loop's damping ratio.
+    """
+
+    inertia_kg_m2: float = 1.0
+    radius_m: float = 0.15
+    friction_N_m_s: float = 0.0
+    motor_torque_limit_N_m: float = 600.0
+    max_acceleration_m_s2: float = 2.0
+    max_tension_N: float = 3000.0
+    speed_loop_frequency_rad_s: float = 10.0
+    speed_loop_damping: float = 0.7
+
+    def __post_init__(self) -> None:
+        positive = (
+            "inertia_kg_m2",
+            "radius_m",
+            "motor_torque_limit_N_m",
+            "max_acceleration_m_s2",
+            "max_tension_N",
+            "speed_loop_frequency_rad_s",
+            "speed_loop_damping",
+        )
+        for name in positive:
+            value = getattr(self, name)
+            if not (math.isfinite(value) and value > 0.0):
+                raise ValueError(f"{name} must be a positive number, not {value}")
+        if not (math.isfinite(self.friction_N_m_s) and self.friction_N_m_s >= 0.0):
+            raise ValueError(f"friction_N_m_s must be >= 0, not {self.friction_N_m_s}")
+
+    @property
+    def equivalent_mass(self) -> float:
+        """M = J / r^2, kg: the drum's inertia seen by the cable."""
+        return self.inertia_kg_m2 / self.radius_m**2
+
+    @property
+    def clutch_torque(self) -> float:
+        """T_max r, N m: the torque the slip clutch transmits before it slips."""
+        return self.max_tension_N * self.radius_m
+
+    @property
+    def substep(self) -> float:
+        """The longest internal step, s (0.05 / omega_n: the PI's Euler error stays small)."""
+        return 0.05 / self.speed_loop_frequency_rad_s
+
+
+@dataclass
+class DrumStep:
+    """What one substep did: the holding torque and which limit was active."""
+
+    torque: float
+    slipping: bool
+    torque_limited: bool
+
+
+class Drum:
+    """The drum's state (speed, reference, integral, paid-out length) and its substep."""
+
+    def __init__(self, params: DrumParameters, speed: float = 0.0) -> None:
+        self.params = params
+        self.speed = float(speed)  # u_c, m/s
+        self.reference = float(speed)  # u_ref, m/s
+        self.integral = 0.0  # of the speed error, m
+        self.paid_out = 0.0  # m
+        self.last = DrumStep(0.0, False, False)
+
+    def hold(self, tension: float) -> float:
+        """The holding torque at rest-free steady speed: T r - c omega, N m."""
+        p = self.params
+        return tension * p.radius_m - p.friction_N_m_s * self.speed / p.radius_m
+
+    def advance(self, command: float, tension: float, dt: float) -> DrumStep:
+        """Advance by dt (in substeps) towards the commanded speed with the tension held."""
+        n = max(1, math.ceil(dt / self.params.substep - 1e-9))
+        h = dt / n
+        for _ in range(n):
+            self.last = self._substep(command, tension, h)
+        return self.last
+
+    def _substep(self, command: float, tension: float, h: float) -> DrumStep:
+        p = self.params
+        r, J, c = p.radius_m, p.inertia_kg_m2, p.friction_N_m_s
+        a_max, wn, zeta = p.max_acceleration_m_s2, p.speed_loop_frequency_rad_s, p.speed_loop_damping
+        step = min(max(command - self.reference, -a_max * h), a_max * h)
+        self.reference += step
+        error = self.reference - self.speed
+        wanted = step / h + 2.0 * zeta * wn * error + wn**2 * self.integral
+        accel = min(max(wanted, -a_max), a_max)
+        omega = self.speed / r
+        needed = tension * r - c * omega - J * accel / r
+        torque = min(max(needed, -p.motor_torque_limit_N_m), p.motor_torque_limit_N_m)
+        torque_limited = torque != needed
+        clutch = p.clutch_torque
+        slipping = abs(torque) > clutch
+        torque = min(max(torque, -clutch), clutch)
+        if accel == wanted and not torque_limited and not slipping:
+            self.integral += error * h  # anti-windup: frozen while a limit is active
+        speed_rate = r * (tension * r - torque - c * omega) / J
+        new_speed = self.speed + h * speed_rate
+        self.paid_out += 0.5 * (self.speed + new_speed) * h
+        self.speed = new_speed
+        return DrumStep(torque, slipping, torque_limited)
