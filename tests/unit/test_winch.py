@@ -1,0 +1,249 @@
+"""The winch models (towflight/winch/) against their equations and analytic cases.
+
+The closed loops are derived here with sympy from the drum equation
+J d(omega)/dt = T r - tau - c omega (u_c = omega r) and the control laws written in
+docs/winch.md; the models are then run standalone against a given tension, a dashpot cable
+T = T_0 - Z u_c (the cable's wave impedance Z = sqrt(EA mu): its instantaneous answer to a
+change of payout speed) and a spring cable T = k (D - L).
+"""
+
+import math
+
+import numpy as np
+import pytest
+import sympy as sp
+
+from towflight.winch.constant_tension import ConstantTensionWinch, TensionLoop
+from towflight.winch.drum import Drum, DrumParameters
+from towflight.winch.motor import MotorWinch
+
+#: the paper's cable: EA = 1 / 1.516e-6 N, mu = 0.030 kg/m
+IMPEDANCE = math.sqrt(0.030 / 1.516e-6)
+
+
+def _speed_loop_error_ode():
+    """e = u_ref - u for a constant reference with the law of docs/winch.md, unsaturated."""
+    t = sp.symbols("t", nonnegative=True)
+    J, r, c, T, wn, zeta = sp.symbols("J r c T omega_n zeta", positive=True)
+    u = sp.Function("u")(t)
+    integral = sp.Function("I")(t)
+    u_ref = sp.symbols("u_ref", real=True)
+    e = u_ref - u
+    accel = 2 * zeta * wn * e + wn**2 * integral  # du_ref/dt = 0
+    tau = T * r - c * u / r - J * accel / r  # tension and friction fed forward
+    drum = sp.Eq(u.diff(t), r * (T * r - tau - c * u / r) / J)  # J domega/dt, omega = u/r
+    return t, u, integral, u_ref, wn, zeta, drum
+
+
+def test_speed_loop_linearisation_gives_the_chosen_frequency_and_damping():
+    t, u, integral, u_ref, wn, zeta, drum = _speed_loop_error_ode()
+    s = sp.symbols("s")
+    # state (u, I), I' = u_ref - u: the characteristic polynomial of the closed loop
+    rhs = sp.Matrix([sp.simplify(drum.rhs), u_ref - u])
+    x = sp.Matrix([u, integral])
+    A = rhs.jacobian(x)
+    char = sp.expand((s * sp.eye(2) - A).det())
+    assert sp.simplify(char - (s**2 + 2 * zeta * wn * s + wn**2)) == 0
+    # the tension and the friction are cancelled: the drum follows the reference whatever T is
+    assert not (rhs.free_symbols & set(sp.symbols("T c J r")))
+
+
+def test_drum_free_response_matches_the_analytic_second_order_solution():
+    """A speed perturbation decays as e'' + 2 zeta omega_n e' + omega_n^2 e = 0 predicts."""
+    params = DrumParameters(max_acceleration_m_s2=1e3, friction_N_m_s=3.0)
+    wn, zeta = params.speed_loop_frequency_rad_s, params.speed_loop_damping
+    drum = Drum(params)
+    drum.speed = 0.01  # reference 0: e(0) = -0.01, I(0) = 0, so e'(0) = -2 zeta wn e(0)
+    ts = sp.symbols("t")
+    e = sp.Function("e")
+    e0 = -0.01
+    sol = sp.dsolve(
+        e(ts).diff(ts, 2) + 2 * zeta * wn * e(ts).diff(ts) + wn**2 * e(ts),
+        ics={e(0): e0, e(ts).diff(ts).subs(ts, 0): -2 * zeta * wn * e0},
+    )
+    analytic = sp.lambdify(ts, sol.rhs, "numpy")
+    dt, worst = 0.01, 0.0
+    for n in range(1, 101):
+        drum.advance(0.0, 1500.0, dt)
+        worst = max(worst, abs((0.0 - drum.speed) - float(np.real(analytic(n * dt)))))
+    print(f"[measured] drum free response: largest error {worst:.2e} m/s of |e0| = 0.01 m/s")
+    assert worst < 0.01 * 0.02  # the substeps' Euler error (h = 0.05 / omega_n)
+    assert abs(drum.speed) < 1e-4  # and it has decayed
+
+
+def test_a_step_command_ramps_at_exactly_the_acceleration_limit():
+    params = DrumParameters(max_acceleration_m_s2=2.0)
+    winch = MotorWinch(params)
+    winch.start(0.0, 1192.0)
+    dt, speeds, paid = 0.1, [0.0], [0.0]
+    for n in range(1, 101):
+        state = winch.advance(n * dt, 10.0, 1192.0, dt)
+        speeds.append(state.payout_speed)
+        paid.append(state.paid_out)
+        assert not state.torque_limited and not state.slipping
+    rates = np.diff(speeds) / dt
+    ramp = np.array(speeds) < 10.0 - 0.1
+    assert np.allclose(rates[ramp[1:]], 2.0, rtol=0, atol=1e-9)  # exactly the limit
+    assert rates.max() <= 2.0 + 1e-9
+    # settles on the command; overshoot of the PI after the ramp below 1 mm/s
+    assert max(speeds) < 10.0 + 1e-3 and abs(speeds[-1] - 10.0) < 1e-6
+    # paid out: the ramp's 10^2 / (2 a) = 25 m, then 10 m/s (lagging the reference by a h)
+    expected = 25.0 + 10.0 * (10.0 - 5.0)
+    assert abs(paid[-1] - expected) < 10.0 * 2.0 * params.substep + 1e-3
+
+
+def test_the_torque_limit_caps_the_reel_in_acceleration():
+    """Reeling in against 1000 N with tau_max = 300 N m: J du/dt / r = T r - tau_max."""
+    params = DrumParameters(
+        max_acceleration_m_s2=1e3, motor_torque_limit_N_m=300.0, max_tension_N=1e4
+    )
+    winch = MotorWinch(params)
+    winch.start(0.0, 1000.0)
+    r, J = params.radius_m, params.inertia_kg_m2
+    expected = r * (1000.0 * r - 300.0) / J  # -22.5 m/s^2
+    state = winch.advance(0.1, -10.0, 1000.0, 0.1)
+    assert state.torque_limited and state.motor_torque == pytest.approx(300.0)
+    assert state.payout_speed == pytest.approx(expected * 0.1, rel=1e-12)
+
+
+@pytest.mark.parametrize("friction", [0.0, 2.0])
+def test_above_the_clutch_tension_the_cable_runs_out_where_the_clutch_balances(friction):
+    """Dashpot cable T = T_0 - Z u: slipping at T_max, the drum settles where
+    T_0 - Z u_s = T_max + (c / r^2) u_s (the clutch torque and friction balance T r)."""
+    params = DrumParameters(friction_N_m_s=friction)
+    winch = MotorWinch(params)
+    tension0 = 4000.0
+    state = winch.start(0.0, tension0)
+    dt = 0.01
+    for n in range(1, 1001):
+        tension = tension0 - IMPEDANCE * state.payout_speed  # the last accepted level
+        state = winch.advance(n * dt, 0.0, tension, dt)
+    r = params.radius_m
+    slip_speed = (tension0 - params.max_tension_N) / (IMPEDANCE + friction / r**2)
+    print(f"[measured] slip speed {state.payout_speed:.6f} m/s, analytic {slip_speed:.6f} m/s")
+    assert state.slipping
+    assert state.motor_torque == pytest.approx(params.clutch_torque)
+    assert state.payout_speed == pytest.approx(slip_speed, rel=1e-9)
+    # below the clutch tension the drum holds
+    winch.start(0.0, 2900.0)
+    held = winch.advance(0.1, 0.0, 2900.0, 0.1)
+    assert not held.slipping and held.payout_speed == pytest.approx(0.0, abs=1e-12)
+
+
+def test_explicit_staggering_limit_while_slipping():
+    """With the tension of the last level, u_{n+1} = u_n + dt (T_0 - Z u_n - T_max) / M:
+    the error is multiplied by 1 - dt Z / M per step, stable for dt < 2 M / Z."""
+    M, Z, dt = sp.symbols("M Z dt", positive=True)
+    factor = 1 - dt * Z / M
+    limit = sp.solve(sp.Eq(factor, -1), dt)[0]
+    assert sp.simplify(limit - 2 * M / Z) == 0
+    params = DrumParameters(inertia_kg_m2=0.1)
+    dt_limit = float(limit.subs({M: params.equivalent_mass, Z: IMPEDANCE}))
+    slip_speed = (4000.0 - params.max_tension_N) / IMPEDANCE
+    swing = {}
+    for ratio in (0.9, 1.1):
+        winch = MotorWinch(params)
+        state = winch.start(0.0, 4000.0)
+        step = ratio * dt_limit
+        speeds = []
+        for n in range(1, 301):
+            tension = 4000.0 - IMPEDANCE * state.payout_speed
+            state = winch.advance(n * step, 0.0, tension, step)
+            speeds.append(state.payout_speed)
+        swing[ratio] = float(np.ptp(speeds[-50:]))  # the oscillation over the last 50 steps
+        if ratio < 1.0:
+            assert state.payout_speed == pytest.approx(slip_speed, rel=1e-6)
+    print(
+        f"[measured] staggering limit 2M/Z = {dt_limit:.4f} s; u_c swing over the last 50 "
+        f"steps at 0.9x and 1.1x the limit: {swing[0.9]:.2e}, {swing[1.1]:.3f} m/s"
+    )
+    assert swing[0.9] < 1e-6
+    # past the limit the oscillation grows until the clutch re-engages on each swing: a
+    # limit cycle, slipping and holding in turn, that never settles
+    assert swing[1.1] > 1e-2
+
+
+def test_a_tracking_drum_is_deaf_to_the_stale_tension():
+    """Tension fed forward: while nothing saturates u_c follows the reference whatever the
+    (dashpot) tension does, at a step 5 times the slipping limit."""
+    params = DrumParameters()
+    dt = 5 * 2 * params.equivalent_mass / IMPEDANCE
+    winch = MotorWinch(params)
+    state = winch.start(0.0, 1192.0)
+    for n in range(1, 41):
+        tension = 1192.0 - IMPEDANCE * state.payout_speed
+        state = winch.advance(n * dt, 2.0, tension, dt)
+        assert not state.slipping and not state.torque_limited
+    assert state.payout_speed == pytest.approx(2.0, abs=1e-6)
+
+
+def test_tension_loop_linearisation_against_a_spring_cable():
+    """T = k (D - L), L' = u, u = K_p e + K_i integral(e): s^2 + k K_p s + k K_i."""
+    s, k, Kp, Ki, v = sp.symbols("s k K_p K_i v", positive=True)
+    t = sp.symbols("t")
+    T, integral = sp.Function("T")(t), sp.Function("I")(t)
+    set_point = sp.symbols("T_set", positive=True)
+    e = T - set_point
+    u = Kp * e + Ki * integral
+    rhs = sp.Matrix([k * (v - u), e])  # dT/dt = k (dD/dt - u), I' = e
+    A = rhs.jacobian(sp.Matrix([T, integral]))
+    char = sp.expand((s * sp.eye(2) - A).det())
+    assert sp.simplify(char - (s**2 + k * Kp * s + k * Ki)) == 0
+    loop = TensionLoop()
+    wn2 = float((k * Ki).subs({k: loop.design_stiffness_N_m, Ki: loop.integral_gain}))
+    two_zeta_wn = float((k * Kp).subs({k: loop.design_stiffness_N_m, Kp: loop.proportional_gain}))
+    assert math.sqrt(wn2) == pytest.approx(loop.frequency_rad_s, rel=1e-12)
+    assert two_zeta_wn / (2 * math.sqrt(wn2)) == pytest.approx(loop.damping, rel=1e-12)
+    # the steady state of a drift v: T = T_set, u = v (the integral's fixed point)
+    fixed = sp.solve(list(rhs.subs({T: sp.Symbol("T0"), integral: sp.Symbol("I0")})),
+                     [sp.Symbol("T0"), sp.Symbol("I0")], dict=True)[0]
+    assert sp.simplify(fixed[sp.Symbol("T0")] - set_point) == 0
+
+
+def test_constant_tension_settles_on_a_spring_cable_as_the_loop_predicts():
+    """A spring cable whose span D grows at 3 m/s from 1192 N: the tension goes to the
+    set-point and the drum pays out 3 m/s; with a fast drum the tension follows the
+    analytic second-order response."""
+    loop = TensionLoop(tension_setpoint_N=1300.0, design_stiffness_N_m=1320.0)
+    drum = DrumParameters(speed_loop_frequency_rad_s=100.0, max_acceleration_m_s2=50.0)
+    winch = ConstantTensionWinch(loop, drum)
+    k, v, tension0 = 1320.0, 3.0, 1192.0
+    slack = tension0 / k  # D - L at t = 0
+    state = winch.start(0.0, tension0)
+    dt, n_steps = 0.005, 6000
+    tensions = []
+    for n in range(1, n_steps + 1):
+        tension = k * (slack + v * n * dt - state.paid_out)
+        state = winch.advance(n * dt, 0.0, tension, dt)
+        tensions.append(tension)
+    # analytic: e'' + k Kp e' + k Ki e = 0 (D'' = 0) with e(0) = -108 N,
+    # e'(0) = k (v - u(0)) where u(0+) = Kp e(0)
+    ts = sp.symbols("t")
+    e = sp.Function("e")
+    e0 = tension0 - 1300.0
+    Kp, Ki = loop.proportional_gain, loop.integral_gain
+    sol = sp.dsolve(
+        e(ts).diff(ts, 2) + k * Kp * e(ts).diff(ts) + k * Ki * e(ts),
+        ics={e(0): e0, e(ts).diff(ts).subs(ts, 0): k * (v - Kp * e0)},
+    )
+    analytic = sp.lambdify(ts, sol.rhs + 1300.0, "numpy")
+    times = dt * np.arange(1, n_steps + 1)
+    error = np.abs(np.array(tensions) - np.real(analytic(times - dt)))
+    peak = abs(v * k / loop.frequency_rad_s)
+    print(
+        f"[measured] constant tension on a spring: largest deviation from the analytic "
+        f"response {error.max():.1f} N (transient scale v k / omega_T = {peak:.0f} N); final T "
+        f"{tensions[-1]:.6f} N, u_c {state.payout_speed:.6f} m/s"
+    )
+    assert error.max() < 0.03 * peak
+    assert tensions[-1] == pytest.approx(1300.0, abs=1e-3)
+    assert state.payout_speed == pytest.approx(v, abs=1e-5)
+
+
+def test_constant_tension_stops_at_its_speed_limit():
+    loop = TensionLoop(tension_setpoint_N=1300.0, max_speed_m_s=5.0)
+    winch = ConstantTensionWinch(loop, DrumParameters(max_acceleration_m_s2=20.0))
+    state = winch.start(0.0, 2500.0)
+    for n in range(1, 101):
+        state = winch.advance(n * 0.1, 0.0, 2500.0, 0.1)  # a tension it cannot pay out of
+    assert state.speed_limited and state.payout_speed == pytest.approx(5.0, abs=1e-9)
