@@ -84,14 +84,23 @@ def winch(sc: dict[str, Any]) -> Winch | None:
     w = sc["winch"]
     if w["model"] == "schedule":
         return None
-    drum = DrumParameters(**{k: w[k] for k in DrumParameters.__dataclass_fields__})
+    drum = DrumParameters(
+        inertia=w["inertia_kg_m2"],
+        radius=w["radius_m"],
+        friction=w["friction_N_m_s"],
+        motor_torque_limit=w["motor_torque_limit_N_m"],
+        max_acceleration=w["max_acceleration_m_s2"],
+        max_tension=w["max_tension_N"],
+        speed_loop_frequency=w["speed_loop_frequency_rad_s"],
+        speed_loop_damping=w["speed_loop_damping"],
+    )
     if w["model"] == "motor":
         return MotorWinch(drum)
     loop = TensionLoop(
-        tension_setpoint_N=w["tension_setpoint_N"],
-        max_speed_m_s=w["max_speed_m_s"],
-        design_stiffness_N_m=w["tension_loop_stiffness_N_m"],
-        frequency_rad_s=w["tension_loop_frequency_rad_s"],
+        tension_setpoint=w["tension_setpoint_N"],
+        max_speed=w["max_speed_m_s"],
+        design_stiffness=w["tension_loop_stiffness_N_m"],
+        frequency=w["tension_loop_frequency_rad_s"],
         damping=w["tension_loop_damping"],
     )
     return ConstantTensionWinch(loop, drum)

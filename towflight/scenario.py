@@ -217,27 +217,27 @@ SECTIONS: dict[str, dict[str, Field]] = {
             choices=("schedule", "motor", "constant_tension"),
         ),
         "inertia_kg_m2": Field(
-            "number", DRUM.inertia_kg_m2, "drum with its wound cable, J, kg m^2", positive
+            "number", DRUM.inertia, "drum with its wound cable, J, kg m^2", positive
         ),
-        "radius_m": Field("number", DRUM.radius_m, "drum radius r, m", positive),
+        "radius_m": Field("number", DRUM.radius, "drum radius r, m", positive),
         "friction_N_m_s": Field(
-            "number", DRUM.friction_N_m_s, "viscous bearing friction c, N m s/rad", non_negative
+            "number", DRUM.friction, "viscous bearing friction c, N m s/rad", non_negative
         ),
         "motor_torque_limit_N_m": Field(
-            "number", DRUM.motor_torque_limit_N_m, "motor torque limit either way, N m", positive
+            "number", DRUM.motor_torque_limit, "motor torque limit either way, N m", positive
         ),
         "max_acceleration_m_s2": Field(
-            "number", DRUM.max_acceleration_m_s2, "largest |du_c/dt| commanded, m/s^2", positive
+            "number", DRUM.max_acceleration, "largest |du_c/dt| commanded, m/s^2", positive
         ),
         "max_tension_N": Field(
             "number",
-            DRUM.max_tension_N,
+            DRUM.max_tension,
             "the slip clutch (brake) slips above this tension and the cable runs out, N",
             positive,
         ),
         "speed_loop_frequency_rad_s": Field(
             "number",
-            DRUM.speed_loop_frequency_rad_s,
+            DRUM.speed_loop_frequency,
             "natural frequency of the drum's speed loop, rad/s",
             positive,
         ),
@@ -246,26 +246,26 @@ SECTIONS: dict[str, dict[str, Field]] = {
         ),
         "tension_setpoint_N": Field(
             "number",
-            TENSION_LOOP.tension_setpoint_N,
+            TENSION_LOOP.tension_setpoint,
             "constant_tension: the tension held at the aircraft end, N",
             positive,
         ),
         "max_speed_m_s": Field(
             "number",
-            TENSION_LOOP.max_speed_m_s,
+            TENSION_LOOP.max_speed,
             "constant_tension: the largest payout or reel-in speed, m/s",
             positive,
         ),
         "tension_loop_stiffness_N_m": Field(
             "number",
-            TENSION_LOOP.design_stiffness_N_m,
+            TENSION_LOOP.design_stiffness,
             "constant_tension: the cable stiffness k the tension loop is designed for, N/m "
             "(EA/L of the paper's 500 m steel cable)",
             positive,
         ),
         "tension_loop_frequency_rad_s": Field(
             "number",
-            TENSION_LOOP.frequency_rad_s,
+            TENSION_LOOP.frequency,
             "constant_tension: the tension loop's natural frequency against that k, rad/s",
             positive,
         ),

@@ -50,8 +50,8 @@ def test_speed_loop_linearisation_gives_the_chosen_frequency_and_damping():
 
 def test_drum_free_response_matches_the_analytic_second_order_solution():
     """A speed perturbation decays as e'' + 2 zeta omega_n e' + omega_n^2 e = 0 predicts."""
-    params = DrumParameters(max_acceleration_m_s2=1e3, friction_N_m_s=3.0)
-    wn, zeta = params.speed_loop_frequency_rad_s, params.speed_loop_damping
+    params = DrumParameters(max_acceleration=1e3, friction=3.0)
+    wn, zeta = params.speed_loop_frequency, params.speed_loop_damping
     drum = Drum(params)
     drum.speed = 0.01  # reference 0: e(0) = -0.01, I(0) = 0, so e'(0) = -2 zeta wn e(0)
     ts = sp.symbols("t")
@@ -72,7 +72,7 @@ def test_drum_free_response_matches_the_analytic_second_order_solution():
 
 
 def test_a_step_command_ramps_at_exactly_the_acceleration_limit():
-    params = DrumParameters(max_acceleration_m_s2=2.0)
+    params = DrumParameters(max_acceleration=2.0)
     winch = MotorWinch(params)
     winch.start(0.0, 1192.0)
     dt, speeds, paid = 0.1, [0.0], [0.0]
@@ -87,19 +87,16 @@ def test_a_step_command_ramps_at_exactly_the_acceleration_limit():
     assert rates.max() <= 2.0 + 1e-9
     # settles on the command; overshoot of the PI after the ramp below 1 mm/s
     assert max(speeds) < 10.0 + 1e-3 and abs(speeds[-1] - 10.0) < 1e-6
-    # paid out: the ramp's 10^2 / (2 a) = 25 m, then 10 m/s (lagging the reference by a h)
-    expected = 25.0 + 10.0 * (10.0 - 5.0)
-    assert abs(paid[-1] - expected) < 10.0 * 2.0 * params.substep + 1e-3
+    # paid out: the ramp's 10^2 / (2 a) = 25 m in 5 s, then 10 m/s for 5 s
+    assert paid[-1] == pytest.approx(25.0 + 10.0 * (10.0 - 5.0), abs=1e-9)
 
 
 def test_the_torque_limit_caps_the_reel_in_acceleration():
     """Reeling in against 1000 N with tau_max = 300 N m: J du/dt / r = T r - tau_max."""
-    params = DrumParameters(
-        max_acceleration_m_s2=1e3, motor_torque_limit_N_m=300.0, max_tension_N=1e4
-    )
+    params = DrumParameters(max_acceleration=1e3, motor_torque_limit=300.0, max_tension=1e4)
     winch = MotorWinch(params)
     winch.start(0.0, 1000.0)
-    r, J = params.radius_m, params.inertia_kg_m2
+    r, J = params.radius, params.inertia
     expected = r * (1000.0 * r - 300.0) / J  # -22.5 m/s^2
     state = winch.advance(0.1, -10.0, 1000.0, 0.1)
     assert state.torque_limited and state.motor_torque == pytest.approx(300.0)
@@ -110,7 +107,7 @@ def test_the_torque_limit_caps_the_reel_in_acceleration():
 def test_above_the_clutch_tension_the_cable_runs_out_where_the_clutch_balances(friction):
     """Dashpot cable T = T_0 - Z u: slipping at T_max, the drum settles where
     T_0 - Z u_s = T_max + (c / r^2) u_s (the clutch torque and friction balance T r)."""
-    params = DrumParameters(friction_N_m_s=friction)
+    params = DrumParameters(friction=friction)
     winch = MotorWinch(params)
     tension0 = 4000.0
     state = winch.start(0.0, tension0)
@@ -118,8 +115,8 @@ def test_above_the_clutch_tension_the_cable_runs_out_where_the_clutch_balances(f
     for n in range(1, 1001):
         tension = tension0 - IMPEDANCE * state.payout_speed  # the last accepted level
         state = winch.advance(n * dt, 0.0, tension, dt)
-    r = params.radius_m
-    slip_speed = (tension0 - params.max_tension_N) / (IMPEDANCE + friction / r**2)
+    r = params.radius
+    slip_speed = (tension0 - params.max_tension) / (IMPEDANCE + friction / r**2)
     print(f"[measured] slip speed {state.payout_speed:.6f} m/s, analytic {slip_speed:.6f} m/s")
     assert state.slipping
     assert state.motor_torque == pytest.approx(params.clutch_torque)
@@ -137,9 +134,9 @@ def test_explicit_staggering_limit_while_slipping():
     factor = 1 - dt * Z / M
     limit = sp.solve(sp.Eq(factor, -1), dt)[0]
     assert sp.simplify(limit - 2 * M / Z) == 0
-    params = DrumParameters(inertia_kg_m2=0.1)
+    params = DrumParameters(inertia=0.1)
     dt_limit = float(limit.subs({M: params.equivalent_mass, Z: IMPEDANCE}))
-    slip_speed = (4000.0 - params.max_tension_N) / IMPEDANCE
+    slip_speed = (4000.0 - params.max_tension) / IMPEDANCE
     swing = {}
     for ratio in (0.9, 1.1):
         winch = MotorWinch(params)
@@ -190,13 +187,16 @@ def test_tension_loop_linearisation_against_a_spring_cable():
     char = sp.expand((s * sp.eye(2) - A).det())
     assert sp.simplify(char - (s**2 + k * Kp * s + k * Ki)) == 0
     loop = TensionLoop()
-    wn2 = float((k * Ki).subs({k: loop.design_stiffness_N_m, Ki: loop.integral_gain}))
-    two_zeta_wn = float((k * Kp).subs({k: loop.design_stiffness_N_m, Kp: loop.proportional_gain}))
-    assert math.sqrt(wn2) == pytest.approx(loop.frequency_rad_s, rel=1e-12)
+    wn2 = float((k * Ki).subs({k: loop.design_stiffness, Ki: loop.integral_gain}))
+    two_zeta_wn = float((k * Kp).subs({k: loop.design_stiffness, Kp: loop.proportional_gain}))
+    assert math.sqrt(wn2) == pytest.approx(loop.frequency, rel=1e-12)
     assert two_zeta_wn / (2 * math.sqrt(wn2)) == pytest.approx(loop.damping, rel=1e-12)
     # the steady state of a drift v: T = T_set, u = v (the integral's fixed point)
-    fixed = sp.solve(list(rhs.subs({T: sp.Symbol("T0"), integral: sp.Symbol("I0")})),
-                     [sp.Symbol("T0"), sp.Symbol("I0")], dict=True)[0]
+    fixed = sp.solve(
+        list(rhs.subs({T: sp.Symbol("T0"), integral: sp.Symbol("I0")})),
+        [sp.Symbol("T0"), sp.Symbol("I0")],
+        dict=True,
+    )[0]
     assert sp.simplify(fixed[sp.Symbol("T0")] - set_point) == 0
 
 
@@ -204,8 +204,8 @@ def test_constant_tension_settles_on_a_spring_cable_as_the_loop_predicts():
     """A spring cable whose span D grows at 3 m/s from 1192 N: the tension goes to the
     set-point and the drum pays out 3 m/s; with a fast drum the tension follows the
     analytic second-order response."""
-    loop = TensionLoop(tension_setpoint_N=1300.0, design_stiffness_N_m=1320.0)
-    drum = DrumParameters(speed_loop_frequency_rad_s=100.0, max_acceleration_m_s2=50.0)
+    loop = TensionLoop(tension_setpoint=1300.0, design_stiffness=1320.0)
+    drum = DrumParameters(speed_loop_frequency=100.0, max_acceleration=50.0)
     winch = ConstantTensionWinch(loop, drum)
     k, v, tension0 = 1320.0, 3.0, 1192.0
     slack = tension0 / k  # D - L at t = 0
@@ -229,7 +229,7 @@ def test_constant_tension_settles_on_a_spring_cable_as_the_loop_predicts():
     analytic = sp.lambdify(ts, sol.rhs + 1300.0, "numpy")
     times = dt * np.arange(1, n_steps + 1)
     error = np.abs(np.array(tensions) - np.real(analytic(times - dt)))
-    peak = abs(v * k / loop.frequency_rad_s)
+    peak = abs(v * k / loop.frequency)
     print(
         f"[measured] constant tension on a spring: largest deviation from the analytic "
         f"response {error.max():.1f} N (transient scale v k / omega_T = {peak:.0f} N); final T "
@@ -241,8 +241,8 @@ def test_constant_tension_settles_on_a_spring_cable_as_the_loop_predicts():
 
 
 def test_constant_tension_stops_at_its_speed_limit():
-    loop = TensionLoop(tension_setpoint_N=1300.0, max_speed_m_s=5.0)
-    winch = ConstantTensionWinch(loop, DrumParameters(max_acceleration_m_s2=20.0))
+    loop = TensionLoop(tension_setpoint=1300.0, max_speed=5.0)
+    winch = ConstantTensionWinch(loop, DrumParameters(max_acceleration=20.0))
     state = winch.start(0.0, 2500.0)
     for n in range(1, 101):
         state = winch.advance(n * 0.1, 0.0, 2500.0, 0.1)  # a tension it cannot pay out of

@@ -33,25 +33,25 @@ class TensionLoop:
     """The outer loop's set-point, speed limit and design.
 
     Attributes:
-        tension_setpoint_N: T_set, the tension held at the aircraft end, N.
-        max_speed_m_s: u_max, the largest payout or reel-in speed commanded, m/s.
-        design_stiffness_N_m: k, the cable stiffness the gains are designed for, N/m.
-        frequency_rad_s: omega_T, the loop's natural frequency against that stiffness, rad/s.
+        tension_setpoint: T_set, the tension held at the aircraft end, N.
+        max_speed: u_max, the largest payout or reel-in speed commanded, m/s.
+        design_stiffness: k, the cable stiffness the gains are designed for, N/m.
+        frequency: omega_T, the loop's natural frequency against that stiffness, rad/s.
         damping: zeta_T, its damping ratio.
     """
 
-    tension_setpoint_N: float = 1300.0
-    max_speed_m_s: float = 15.0
-    design_stiffness_N_m: float = 1320.0
-    frequency_rad_s: float = 1.0
+    tension_setpoint: float = 1300.0
+    max_speed: float = 15.0
+    design_stiffness: float = 1320.0
+    frequency: float = 1.0
     damping: float = 0.7
 
     def __post_init__(self) -> None:
         for name in (
-            "tension_setpoint_N",
-            "max_speed_m_s",
-            "design_stiffness_N_m",
-            "frequency_rad_s",
+            "tension_setpoint",
+            "max_speed",
+            "design_stiffness",
+            "frequency",
             "damping",
         ):
             value = getattr(self, name)
@@ -61,12 +61,12 @@ class TensionLoop:
     @property
     def proportional_gain(self) -> float:
         """K_p = 2 zeta_T omega_T / k, (m/s)/N."""
-        return 2.0 * self.damping * self.frequency_rad_s / self.design_stiffness_N_m
+        return 2.0 * self.damping * self.frequency / self.design_stiffness
 
     @property
     def integral_gain(self) -> float:
         """K_i = omega_T^2 / k, (m/s)/(N s)."""
-        return self.frequency_rad_s**2 / self.design_stiffness_N_m
+        return self.frequency**2 / self.design_stiffness
 
 
 class ConstantTensionWinch:
@@ -85,7 +85,7 @@ class ConstantTensionWinch:
             time=time,
             payout_speed=drum.speed,
             paid_out=drum.paid_out,
-            drum_speed=drum.speed / self.params.radius_m,
+            drum_speed=drum.speed / self.params.radius,
             motor_torque=last.torque,
             tension=tension,
             slipping=last.slipping,
@@ -103,13 +103,13 @@ class ConstantTensionWinch:
     def speed_command(self, tension: float, dt: float) -> float:
         """The outer PI loop over one step with the tension held (anti-windup at u_max)."""
         loop = self.loop
-        error = tension - loop.tension_setpoint_N
+        error = tension - loop.tension_setpoint
         trial = loop.proportional_gain * error + loop.integral_gain * (self.integral + error * dt)
-        self.speed_limited = abs(trial) > loop.max_speed_m_s
+        self.speed_limited = abs(trial) > loop.max_speed
         if not self.speed_limited:
             self.integral += error * dt
             return trial
-        return math.copysign(loop.max_speed_m_s, trial)
+        return math.copysign(loop.max_speed, trial)
 
     def advance(self, time: float, command: float, tension: float, dt: float) -> WinchState:
         self.drum.advance(self.speed_command(tension, dt), tension, dt)

@@ -37,56 +37,56 @@ class DrumParameters:
     """Drum, motor, clutch and speed loop; the defaults and their sources are in docs/winch.md.
 
     Attributes:
-        inertia_kg_m2: J, the drum with its wound cable (and the motor), kg m^2.
-        radius_m: r, the radius the cable leaves the drum at, m.
-        friction_N_m_s: c, viscous bearing friction, N m s/rad.
-        motor_torque_limit_N_m: tau_max, the largest torque the motor exerts either way, N m.
-        max_acceleration_m_s2: a_max, the largest |du_c/dt| the drive commands, m/s^2.
-        max_tension_N: T_max, the tension at which the slip clutch (brake) slips, N.
-        speed_loop_frequency_rad_s: omega_n, the speed loop's natural frequency, rad/s.
+        inertia: J, the drum with its wound cable (and the motor), kg m^2.
+        radius: r, the radius the cable leaves the drum at, m.
+        friction: c, viscous bearing friction, N m s/rad.
+        motor_torque_limit: tau_max, the largest torque the motor exerts either way, N m.
+        max_acceleration: a_max, the largest |du_c/dt| the drive commands, m/s^2.
+        max_tension: T_max, the tension at which the slip clutch (brake) slips, N.
+        speed_loop_frequency: omega_n, the speed loop's natural frequency, rad/s.
         speed_loop_damping: zeta, the speed loop's damping ratio.
     """
 
-    inertia_kg_m2: float = 1.0
-    radius_m: float = 0.15
-    friction_N_m_s: float = 0.0
-    motor_torque_limit_N_m: float = 600.0
-    max_acceleration_m_s2: float = 2.0
-    max_tension_N: float = 3000.0
-    speed_loop_frequency_rad_s: float = 10.0
+    inertia: float = 1.0
+    radius: float = 0.15
+    friction: float = 0.0
+    motor_torque_limit: float = 600.0
+    max_acceleration: float = 2.0
+    max_tension: float = 3000.0
+    speed_loop_frequency: float = 10.0
     speed_loop_damping: float = 0.7
 
     def __post_init__(self) -> None:
         positive = (
-            "inertia_kg_m2",
-            "radius_m",
-            "motor_torque_limit_N_m",
-            "max_acceleration_m_s2",
-            "max_tension_N",
-            "speed_loop_frequency_rad_s",
+            "inertia",
+            "radius",
+            "motor_torque_limit",
+            "max_acceleration",
+            "max_tension",
+            "speed_loop_frequency",
             "speed_loop_damping",
         )
         for name in positive:
             value = getattr(self, name)
             if not (math.isfinite(value) and value > 0.0):
                 raise ValueError(f"{name} must be a positive number, not {value}")
-        if not (math.isfinite(self.friction_N_m_s) and self.friction_N_m_s >= 0.0):
-            raise ValueError(f"friction_N_m_s must be >= 0, not {self.friction_N_m_s}")
+        if not (math.isfinite(self.friction) and self.friction >= 0.0):
+            raise ValueError(f"friction must be >= 0, not {self.friction}")
 
     @property
     def equivalent_mass(self) -> float:
         """M = J / r^2, kg: the drum's inertia seen by the cable."""
-        return self.inertia_kg_m2 / self.radius_m**2
+        return self.inertia / self.radius**2
 
     @property
     def clutch_torque(self) -> float:
         """T_max r, N m: the torque the slip clutch transmits before it slips."""
-        return self.max_tension_N * self.radius_m
+        return self.max_tension * self.radius
 
     @property
     def substep(self) -> float:
         """The longest internal step, s (0.05 / omega_n: the PI's Euler error stays small)."""
-        return 0.05 / self.speed_loop_frequency_rad_s
+        return 0.05 / self.speed_loop_frequency
 
 
 @dataclass
@@ -112,7 +112,7 @@ class Drum:
     def hold(self, tension: float) -> float:
         """The holding torque at rest-free steady speed: T r - c omega, N m."""
         p = self.params
-        return tension * p.radius_m - p.friction_N_m_s * self.speed / p.radius_m
+        return tension * p.radius - p.friction * self.speed / p.radius
 
     def advance(self, command: float, tension: float, dt: float) -> DrumStep:
         """Advance by dt (in substeps) towards the commanded speed with the tension held."""
@@ -124,8 +124,12 @@ class Drum:
 
     def _substep(self, command: float, tension: float, h: float) -> DrumStep:
         p = self.params
-        r, J, c = p.radius_m, p.inertia_kg_m2, p.friction_N_m_s
-        a_max, wn, zeta = p.max_acceleration_m_s2, p.speed_loop_frequency_rad_s, p.speed_loop_damping
+        r, J, c = p.radius, p.inertia, p.friction
+        a_max, wn, zeta = (
+            p.max_acceleration,
+            p.speed_loop_frequency,
+            p.speed_loop_damping,
+        )
         step = min(max(command - self.reference, -a_max * h), a_max * h)
         self.reference += step
         error = self.reference - self.speed
@@ -133,7 +137,7 @@ class Drum:
         accel = min(max(wanted, -a_max), a_max)
         omega = self.speed / r
         needed = tension * r - c * omega - J * accel / r
-        torque = min(max(needed, -p.motor_torque_limit_N_m), p.motor_torque_limit_N_m)
+        torque = min(max(needed, -p.motor_torque_limit), p.motor_torque_limit)
         torque_limited = torque != needed
         clutch = p.clutch_torque
         slipping = abs(torque) > clutch

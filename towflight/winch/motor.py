@@ -1,7 +1,7 @@
 """The motor winch: the payout schedule is the command a real drum follows (docs/winch.md).
 
 The drum (towflight/winch/drum.py) follows the commanded payout speed within its
-acceleration and torque limits and slips above ``max_tension_N``; its speed is the cable's
+acceleration and torque limits and slips above ``max_tension``; its speed is the cable's
 u_c.
 """
 
@@ -24,7 +24,7 @@ class MotorWinch:
             time=time,
             payout_speed=drum.speed,
             paid_out=drum.paid_out,
-            drum_speed=drum.speed / self.params.radius_m,
+            drum_speed=drum.speed / self.params.radius,
             motor_torque=last.torque,
             tension=tension,
             slipping=last.slipping,
