@@ -169,7 +169,12 @@ SECTIONS: dict[str, dict[str, Field]] = {
         "speed_m_s": Field("schedule", 150.0, "flight-path speed of the tow point, m/s"),
         "turn_rate_rad_s": Field("schedule", 0.0, "turn rate, rad/s (positive turns right)"),
         "climb_rate_m_s": Field("schedule", 0.0, "climb rate, m/s (positive climbs)"),
-        "payout_speed_m_s": Field("schedule", 0.0, "winch speed u_c, m/s (positive pays out)"),
+        "payout_speed_m_s": Field(
+            "schedule",
+            0.0,
+            "winch speed u_c, m/s (positive pays out); with [winch] model = motor, the "
+            "drum's speed command",
+        ),
         "aircraft": Field(
             "string",
             "learjet35",
