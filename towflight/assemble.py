@@ -24,6 +24,11 @@ from towflight.simulation import Simulation
 from towflight.towpoint.base import TowPoint
 from towflight.towpoint.prescribed import PrescribedPath
 from towflight.towpoint.replay import ReplayPath
+from towflight.towpoint.winched import WinchedTowPoint
+from towflight.winch.base import Winch
+from towflight.winch.constant_tension import ConstantTensionWinch, TensionLoop
+from towflight.winch.drum import DrumParameters
+from towflight.winch.motor import MotorWinch
 from towflight.winch.schedule import PayoutSchedule
 
 
@@ -84,7 +89,41 @@ PRESCRIBED_KEYS = {
 }
 
 
+def winch(sc: dict[str, Any]) -> Winch | None:
+    """The [winch] model, or None for the schedule (the tow point's schedule is u_c)."""
+    w = sc["winch"]
+    if w["model"] == "schedule":
+        return None
+    drum = DrumParameters(
+        inertia=w["inertia_kg_m2"],
+        radius=w["radius_m"],
+        friction=w["friction_N_m_s"],
+        motor_torque_limit=w["motor_torque_limit_N_m"],
+        max_acceleration=w["max_acceleration_m_s2"],
+        max_tension=w["max_tension_N"],
+        speed_loop_frequency=w["speed_loop_frequency_rad_s"],
+        speed_loop_damping=w["speed_loop_damping"],
+    )
+    if w["model"] == "motor":
+        return MotorWinch(drum)
+    loop = TensionLoop(
+        tension_setpoint=w["tension_setpoint_N"],
+        max_speed=w["max_speed_m_s"],
+        design_stiffness=w["tension_loop_stiffness_N_m"],
+        frequency=w["tension_loop_frequency_rad_s"],
+        damping=w["tension_loop_damping"],
+    )
+    return ConstantTensionWinch(loop, drum)
+
+
 def tow_point(sc: dict[str, Any]) -> TowPoint:
+    """The tow point driver, with the [winch] model beside it unless that is the schedule."""
+    driver = tow_point_driver(sc)
+    model = winch(sc)
+    return driver if model is None else WinchedTowPoint(driver, model)
+
+
+def tow_point_driver(sc: dict[str, Any]) -> TowPoint:
     tow = sc["tow"]
     if tow["mode"] == "prescribed":
         try:
@@ -191,7 +230,10 @@ def replay_path(path: str, payout: Schedule) -> ReplayPath:
 
 
 def check_cable_length(sc: dict[str, Any], mesh: GradedMesh) -> None:
-    """Refuse, before the run, a winch schedule that would leave fewer than two elements."""
+    """Refuse, before the run, a winch schedule that would leave fewer than two elements
+    (a winch model's length is known only as it runs: the loop's mesh checks it then)."""
+    if sc["winch"]["model"] != "schedule":
+        return
     c = sc["cable"]
     winch = PayoutSchedule(scenario_io.schedule(sc["tow"]["payout_speed_m_s"]))
     steps = int(round(sc["duration_s"] / sc["dt_s"]))
