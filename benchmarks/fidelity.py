@@ -15,11 +15,11 @@ import time
 
 import numpy as np
 
+from towflight.analysis.metrics import tension_ripple
 from towflight.body.drogue import Drogue
 from towflight.cable.damping import damping_ratio
 from towflight.cable.mesh import graded_arc_lengths
 from towflight.cable.properties import CableProperties
-from towflight.compare import tension_ripple
 from towflight.environment import Environment
 from towflight.numerics.generalized_alpha import TimeLevels
 from towflight.schedule import Schedule

@@ -2,7 +2,9 @@
 
     python benchmarks/paper_reproduction.py [--out runs/paper] [--figures docs/images/paper]
 
-Prints the numbers quoted in docs/paper-reproduction.md and writes the figures there.
+Prints the numbers quoted in docs/paper-reproduction.md and writes the figures there. The
+measures (ripple, circle fit, settling, swing and oscillation periods) are
+towflight/analysis/metrics.py's.
 """
 
 from __future__ import annotations
@@ -14,7 +16,13 @@ import numpy as np
 
 from towflight import assemble
 from towflight import scenario as scenario_io
-from towflight.compare import circle_fit, tension_ripple
+from towflight.analysis.metrics import (
+    circle_fit,
+    dominant_period,
+    settle_time,
+    swing_period,
+    tension_ripple,
+)
 from towflight.results import load_timeseries
 from towflight.runner import run_scenario
 from towflight.viz.plots import write_figures
@@ -34,42 +42,6 @@ def at(ts: dict, column: str, time: float) -> float:
 def ripple(ts: dict, column: str, start: float) -> float:
     """The comparison's ripple: RMS over 10 s of the signal minus its centred 5 s average."""
     return tension_ripple(ts["time_s"], ts[column], start)[0]
-
-
-def settle_time(ts: dict, column: str, after: float, tolerance: float = 0.005) -> float:
-    """Time after ``after`` from which the signal stays within ``tolerance`` of its last value."""
-    t, x = ts["time_s"], ts[column]
-    outside = np.flatnonzero((t >= after) & (np.abs(x / x[-1] - 1) > tolerance))
-    return float(t[outside[-1]] - after) if outside.size else 0.0
-
-
-def swing_period(ts: dict, start: float) -> float:
-    """Mean period of the body's side-to-side swing about the aircraft's straight path."""
-    t = ts["time_s"]
-    mask = t >= start
-    heading = np.array([ts["aircraft_vx_m_s"][mask][-1], ts["aircraft_vy_m_s"][mask][-1]])
-    heading /= np.linalg.norm(heading)
-    normal = np.array([-heading[1], heading[0]])
-    rel = np.column_stack(
-        [
-            ts["body_x_m"][mask] - ts["aircraft_x_m"][mask],
-            ts["body_y_m"][mask] - ts["aircraft_y_m"][mask],
-        ]
-    )
-    offset = rel @ normal
-    offset = offset - offset[-1]
-    crossings = t[mask][1:][np.diff(np.sign(offset)) != 0]
-    return float(2 * np.mean(np.diff(crossings[:6]))) if crossings.size >= 3 else float("nan")
-
-
-def dominant_period(ts: dict, column: str, start: float, window: float) -> float:
-    t, x = ts["time_s"], ts[column]
-    mask = (t >= start) & (t <= start + window)
-    y = x[mask] - np.polyval(np.polyfit(t[mask], x[mask], 2), t[mask])
-    spectrum = np.abs(np.fft.rfft(y * np.hanning(y.size)))
-    freqs = np.fft.rfftfreq(y.size, t[1] - t[0])
-    k = 1 + int(np.argmax(spectrum[1:]))
-    return float(1.0 / freqs[k])
 
 
 def main() -> None:
@@ -112,7 +84,7 @@ def main() -> None:
     rate_118 = np.gradient(m1[L], m1["time_s"])[np.searchsorted(m1["time_s"], 118.0)]
     print(f"aircraft-end tension rate at 105 s {rate_105:.1f} N/s, at 118 s {rate_118:.1f} N/s")
     print(
-        f"settling after payout stops (within 0.5 %): aircraft {settle_time(m1, L, 120):.1f} s, body {settle_time(m1, B, 120):.1f} s"
+        f"settling after payout stops (within 0.5 %): aircraft {settle_time(m1['time_s'], m1[L], 120):.1f} s, body {settle_time(m1['time_s'], m1[B], 120):.1f} s"
     )
     print(
         f"final: length {m1['cable_length_m'][-1]:.3f} m, nodes {int(m1['node_count'][0])} -> {int(m1['node_count'][-1])}, aircraft {m1[L][-1]:.0f} N, body {m1[B][-1]:.0f} N"
@@ -168,7 +140,7 @@ def main() -> None:
         f"final: aircraft {m3[L][-1]:.0f} N, body {m3[B][-1]:.0f} N, length {m3['cable_length_m'][-1]:.3f} m, nodes {int(m3['node_count'][-1])}"
     )
     print(
-        f"swing period of the body after 52 s: {swing_period(m3, 53.0):.1f} s; tension oscillation period: {dominant_period(m3, L, 52.0, 15.0):.2f} s"
+        f"swing period of the body after 52 s: {swing_period(m3, 53.0):.1f} s; tension oscillation period: {dominant_period(m3['time_s'], m3[L], 52.0, 15.0):.2f} s"
     )
 
 

@@ -288,7 +288,8 @@ def _check_results(results: Path) -> None:
 
 
 def _compare(args: argparse.Namespace) -> int:
-    from towflight.compare import StaggeringRunError, compare
+    from towflight.analysis.comparison import compare
+    from towflight.analysis.staggering import StaggeringRunError
     from towflight.outputs import check_results_folder
 
     sc = scenario_io.load(args.scenario, args.overrides)

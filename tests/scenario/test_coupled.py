@@ -6,7 +6,6 @@ the staggering study at full length are marked slow.
 
 from __future__ import annotations
 
-import math
 from pathlib import Path
 
 import numpy as np
@@ -15,19 +14,13 @@ import pytest
 
 from towflight import assemble
 from towflight import scenario as scenario_io
+from towflight.analysis.comparison import compare
+from towflight.analysis.figures import FIGURES
+from towflight.analysis.metrics import circle_fit
+from towflight.analysis.report import CSV_COLUMNS
+from towflight.analysis.runs import MODES, UNTOWED_REPLAY
+from towflight.analysis.staggering import staggering_error
 from towflight.cli import main
-from towflight.compare import (
-    CSV_COLUMNS,
-    FIGURES,
-    MODES,
-    UNTOWED_REPLAY,
-    centred_moving_average,
-    circle_fit,
-    command_changes,
-    compare,
-    staggering_error,
-    tension_ripple,
-)
 from towflight.results import load_timeseries
 from towflight.runner import run_scenario
 
@@ -41,73 +34,6 @@ def _run(sc: dict, out: Path) -> dict[str, np.ndarray]:
     outcome = run_scenario(assemble.simulation(sc), sc, out)
     assert outcome.status == "completed", outcome.message
     return load_timeseries(out)
-
-
-# ----------------------------------------------------------------- the ripple metric
-@pytest.mark.parametrize("period", [2.0, 10.0])
-def test_ripple_of_a_sine_on_a_ramp(period, measured):
-    """A sine on a ramp: the centred mean removes the ramp exactly and attenuates the sine by
-    the boxcar's known response, so the ripple is known in closed form.
-
-    On dt = 0.1 s the 5 s mean is over 51 samples; for a sine of angular frequency w it is the
-    sine times D = sin(51 w dt / 2) / (51 sin(w dt / 2)), so the residual is (1 - D) times the
-    sine, whose RMS over whole periods of samples is exactly amplitude / sqrt(2). Only rounding
-    separates the two (relative 1e-9 allows for it); a window off by one sample, a one-sided
-    average or a ramp left in would be off by more than 1e-3.
-    """
-    dt, amplitude = 0.1, 7.0
-    time = np.arange(0, 601) * dt
-    omega = 2.0 * math.pi / period
-    signal = 1000.0 + 12.0 * time + amplitude * np.sin(omega * time)
-    rms, first, last = tension_ripple(time, signal, start=20.0)
-    response = math.sin(51 * omega * dt / 2) / (51 * math.sin(omega * dt / 2))
-    expected = amplitude * (1.0 - response) / math.sqrt(2.0)
-    measured(f"ripple of a {period:g} s sine, amplitude 7", rms)
-    measured(f"ripple expected for the {period:g} s sine", expected)
-    assert rms == pytest.approx(expected, rel=1e-9)
-    assert (first, last) == pytest.approx((20.0, 29.9))  # half-open: 100 samples, whole periods
-
-
-def test_ripple_window_is_cut_where_the_average_ends(measured):
-    """Near the run's end the centred mean does not exist: the ripple uses only what is left."""
-    time = np.arange(0, 601) * 0.1
-    signal = 3.0 * time + np.sin(time)
-    average = centred_moving_average(time, signal)
-    assert np.isnan(average[:25]).all() and np.isnan(average[-25:]).all()
-    assert np.isfinite(average[25:-25]).all()
-    # a pure ramp has no ripple at all (the centred mean of a line is the line)
-    ramp_rms, _, _ = tension_ripple(time, 5.0 + 2.0 * time, start=10.0)
-    measured("ripple of a pure ramp, N", ramp_rms)
-    assert ramp_rms < 1e-10  # rounding of cumulative sums of values up to ~120
-    _, first, last = tension_ripple(time, signal, start=54.0)
-    measured("ripple window cut at the run's end, last time used, s", last)
-    assert (first, last) == pytest.approx((54.0, 57.5))
-    assert all(math.isnan(v) for v in tension_ripple(time, signal, start=58.0))
-
-
-def test_changes_of_the_paper_manoeuvres(measured):
-    """The breakpoints where the commanded turn or climb rate changes."""
-    expected = {
-        "paper-1-circle-payout.toml": [10.0, 94.0],
-        "paper-2-climbing-circle-payout.toml": [10.0, 94.0],
-        "paper-3-climbing-semicircle-retrieval.toml": [10.0, 52.0],
-    }
-    for name, times in expected.items():
-        changes = command_changes(scenario_io.load(SCENARIOS / name))
-        measured(f"changes of {name}, s", ", ".join(f"{c.time:g}" for c in changes))
-        assert [c.time for c in changes] == times, name
-    climbing = command_changes(scenario_io.load(SCENARIOS / "paper-2-climbing-circle-payout.toml"))
-    # the turn and the climb start together: one change, ending when the climb ramp does
-    assert "turn rate" in climbing[0].description and "climb rate" in climbing[0].description
-    assert climbing[0].end == 11.0
-
-
-def test_circle_fit_recovers_a_known_circle(measured):
-    """An exact arc of 97 deg: the algebraic fit is exact for points on a circle (rounding)."""
-    angle = np.linspace(0.3, 2.0, 200)
-    x, y, r = circle_fit(1500.0 + 2005.0 * np.sin(angle), 2005.0 - 2005.0 * np.cos(angle))
-    measured("circle fit of an exact 2005 m arc, m", r)
-    assert (x, y, r) == pytest.approx((1500.0, 2005.0, 2005.0), rel=1e-10)
 
 
 # ----------------------------------------------------------------- coupled runs

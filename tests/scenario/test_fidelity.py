@@ -4,11 +4,11 @@ boundary. Each test measures a property the code does not set by construction.""
 import numpy as np
 import pytest
 
+from towflight.analysis.metrics import tension_ripple
 from towflight.body.drogue import Drogue
 from towflight.body.module import ModuleBody, ModuleParameters
 from towflight.cable.mesh import GradedMesh, graded_arc_lengths
 from towflight.cable.properties import CableProperties
-from towflight.compare import tension_ripple
 from towflight.environment import Environment
 from towflight.numerics.generalized_alpha import TimeLevels
 from towflight.schedule import Schedule

@@ -5,8 +5,8 @@ and y (to the right of the initial heading) pointing DOWN the page, so that the 
 true top view (a right turn is clockwise, as a pilot would see it on a map). The paper does not
 say which way its y axis points; the figures say so in their subtitle.
 
-Only matplotlib's object interface is used (``Figure`` with an Agg canvas): no pyplot, no global
-backend switch, safe in threads and headless.
+The style (fonts, grid, colours) is viz/style.py's, shared with the comparison's figures; only
+matplotlib's object interface is used (no pyplot), safe in threads and headless.
 """
 
 from __future__ import annotations
@@ -15,16 +15,12 @@ import math
 from pathlib import Path
 
 import numpy as np
-from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 from matplotlib.ticker import FuncFormatter, MaxNLocator
 from matplotlib.transforms import ScaledTranslation
 
 from towflight.viz.frames import RunData, load_run
-
-AIRCRAFT_COLOR = "#1f5fbf"
-BODY_COLOR = "#e0701a"
-THIRD_COLOR = "#3a9a4a"
+from towflight.viz.style import AIRCRAFT_COLOR, BODY_COLOR, THIRD_COLOR, new_figure, save
 
 #: File names of the figures, in the order they are written (optional ones only when present).
 PATH_FIGURE = "path_xy.png"
@@ -35,41 +31,13 @@ ALTITUDE_FIGURE = "altitude.png"
 ATTITUDE_FIGURE = "body_attitude.png"
 AIRCRAFT_FIGURE = "aircraft_state.png"
 
-_STYLE = {
-    "font.size": 10.5,
-    "axes.titlesize": 12.5,
-    "axes.titleweight": "bold",
-    "axes.labelsize": 10.5,
-    "axes.grid": True,
-    "grid.color": "#d9d9d9",
-    "grid.linewidth": 0.7,
-    "axes.spines.top": False,
-    "axes.spines.right": False,
-    "legend.frameon": False,
-    "figure.dpi": 100,
-    "savefig.dpi": 150,
-}
-
 _THOUSANDS = FuncFormatter(lambda value, _pos: f"{value:,.0f}")
 
 
 def _figure(width: float, height: float, rows: int = 1, sharex: bool = True):
-    """A new figure with its own Agg canvas and ``rows`` stacked axes."""
-    import matplotlib
-
-    with matplotlib.rc_context(_STYLE):
-        figure = Figure(figsize=(width, height), layout="constrained")
-        FigureCanvasAgg(figure)
-        axes = figure.subplots(rows, 1, sharex=sharex, squeeze=False)[:, 0]
-    return figure, list(axes)
-
-
-def _save(figure: Figure, path: Path) -> Path:
-    import matplotlib
-
-    with matplotlib.rc_context(_STYLE):
-        figure.savefig(path, facecolor="white")
-    return path
+    """A new figure in the one style (viz/style.py) and its ``rows`` stacked axes."""
+    figure, axes = new_figure(width, height, rows, 1, sharex=sharex)
+    return figure, list(axes[:, 0])
 
 
 def _title(figure: Figure, title: str, data: RunData, note: str | None = None) -> None:
@@ -137,7 +105,7 @@ def _path_figure(data: RunData, path: Path) -> Path:
     axis.yaxis.set_major_formatter(_THOUSANDS)
     axis.legend(loc="best")
     _title(figure, "Aircraft and body paths", data, "seen from above, y pointing down the page")
-    return _save(figure, path)
+    return save(figure, path)
 
 
 def _tension_figure(data: RunData, path: Path) -> Path:
@@ -152,7 +120,7 @@ def _tension_figure(data: RunData, path: Path) -> Path:
     axis.set_xlim(data.time[0], data.time[-1])
     axis.legend(loc="best")
     _title(figure, "Tension at both ends of the cable", data)
-    return _save(figure, path)
+    return save(figure, path)
 
 
 def cross_track_offset(data: RunData, window: slice) -> np.ndarray:
@@ -240,7 +208,7 @@ def _detail_figure(data: RunData, path: Path) -> Path:
     bottom.set_xlim(data.time[window][0], data.time[-1])
     bottom.legend(loc="best")
     _title(figure, "The body swinging about the aircraft's path (end of the run)", data)
-    return _save(figure, path)
+    return save(figure, path)
 
 
 def _cable_figure(data: RunData, path: Path) -> Path:
@@ -254,7 +222,7 @@ def _cable_figure(data: RunData, path: Path) -> Path:
     bottom.set_xlabel("time (s)")
     bottom.set_xlim(data.time[0], data.time[-1])
     _title(figure, "Cable length and node count", data)
-    return _save(figure, path)
+    return save(figure, path)
 
 
 def _altitude_figure(data: RunData, path: Path) -> Path:
@@ -268,7 +236,7 @@ def _altitude_figure(data: RunData, path: Path) -> Path:
     axis.set_xlim(data.time[0], data.time[-1])
     axis.legend(loc="best")
     _title(figure, "Height of the aircraft and the body", data)
-    return _save(figure, path)
+    return save(figure, path)
 
 
 def _angle_panels(
@@ -281,7 +249,7 @@ def _angle_panels(
     axes[-1].set_xlabel("time (s)")
     axes[-1].set_xlim(data.time[0], data.time[-1])
     _title(figure, title, data)
-    return _save(figure, path)
+    return save(figure, path)
 
 
 def write_figures(results_dir: Path, out_dir: Path | None = None) -> list[Path]:

@@ -1,0 +1,10 @@
+"""Measuring runs and studying them: the metrics, and the coupled-vs-prescribed comparison.
+
+- ``metrics``: every measure of a run (tension ripple, peaks, path distances, orbit radius,
+  settling, periods, the tow's throttle cost, ``run_summary`` for sweeps): plain functions;
+- ``changes``: the changes of a scenario's commanded turn and climb rates;
+- ``runs``: one scenario in one tow-point mode, and the untowed flight;
+- ``comparison``: ``compare``, the study of prescribed against coupled against replayed;
+- ``staggering``: the co-simulation's staggering error, by refining dt;
+- ``report``: the studies' CSV and markdown; ``figures``: their PNGs.
+"""
