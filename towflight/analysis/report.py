@@ -130,19 +130,29 @@ def _fmt(value: float, digits: int = 1) -> str:
     return "–" if not math.isfinite(value) else f"{value:,.{digits}f}"
 
 
+def _table(columns: Sequence[tuple[str, str]], rows: Sequence[Sequence[str]]) -> list[str]:
+    """A markdown table: ``columns`` as (title, "l" or "r" alignment), ``rows`` of cells."""
+    lines = ["| " + " | ".join(title for title, _ in columns) + " |"]
+    lines.append("|" + "|".join("---" if align == "l" else "---:" for _, align in columns) + "|")
+    return lines + ["| " + " | ".join(cells) + " |" for cells in rows]
+
+
 def comparison_markdown(result: ComparisonResult) -> str:
     """comparison.md: the runs, the per-change and whole-run tables, the definitions."""
     lines = [
         f"# {result.scenario_name}: prescribed, coupled and replayed tow point",
         "",
-        "| mode | status | steps | wall time, s | results |",
-        "|---|---|---:|---:|---|",
     ]
+    runs = []
     for mode, run in result.runs.items():
         status = run.status if not run.message else f"{run.status}: {run.message}"
-        lines.append(
-            f"| {MODE_LABELS[mode]} | {status} | {run.steps} | {run.wall_time:.2f} | `{mode}/` |"
+        runs.append(
+            [MODE_LABELS[mode], status, str(run.steps), f"{run.wall_time:.2f}", f"`{mode}/`"]
         )
+    lines += _table(
+        [("mode", "l"), ("status", "l"), ("steps", "r"), ("wall time, s", "r"), ("results", "l")],
+        runs,
+    )
     lines += _changes_section(result) + _whole_run_section(result) + _throttle_section(result)
     figures = [p.name for p in result.files if p.suffix == ".png"]
     if figures:
@@ -162,20 +172,25 @@ def _changes_section(result: ComparisonResult) -> list[str]:
         "leaves out a smooth tension change of a few seconds, which the 5 s ripple counts). "
         "Peaks: the largest tension at each end in the same window.",
         "",
-        "| change at t, s | change | mode | ripple RMS, N | fast ripple RMS, N | "
-        "peak T aircraft end, N | peak T body end, N | window, s |",
-        "|---:|---|---|---:|---:|---:|---:|---|",
     ]
-    for row in result.rows:
-        if row.scope != "change":
-            continue
-        m = row.metrics
-        lines.append(
-            f"| {row.change_time:g} | {row.change} | {MODE_LABELS[row.mode]} | "
-            f"{_fmt(m.ripple_rms, 2)} | {_fmt(m.fast_ripple_rms, 2)} | "
-            f"{_fmt(m.peak_aircraft_end)} | {_fmt(m.peak_body_end)} | "
-            f"{_fmt(m.start)}-{_fmt(m.end)} |"
-        )
+    columns = [("change at t, s", "r"), ("change", "l"), ("mode", "l"), ("ripple RMS, N", "r")]
+    columns += [("fast ripple RMS, N", "r"), ("peak T aircraft end, N", "r")]
+    columns += [("peak T body end, N", "r"), ("window, s", "l")]
+    cells = [
+        [
+            f"{row.change_time:g}",
+            row.change,
+            MODE_LABELS[row.mode],
+            _fmt(row.metrics.ripple_rms, 2),
+            _fmt(row.metrics.fast_ripple_rms, 2),
+            _fmt(row.metrics.peak_aircraft_end),
+            _fmt(row.metrics.peak_body_end),
+            f"{_fmt(row.metrics.start)}-{_fmt(row.metrics.end)}",
+        ]
+        for row in result.rows
+        if row.scope == "change"
+    ]
+    lines += _table(columns, cells)
     ripple_ratios = []
     for change in result.changes:
         try:
@@ -203,21 +218,26 @@ def _whole_run_section(result: ComparisonResult) -> list[str]:
         "from a point of the run's path to the nearest point of the prescribed path, which a "
         "path that is only late does not count).",
         "",
-        "| mode | ripple RMS, N | peak T aircraft end, N | peak T body end, N | "
-        "aircraft: same time, m | aircraft: path to path, m | body: same time, m | "
-        "body: path to path, m |",
-        "|---|---:|---:|---:|---:|---:|---:|---:|",
     ]
-    for row in result.rows:
-        if row.scope != "run":
-            continue
-        m = row.metrics
-        lines.append(
-            f"| {MODE_LABELS[row.mode]} | {_fmt(m.ripple_rms, 2)} | {_fmt(m.peak_aircraft_end)} | "
-            f"{_fmt(m.peak_body_end)} | {_fmt(row.aircraft_distance_same_time_max)} | "
-            f"{_fmt(row.aircraft_path_to_path_max)} | {_fmt(row.body_distance_same_time_max)} | "
-            f"{_fmt(row.body_path_to_path_max)} |"
-        )
+    columns = [("mode", "l"), ("ripple RMS, N", "r"), ("peak T aircraft end, N", "r")]
+    columns += [("peak T body end, N", "r"), ("aircraft: same time, m", "r")]
+    columns += [("aircraft: path to path, m", "r"), ("body: same time, m", "r")]
+    columns += [("body: path to path, m", "r")]
+    cells = [
+        [
+            MODE_LABELS[row.mode],
+            _fmt(row.metrics.ripple_rms, 2),
+            _fmt(row.metrics.peak_aircraft_end),
+            _fmt(row.metrics.peak_body_end),
+            _fmt(row.aircraft_distance_same_time_max),
+            _fmt(row.aircraft_path_to_path_max),
+            _fmt(row.body_distance_same_time_max),
+            _fmt(row.body_path_to_path_max),
+        ]
+        for row in result.rows
+        if row.scope == "run"
+    ]
+    lines += _table(columns, cells)
     lines += [
         "",
         "The replay feeds the cable the coupled run's recorded tow-point path: largest "
