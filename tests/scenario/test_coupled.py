@@ -16,7 +16,7 @@ from towflight import assemble
 from towflight import scenario as scenario_io
 from towflight.analysis.comparison import compare
 from towflight.analysis.figures import FIGURES
-from towflight.analysis.metrics import circle_fit
+from towflight.analysis.metrics import circle_fit, heading_lag
 from towflight.analysis.report import CSV_COLUMNS
 from towflight.analysis.runs import MODES, UNTOWED_REPLAY
 from towflight.analysis.staggering import staggering_error
@@ -82,9 +82,9 @@ def test_manoeuvre_1_coupled_turn_radius(tmp_path, measured):
     measured("manoeuvre 1 coupled: flown radius 20-40 s, m", radius)
     assert radius == pytest.approx(PAPER_RADIUS_M, rel=0.05)
     # the roll-in: the flown heading lags the commanded one by the time the bank takes
-    heading = np.unwrap(ts["aircraft_yaw_rad"])
-    commanded = 0.07479983 * (ts["time_s"] - 10.0)
-    lag_s = float(np.mean((commanded - heading)[turning]) / 0.07479983)
+    lag_s = heading_lag(
+        ts["aircraft_yaw_rad"][turning], ts["time_s"][turning], 0.07479983, turn_start=10.0
+    )
     measured("manoeuvre 1 coupled: heading lag in the turn, s", lag_s)
     assert 0.5 < lag_s < 6.0  # a roll-in, neither instantaneous nor a lost turn
 

@@ -17,6 +17,7 @@ from towflight.analysis.metrics import (
     centred_moving_average,
     circle_fit,
     dominant_period,
+    heading_lag,
     horizontal_distance,
     max_abs_difference,
     orbit_radius,
@@ -205,6 +206,17 @@ def test_run_summary_of_a_straight_tow_and_bad_tails():
     for bad in (0.0, 1.5):
         with pytest.raises(ValueError, match="tail_fraction"):
             run_summary(run, tail_fraction=bad)
+
+
+def test_heading_lag_of_a_late_turn_across_the_wrap():
+    """A turn flown 2.5 s late at 0.0748 rad/s, heading wrapped to (-pi, pi]: lag 2.5 s."""
+    time = np.arange(200, 901) * 0.1
+    flown = 0.0748 * (time - 10.0 - 2.5)
+    wrapped = np.angle(np.exp(1j * flown))
+    assert heading_lag(wrapped, time, 0.0748, turn_start=10.0) == pytest.approx(2.5, rel=1e-9)
+    # from past the first wrap on (heading 3.5 rad, stored as -2.8): the same lag
+    late = time >= 60.0
+    assert heading_lag(wrapped[late], time[late], 0.0748, 10.0) == pytest.approx(2.5, rel=1e-9)
 
 
 # ----------------------------------------------------------------- oscillations

@@ -239,6 +239,22 @@ def orbit_radius(x: np.ndarray, y: np.ndarray) -> float:
     return circle_fit(x, y)[2]
 
 
+def heading_lag(
+    heading: np.ndarray, time: np.ndarray, turn_rate: float, turn_start: float
+) -> float:
+    """How far (s) a flown turn's heading trails the commanded one, turn_rate (t - turn_start).
+
+    The mean over the samples given (pick ones in the steady turn, in time order) of the
+    commanded minus the flown heading (rad), over the turn rate (rad/s): a roll-in that takes
+    a few seconds leaves the heading that many seconds behind. The flown heading may be
+    wrapped: it is unwrapped, on the turn of the circle nearest the commanded heading.
+    """
+    heading = np.unwrap(np.asarray(heading, dtype=float))
+    commanded = turn_rate * (np.asarray(time, dtype=float) - turn_start)
+    heading += 2.0 * math.pi * round((commanded[0] - heading[0]) / (2.0 * math.pi))
+    return float(np.mean(commanded - heading) / turn_rate)
+
+
 # --------------------------------------------------------------------------- oscillations
 def settle_time(
     time: np.ndarray, values: np.ndarray, after: float, tolerance: float = 0.005
