@@ -51,13 +51,13 @@ def whole_process(nodes: int, out: Path) -> float:
 
 def imports() -> float:
     started = time.perf_counter()
-    subprocess.run([sys.executable, "-c", "import towflight.cli, towflight.steady.tow"], check=True)
+    subprocess.run([sys.executable, "-c", "import towflight.cli, towflight.analysis.steady_tow"], check=True)
     return time.perf_counter() - started
 
 
 def solve_alone(nodes: int, repeats: int) -> tuple[float, float]:
     from towflight import scenario
-    from towflight.steady.tow import steady
+    from towflight.analysis.steady_tow import steady
 
     sc = scenario.load(SCENARIO, [f"cable.nodes={nodes}"])
     first = steady(sc, W).summary["solve_time_s"]

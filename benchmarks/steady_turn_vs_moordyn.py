@@ -101,7 +101,7 @@ def geometry(aircraft: np.ndarray, body: np.ndarray, psi: float) -> tuple[float,
 
 def towflight_turn() -> dict:
     from towflight import scenario
-    from towflight.steady.tow import steady
+    from towflight.analysis.steady_tow import steady
 
     sc = scenario.load(case.CASE, [])
     return steady(sc, case.TURN_RATE).summary

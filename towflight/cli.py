@@ -347,8 +347,8 @@ def _compare(args: argparse.Namespace) -> int:
 
 
 def _steady(args: argparse.Namespace) -> int:
+    from towflight.analysis.steady_tow import steady
     from towflight.outputs import check_results_folder
-    from towflight.steady.tow import steady
 
     sc = scenario_io.load(args.scenario, args.overrides)
     check_results_folder(args.out)

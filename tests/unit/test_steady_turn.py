@@ -12,6 +12,7 @@ import pytest
 from scipy.optimize import fsolve
 
 from towflight import assemble, scenario
+from towflight.analysis.steady_tow import steady
 from towflight.body.drogue import Drogue
 from towflight.cable.mesh import graded_arc_lengths
 from towflight.cable.properties import CableProperties
@@ -20,7 +21,6 @@ from towflight.environment import Environment
 from towflight.simulation import Run
 from towflight.simulation.step_system import StepSystem
 from towflight.steady.straight import straight_equilibrium
-from towflight.steady.tow import steady
 from towflight.steady.turn import Flight, turn_equilibrium
 
 LEVEL_TURN = str(Path(__file__).resolve().parents[2] / "scenarios" / "level-turn.toml")
@@ -105,7 +105,7 @@ def test_weightless_dragless_cable_gives_the_drogue_circle():
 
 
 def steady_summary(system, flight, x):
-    from towflight.steady.tow import describe
+    from towflight.analysis.steady_tow import describe
 
     return describe(system, flight, x)[0]
 
