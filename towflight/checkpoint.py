@@ -25,7 +25,8 @@ import numpy as np
 
 from towflight.cable.history import CableHistory
 from towflight.errors import TowflightError
-from towflight.results_writer import CHECKPOINT_DIR, append_bytes, atomic_write_bytes
+from towflight.results import CHECKPOINT_DIR
+from towflight.results.writer import append_bytes, atomic_write_bytes
 from towflight.simulation import FallbackCounts, LoopState
 
 FORCES = "tow_forces.f64"

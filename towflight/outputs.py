@@ -12,8 +12,7 @@ import tempfile
 from pathlib import Path
 
 from towflight.errors import TowflightError
-from towflight.results import CABLE_DIR
-from towflight.results_writer import CHECKPOINT_DIR, RUN_FILES
+from towflight.results import CABLE_DIR, CHECKPOINT_DIR, RUN_FILES
 
 
 def _first_existing(path: Path) -> Path:

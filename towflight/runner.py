@@ -1,6 +1,6 @@
 """Run a simulation into its results folder (the glue between the loop, the files and signals).
 
-The folder is written while the run goes (results_writer.py) with a checkpoint at every flush
+The folder is written while the run goes (results/writer.py) with a checkpoint at every flush
 (checkpoint.py); SIGINT, SIGTERM and SIGHUP stop the run at the end of the step in progress,
 so that what was computed is flushed and summary.json says which signal stopped it and when
 (a second signal stops it at once). ``resume=True`` continues a folder from its checkpoint.
@@ -19,13 +19,14 @@ from typing import Any
 
 import tomli_w
 
-from towflight import __version__, results_writer
+from towflight import __version__
 from towflight import checkpoint as checkpoint_io
 from towflight.errors import RunInterrupted, TowflightError
+from towflight.progress import Progress
 from towflight.results import StepObserver
-from towflight.results_writer import ResultsWriter, chunk_levels_for
+from towflight.results import writer as results_writer
+from towflight.results.writer import ResultsWriter, chunk_levels_for
 from towflight.simulation import LoopState, Run, RunOutcome, Simulation
-from towflight.viz.progress import Progress
 
 #: the signals that stop a run cleanly (SIGHUP: the terminal closed)
 STOP_SIGNALS = tuple(
@@ -128,7 +129,7 @@ def run_scenario(
 
     The files are streamed while the run goes and complete whether it completes or fails
     part-way (flushed every ``flush_seconds`` of wall time, default
-    ``results_writer.FLUSH_SECONDS``, and at every full chunk). ``keep_records`` also keeps
+    ``results.writer.FLUSH_SECONDS``, and at every full chunk). ``keep_records`` also keeps
     every output level in the outcome (memory grows with the run: for short runs only).
     ``resume`` continues the folder's last checkpoint.
     """

@@ -18,11 +18,12 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from towflight import assemble, results_writer
+from towflight import assemble
 from towflight import scenario as scenario_io
 from towflight.cli import main
 from towflight.errors import RunInterrupted
 from towflight.results import chunk_paths, load_cable, load_timeseries
+from towflight.results import writer as results_writer
 from towflight.runner import run_scenario
 
 SCENARIOS = Path(__file__).resolve().parents[2] / "scenarios"

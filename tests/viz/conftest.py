@@ -1,9 +1,11 @@
 """Two short real runs for the visualisation tests, in memory and as results directories.
 
 Both fly the level-turn scenario shortened to 6 s, with the turn entered at once and a payout
-ramped to 10 m/s, so that they hold a swing and a node insertion (at 523 m): one coupled
-(JSBSim flies, the 6-DOF module is towed: every optional column), one prescribed with the
-point drogue (none of them).
+ramped to 10 m/s, so that they hold a swing and a node insertion (at 523 m): one prescribed
+with the point drogue (no optional column; about a second to compute), which feeds every test
+of what the viewers draw, and one coupled (JSBSim flies, the 6-DOF module is towed: every
+optional column; tens of seconds), kept for the tests of what only it has: the body's and the
+aircraft's attitude, airspeed and throttle, the module's shape.
 """
 
 from __future__ import annotations
@@ -44,13 +46,13 @@ def coupled_run(tmp_path_factory: pytest.TempPathFactory) -> tuple[list[StepReco
 
 
 @pytest.fixture(scope="session")
-def synthetic_records(coupled_run) -> list[StepRecord]:
+def coupled_records(coupled_run) -> list[StepRecord]:
     """Records of the coupled module run."""
     return coupled_run[0]
 
 
 @pytest.fixture(scope="session")
-def results_dir(coupled_run) -> Path:
+def coupled_results_dir(coupled_run) -> Path:
     """The coupled module run as a results directory."""
     return coupled_run[1]
 

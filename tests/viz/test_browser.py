@@ -50,11 +50,11 @@ def _readout(page) -> float:
     return float(match.group(1))
 
 
-def test_replay_renders_plays_and_is_photographed(results_dir: Path) -> None:
+def test_replay_renders_plays_and_is_photographed(drogue_results_dir: Path) -> None:
     sync_api = pytest.importorskip("playwright.sync_api")
     if not Path(CHROMIUM).exists():
         pytest.skip("no system Chromium")
-    viewer = serve_replay(results_dir, port=_free_port(), block=False)
+    viewer = serve_replay(drogue_results_dir, port=_free_port(), block=False)
     out = REPO / "test-output"
     out.mkdir(exist_ok=True)
     try:

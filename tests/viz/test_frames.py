@@ -7,12 +7,12 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from towflight.results import RunData, load_run
 from towflight.schedule import Schedule
 from towflight.viz.frames import (
-    RunData,
+    aircraft_attitude,
     attitude_from_velocity,
     attitude_to_display_wxyz,
-    load_run,
     nice_ceil,
     tension_colors,
     tension_range_for,
@@ -76,9 +76,12 @@ def test_tension_scale_and_colours() -> None:
     np.testing.assert_array_equal(colours[3], colours[0])
 
 
-def test_run_loaded_from_disk_equals_the_records(synthetic_records, results_dir: Path) -> None:
-    disk = load_run(results_dir)
-    memory = RunData.from_records(synthetic_records)
+def test_run_loaded_from_disk_equals_the_records(
+    coupled_records, coupled_results_dir: Path
+) -> None:
+    # the coupled run: every optional series makes the round trip through the files
+    disk = load_run(coupled_results_dir)
+    memory = RunData.from_records(coupled_records)
     assert disk.scenario_name == "coupled module turn"
     assert disk.is_coupled and disk.has_body_attitude
     for name in (
@@ -103,7 +106,7 @@ def test_run_loaded_from_disk_equals_the_records(synthetic_records, results_dir:
 def test_drogue_run_has_no_optional_series(drogue_results_dir: Path) -> None:
     data = load_run(drogue_results_dir)
     assert data.body_attitude is None and not data.is_coupled
-    attitude = data.aircraft_attitude_or_velocity()
+    attitude = aircraft_attitude(data)
     # the heading from the velocity is the integral of the run's turn-rate schedule
     turn = Schedule((0.5, 1.5), (0.0, 0.0748), "cosine")
     expected = np.array([turn.integral(0.0, t) for t in data.time])

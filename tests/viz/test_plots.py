@@ -7,7 +7,7 @@ from pathlib import Path
 import numpy as np
 from matplotlib.image import imread
 
-from towflight.viz.frames import RunData
+from towflight.results import RunData
 from towflight.viz.plots import cross_track_offset, write_figures
 
 ALWAYS = ["path_xy.png", "tension.png", "path_detail.png", "cable_length.png", "altitude.png"]
@@ -22,8 +22,8 @@ def _check_png(path: Path) -> None:
     assert pixels.shape[0] > 300 and pixels.shape[1] > 600, path
 
 
-def test_coupled_module_run_gets_every_figure(results_dir: Path, tmp_path: Path) -> None:
-    written = write_figures(results_dir, tmp_path / "figures")
+def test_coupled_module_run_gets_every_figure(coupled_results_dir: Path, tmp_path: Path) -> None:
+    written = write_figures(coupled_results_dir, tmp_path / "figures")
     names = [p.name for p in written]
     assert names == ALWAYS + ["body_attitude.png", "aircraft_state.png"]
     for path in written:

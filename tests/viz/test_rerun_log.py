@@ -9,10 +9,10 @@ import numpy as np
 import pytest
 import rerun.chunk
 
+from towflight.results import load_run
 from towflight.viz import rerun_log as rl
 from towflight.viz.frames import (
     attitude_to_display_wxyz,
-    load_run,
     tension_colors,
     to_display,
     wxyz_to_xyzw,
@@ -63,22 +63,40 @@ def _ns(seconds: np.ndarray) -> list[int]:
 
 
 @pytest.fixture(scope="module")
-def bulk(results_dir: Path, tmp_path_factory: pytest.TempPathFactory):
+def bulk(drogue_results_dir: Path, tmp_path_factory: pytest.TempPathFactory):
+    """The drogue run's recording: what every run draws."""
     path = tmp_path_factory.mktemp("rrd") / "bulk.rrd"
-    rl.write_recording(results_dir, path)
+    rl.write_recording(drogue_results_dir, path)
     return read_recording(path)
 
 
-def test_every_entity_has_every_step(bulk, results_dir: Path) -> None:
+@pytest.fixture(scope="module")
+def bulk_coupled(coupled_results_dir: Path, tmp_path_factory: pytest.TempPathFactory):
+    """The coupled module run's recording: the attitudes and the aircraft's state besides."""
+    path = tmp_path_factory.mktemp("rrd") / "coupled.rrd"
+    rl.write_recording(coupled_results_dir, path)
+    return read_recording(path)
+
+
+def _assert_every_step(content, results_dir: Path, entities: list[str]) -> None:
     times = set(_ns(load_run(results_dir).time))
-    for entity in TEMPORAL_ENTITIES + [rl.BODY_ROLL, rl.AIRCRAFT_BANK, rl.AIRCRAFT_THROTTLE]:
-        assert entity in bulk, entity
-        logged = {t for component in bulk[entity].values() for t in component if t >= 0}
+    for entity in entities:
+        assert entity in content, entity
+        logged = {t for component in content[entity].values() for t in component if t >= 0}
         assert logged == times, entity
 
 
-def test_cable_geometry_and_tension_match_the_results(bulk, results_dir: Path) -> None:
-    data = load_run(results_dir)
+def test_every_entity_has_every_step(bulk, drogue_results_dir: Path) -> None:
+    _assert_every_step(bulk, drogue_results_dir, TEMPORAL_ENTITIES)
+
+
+def test_every_attitude_plot_has_every_step(bulk_coupled, coupled_results_dir: Path) -> None:
+    optional = [rl.BODY_ROLL, rl.AIRCRAFT_BANK, rl.AIRCRAFT_THROTTLE]
+    _assert_every_step(bulk_coupled, coupled_results_dir, TEMPORAL_ENTITIES + optional)
+
+
+def test_cable_geometry_and_tension_match_the_results(bulk, drogue_results_dir: Path) -> None:
+    data = load_run(drogue_results_dir)
     for k, t in enumerate(_ns(data.time)):
         n = data.node_count[k]
         nodes = to_display(data.cable_position[k, :n])
@@ -94,8 +112,8 @@ def test_cable_geometry_and_tension_match_the_results(bulk, results_dir: Path) -
         )
 
 
-def test_cable_colours_follow_the_tension(bulk, results_dir: Path) -> None:
-    data = load_run(results_dir)
+def test_cable_colours_follow_the_tension(bulk, drogue_results_dir: Path) -> None:
+    data = load_run(drogue_results_dir)
     from towflight.viz.frames import tension_range_for
 
     scale = tension_range_for(data.cable_tension)
@@ -106,11 +124,12 @@ def test_cable_colours_follow_the_tension(bulk, results_dir: Path) -> None:
     packed = (rgb[:, 0] << 24) | (rgb[:, 1] << 16) | (rgb[:, 2] << 8) | 0xFF
     logged = bulk[rl.CABLE]["LineStrips3D:colors"][_ns(data.time)[k]]
     assert logged == packed.tolist()
-    assert len(set(logged)) > 1  # the synthetic cable's tension varies along it
+    assert len(set(logged)) > 1  # the cable's tension varies along it
 
 
-def test_body_and_aircraft_poses_match_the_results(bulk, results_dir: Path) -> None:
-    data = load_run(results_dir)
+def test_body_and_aircraft_poses_match_the_results(bulk_coupled, coupled_results_dir: Path) -> None:
+    bulk = bulk_coupled
+    data = load_run(coupled_results_dir)
     times = _ns(data.time)
     body_q = wxyz_to_xyzw(attitude_to_display_wxyz(*data.body_attitude.T))
     aircraft_q = wxyz_to_xyzw(attitude_to_display_wxyz(*data.aircraft_attitude.T))
@@ -139,8 +158,9 @@ def test_body_and_aircraft_poses_match_the_results(bulk, results_dir: Path) -> N
     np.testing.assert_allclose(segment[1], to_display(data.body_position[10]), rtol=F32_RTOL)
 
 
-def test_scalars_match_the_timeseries(bulk, results_dir: Path) -> None:
-    data = load_run(results_dir)
+def test_scalars_match_the_timeseries(bulk_coupled, coupled_results_dir: Path) -> None:
+    bulk = bulk_coupled
+    data = load_run(coupled_results_dir)
     times = _ns(data.time)
     expected = {
         rl.TENSION_AIRCRAFT: data.tension_aircraft_end,
@@ -157,7 +177,8 @@ def test_scalars_match_the_timeseries(bulk, results_dir: Path) -> None:
         np.testing.assert_array_equal(logged, values, err_msg=entity)
 
 
-def test_static_shapes(bulk) -> None:
+def test_static_shapes(bulk_coupled) -> None:
+    bulk = bulk_coupled
     assert bulk[rl.BODY_SHAPE]["Cylinders3D:lengths"][-1] == [pytest.approx(2.8)]
     assert bulk[rl.BODY_SHAPE]["Cylinders3D:radii"][-1] == [pytest.approx(0.1)]
     assert len(bulk[rl.AIRCRAFT_SHAPE]["Boxes3D:half_sizes"][-1]) == 4
@@ -186,12 +207,14 @@ def _temporal(content):
     }
 
 
-def test_live_recording_equals_bulk(synthetic_records, results_dir: Path, tmp_path: Path) -> None:
+def test_live_recording_equals_bulk(
+    drogue_records, drogue_results_dir: Path, tmp_path: Path
+) -> None:
     scale = (2000.0, 5000.0)
-    rl.write_recording(results_dir, tmp_path / "bulk.rrd", tension_range=scale)
+    rl.write_recording(drogue_results_dir, tmp_path / "bulk.rrd", tension_range=scale)
     # flush_every=7 splits the 50 levels into 8 flushes: the trails must join across them.
     live = rl.LiveRecording(tmp_path / "live.rrd", tension_range=scale, flush_every=7)
-    for record in synthetic_records:
+    for record in drogue_records:
         live(record)
     live.close()
     bulk = _temporal(read_recording(tmp_path / "bulk.rrd"))
@@ -202,7 +225,7 @@ def test_live_recording_equals_bulk(synthetic_records, results_dir: Path, tmp_pa
 
 
 def test_live_recording_buffers_instead_of_sending_each_step(
-    synthetic_records, tmp_path: Path
+    drogue_records, tmp_path: Path
 ) -> None:
     """Live logging must cost only a few per cent of a solver step: so each call only keeps
     the record, and rerun is reached once per ``flush_every`` levels (the cost itself is
@@ -216,10 +239,10 @@ def test_live_recording_buffers_instead_of_sending_each_step(
         original()
 
     live.flush = counting_flush
-    for record in synthetic_records:
+    for record in drogue_records:
         live(record)
     live.close()
     # 61 levels in chunks of 25: two full flushes from the calls, the rest at close
     assert flushes[:2] == [25, 25]
-    assert sum(flushes) == len(synthetic_records)
+    assert sum(flushes) == len(drogue_records)
     assert len(flushes) <= 3

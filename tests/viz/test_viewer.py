@@ -10,7 +10,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from towflight.viz.frames import load_run
+from towflight.results import load_run
 from towflight.viz.viewer import LiveViewer, serve_replay
 
 
@@ -32,22 +32,22 @@ def get(url: str, timeout_s: float = 10.0) -> tuple[int, str]:
             time.sleep(0.1)
 
 
-def test_replay_serves_its_page_on_localhost(results_dir: Path, capsys) -> None:
+def test_replay_serves_its_page_on_localhost(drogue_results_dir: Path, capsys) -> None:
     port = free_port()
-    viewer = serve_replay(results_dir, port=port, block=False)
+    viewer = serve_replay(drogue_results_dir, port=port, block=False)
     try:
         status, body = get(f"http://127.0.0.1:{port}/")
         assert status == 200
         assert "<html" in body.lower()
         assert f"http://127.0.0.1:{port}" in capsys.readouterr().out  # the URL is printed
         assert viewer.server.get_host() == "127.0.0.1"
-        assert len(viewer.app.history) == load_run(results_dir).steps
+        assert len(viewer.app.history) == load_run(drogue_results_dir).steps
     finally:
         viewer.stop()
 
 
-def test_replay_draws_the_chosen_time(results_dir: Path) -> None:
-    viewer = serve_replay(results_dir, port=free_port(), block=False)
+def test_replay_draws_the_chosen_time(drogue_results_dir: Path) -> None:
+    viewer = serve_replay(drogue_results_dir, port=free_port(), block=False)
     try:
         app = viewer.app
         app._draw(40)
@@ -71,22 +71,22 @@ def test_replay_draws_the_chosen_time(results_dir: Path) -> None:
 
 
 @pytest.mark.parametrize("speedup", [None, 20.0])
-def test_live_viewer_takes_records_at_the_chosen_pace(synthetic_records, speedup) -> None:
+def test_live_viewer_takes_records_at_the_chosen_pace(drogue_records, speedup) -> None:
     port = free_port()
     live = LiveViewer(port=port, speedup=speedup)
     try:
-        live(synthetic_records[0])  # starts the server (not part of the pacing)
+        live(drogue_records[0])  # starts the server (not part of the pacing)
         started = time.perf_counter()
-        for record in synthetic_records[1:]:
+        for record in drogue_records[1:]:
             live(record)
         elapsed = time.perf_counter() - started
         status, _ = get(f"http://127.0.0.1:{port}/")
         assert status == 200
-        assert len(live.history) == len(synthetic_records)
+        assert len(live.history) == len(drogue_records)
     finally:
         live.close()
     assert live.server is None  # close() stopped it
-    simulated = synthetic_records[-1].time - synthetic_records[0].time
+    simulated = drogue_records[-1].time - drogue_records[0].time
     if speedup is None:
         # Unthrottled: 49 appends take milliseconds; a quarter of the 20x case's 0.245 s
         # leaves room for a loaded machine.
@@ -96,11 +96,11 @@ def test_live_viewer_takes_records_at_the_chosen_pace(synthetic_records, speedup
         assert simulated / speedup * 0.95 <= elapsed < simulated / speedup + 5.0
 
 
-def test_live_viewer_kept_open_becomes_a_replay(synthetic_records) -> None:
+def test_live_viewer_kept_open_becomes_a_replay(drogue_records) -> None:
     port = free_port()
     live = LiveViewer(port=port, speedup=None, keep_open=True)
     try:
-        for record in synthetic_records:
+        for record in drogue_records:
             live(record)
         live.close()
         assert live.app is not None and not live.app.live and not live.app.playing

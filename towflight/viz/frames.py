@@ -1,4 +1,4 @@
-"""Display coordinates, attitude quaternions, tension colours and the run data the viewers read.
+"""Display coordinates, attitude quaternions and tension colours, for every viewer.
 
 The physics works in the paper's fixed frame: x along the initial heading, y to the right, z down
 (NED-like). Every viewer (rerun, viser, the matplotlib figures) shows the run in one *display*
@@ -12,29 +12,17 @@ up": altitude grows upwards and, seen from above with x to the right, a right tu
 yaw) is clockwise. Body axes get the same treatment (forward-right-down becomes
 forward-left-up), so an attitude quaternion converts by conjugation with that half turn.
 
-The module also holds ``RunData``: the arrays of one run, loaded from a results directory
-(docs/results-format.md) or gathered from live ``StepRecord`` objects, so that all viewers read
-the same things the same way.
+The viewers read a run as ``towflight.results.RunData`` (from the one reader, or gathered from
+live records); this module only turns it into geometry.
 """
 
 from __future__ import annotations
 
-import json
 import math
-import tomllib
-from collections.abc import Iterator, Mapping, Sequence
-from dataclasses import dataclass, field
-from pathlib import Path
 
 import numpy as np
 
-from towflight.results import (
-    StepRecord,
-    chunk_paths,
-    load_cable,
-    load_timeseries,
-    read_chunk,
-)
+from towflight.results import RunData
 
 #: Multiply a physics-frame vector componentwise by this to get display coordinates.
 DISPLAY_FROM_PHYSICS = np.array([1.0, -1.0, -1.0])
@@ -123,6 +111,17 @@ def attitude_from_velocity(
     return np.zeros_like(yaw), pitch, yaw
 
 
+def aircraft_attitude(data: RunData) -> np.ndarray:
+    """Aircraft roll, pitch, yaw (S, 3): recorded if present, else from its velocity."""
+    if data.aircraft_attitude is not None:
+        return data.aircraft_attitude
+    velocity = data.aircraft_velocity
+    if velocity is None:
+        # No velocity columns: difference the positions (forward at the first level).
+        velocity = np.gradient(data.aircraft_position, data.time, axis=0, edge_order=1)
+    return np.stack(attitude_from_velocity(velocity), axis=-1)
+
+
 def nice_ceil(value: float) -> float:
     """The smallest of 1, 2, 2.5, 5 times a power of ten that is >= value (value > 0)."""
     if not math.isfinite(value) or value <= 0.0:
@@ -206,237 +205,3 @@ def tension_colors(tension: np.ndarray, tension_range: tuple[float, float]) -> n
     unit = (np.asarray(tension, dtype=float) - low) / max(high - low, 1e-12)
     index = np.clip(np.nan_to_num(unit, nan=0.0) * 255.0 + 0.5, 0, 255).astype(np.intp)
     return _color_table()[index]
-
-
-def _pick(mapping: Mapping[str, float], prefix: str, name: str) -> float | None:
-    """Look an output up by its CSV column name, or without the body_/aircraft_ prefix."""
-    for key in (f"{prefix}_{name}", name):
-        if key in mapping:
-            return float(mapping[key])
-    return None
-
-
-@dataclass
-class RunData:
-    """One run as arrays, physics frame, SI units. S time levels, N the largest node count.
-
-    Optional series are None when the run does not have them (e.g. no body attitude for a
-    drogue, no aircraft attitude for a prescribed path).
-    """
-
-    time: np.ndarray  # (S,)
-    node_count: np.ndarray  # (S,) int
-    cable_position: np.ndarray  # (S, N, 3), NaN past each level's node count
-    cable_tension: np.ndarray  # (S, N)
-    tension_aircraft_end: np.ndarray  # (S,)
-    tension_body_end: np.ndarray  # (S,)
-    cable_length: np.ndarray  # (S,)
-    aircraft_position: np.ndarray  # (S, 3)
-    body_position: np.ndarray  # (S, 3)
-    aircraft_velocity: np.ndarray | None = None  # (S, 3)
-    body_attitude: np.ndarray | None = None  # (S, 3) roll, pitch, yaw, rad
-    aircraft_attitude: np.ndarray | None = None  # (S, 3) roll, pitch, yaw, rad
-    aircraft_airspeed: np.ndarray | None = None  # (S,) m/s
-    aircraft_throttle: np.ndarray | None = None  # (S,) 0..1
-    scenario_name: str = "towflight run"
-    extra: dict[str, np.ndarray] = field(default_factory=dict)
-
-    @property
-    def steps(self) -> int:
-        """Number of time levels S."""
-        return int(self.time.shape[0])
-
-    @property
-    def is_coupled(self) -> bool:
-        """True for a run with a flown aircraft (bank, airspeed and throttle recorded)."""
-        return (
-            self.aircraft_attitude is not None
-            and self.aircraft_airspeed is not None
-            and self.aircraft_throttle is not None
-        )
-
-    @property
-    def has_body_attitude(self) -> bool:
-        """True when the body is the 6-DOF module (its attitude is recorded)."""
-        return self.body_attitude is not None
-
-    def aircraft_attitude_or_velocity(self) -> np.ndarray:
-        """Aircraft roll, pitch, yaw (S, 3): recorded if present, else from its velocity."""
-        if self.aircraft_attitude is not None:
-            return self.aircraft_attitude
-        velocity = self.aircraft_velocity
-        if velocity is None:
-            # No velocity columns: difference the positions (forward at the first level).
-            velocity = np.gradient(self.aircraft_position, self.time, axis=0, edge_order=1)
-        return np.stack(attitude_from_velocity(velocity), axis=-1)
-
-    def slice(self, start: int, stop: int) -> RunData:
-        """Time levels [start, stop) as a new RunData sharing nothing mutable with this one."""
-
-        def cut(a: np.ndarray | None) -> np.ndarray | None:
-            return None if a is None else a[start:stop]
-
-        return RunData(
-            time=self.time[start:stop],
-            node_count=self.node_count[start:stop],
-            cable_position=self.cable_position[start:stop],
-            cable_tension=self.cable_tension[start:stop],
-            tension_aircraft_end=self.tension_aircraft_end[start:stop],
-            tension_body_end=self.tension_body_end[start:stop],
-            cable_length=self.cable_length[start:stop],
-            aircraft_position=self.aircraft_position[start:stop],
-            body_position=self.body_position[start:stop],
-            aircraft_velocity=cut(self.aircraft_velocity),
-            body_attitude=cut(self.body_attitude),
-            aircraft_attitude=cut(self.aircraft_attitude),
-            aircraft_airspeed=cut(self.aircraft_airspeed),
-            aircraft_throttle=cut(self.aircraft_throttle),
-            scenario_name=self.scenario_name,
-            extra={k: v[start:stop] for k, v in self.extra.items()},
-        )
-
-    @classmethod
-    def from_records(
-        cls, records: Sequence[StepRecord], scenario_name: str = "towflight run"
-    ) -> RunData:
-        """Gather live step records into arrays (the same layout as a results directory)."""
-        if not records:
-            raise ValueError("no step records to gather")
-        steps = len(records)
-        width = max(r.node_count for r in records)
-        cable_position = np.full((steps, width, 3), np.nan)
-        cable_tension = np.full((steps, width), np.nan)
-        for k, r in enumerate(records):
-            cable_position[k, : r.node_count] = r.position
-            cable_tension[k, : r.node_count] = r.tension
-
-        def optional(prefix: str, names: Sequence[str], attr: str) -> np.ndarray | None:
-            rows = []
-            for r in records:
-                values = [_pick(getattr(r, attr), prefix, n) for n in names]
-                if any(v is None for v in values):
-                    return None
-                rows.append(values)
-            return np.array(rows, dtype=float)
-
-        angles = ("roll_rad", "pitch_rad", "yaw_rad")
-        airspeed = optional("aircraft", ("airspeed_m_s",), "aircraft_outputs")
-        throttle = optional("aircraft", ("throttle",), "aircraft_outputs")
-        return cls(
-            time=np.array([r.time for r in records], dtype=float),
-            node_count=np.array([r.node_count for r in records], dtype=int),
-            cable_position=cable_position,
-            cable_tension=cable_tension,
-            tension_aircraft_end=np.array([r.tension[-1] for r in records], dtype=float),
-            tension_body_end=np.array([r.tension[0] for r in records], dtype=float),
-            cable_length=np.array([r.cable_length for r in records], dtype=float),
-            aircraft_position=np.array([r.aircraft_position for r in records], dtype=float),
-            body_position=np.array([r.body_position for r in records], dtype=float),
-            aircraft_velocity=np.array([r.aircraft_velocity for r in records], dtype=float),
-            body_attitude=optional("body", angles, "body_outputs"),
-            aircraft_attitude=optional("aircraft", angles, "aircraft_outputs"),
-            aircraft_airspeed=None if airspeed is None else airspeed[:, 0],
-            aircraft_throttle=None if throttle is None else throttle[:, 0],
-            scenario_name=scenario_name,
-        )
-
-
-def read_timeseries(path: Path) -> dict[str, np.ndarray]:
-    """timeseries.csv as a dict of float columns (header names as keys)."""
-    return load_timeseries(path)
-
-
-def scenario_name_of(results_dir: Path) -> str:
-    """The scenario's name from summary.json or scenario.toml, else the directory's name."""
-    summary = results_dir / "summary.json"
-    if summary.exists():
-        try:
-            name = json.loads(summary.read_text()).get("scenario")
-            if name:
-                return str(name)
-        except (OSError, ValueError):
-            pass
-    scenario = results_dir / "scenario.toml"
-    if scenario.exists():
-        try:
-            data = tomllib.loads(scenario.read_text())
-            name = data.get("name") or data.get("scenario", {}).get("name")
-            if name:
-                return str(name)
-        except (OSError, ValueError, AttributeError):
-            pass
-    return results_dir.resolve().name
-
-
-def load_run(results_dir: Path) -> RunData:
-    """Read a results directory (timeseries.csv and the cable/ chunks) into a RunData.
-
-    At any moment of a run, or after a kill: the levels both files hold so far.
-    """
-    results_dir = Path(results_dir)
-    columns = read_timeseries(results_dir / "timeseries.csv")
-    cable = load_cable(results_dir)
-    return _run_data(results_dir, columns, cable)
-
-
-def iter_run(results_dir: Path) -> Iterator[RunData]:
-    """The run of a results directory one chunk of levels at a time (bounded memory)."""
-    results_dir = Path(results_dir)
-    columns = read_timeseries(results_dir / "timeseries.csv")
-    rows = columns["time_s"].size
-    start = 0
-    for path in chunk_paths(results_dir):
-        chunk = read_chunk(path)
-        stop = min(start + chunk["time_s"].size, rows)
-        if stop <= start:
-            return
-        piece = {name: values[start:stop] for name, values in columns.items()}
-        cut = {name: values[: stop - start] for name, values in chunk.items()}
-        yield _run_data(results_dir, piece, cut)
-        start = stop
-
-
-def _run_data(
-    results_dir: Path, columns: dict[str, np.ndarray], cable: dict[str, np.ndarray]
-) -> RunData:
-    levels = min(columns["time_s"].size, cable["time_s"].size)
-    columns = {name: values[:levels] for name, values in columns.items()}
-    cable_position = np.asarray(cable["position_m"][:levels], dtype=float)
-    cable_tension = np.asarray(cable["tension_N"][:levels], dtype=float)
-    node_count = np.asarray(cable["node_count"][:levels]).astype(int)
-
-    def vector(template: str) -> np.ndarray | None:
-        names = [template.format(axis) for axis in ("x", "y", "z")]
-        if all(n in columns for n in names):
-            return np.stack([columns[n] for n in names], axis=-1)
-        return None
-
-    def angles(prefix: str) -> np.ndarray | None:
-        names = [f"{prefix}_{a}_rad" for a in ("roll", "pitch", "yaw")]
-        if all(n in columns for n in names):
-            return np.stack([columns[n] for n in names], axis=-1)
-        return None
-
-    aircraft_position = vector("aircraft_{}_m")
-    body_position = vector("body_{}_m")
-    if aircraft_position is None or body_position is None:
-        raise ValueError(f"{results_dir / 'timeseries.csv'} lacks the position columns")
-    known = {"time_s", "tension_aircraft_end_N", "tension_body_end_N", "cable_length_m"}
-    return RunData(
-        time=columns["time_s"],
-        node_count=node_count,
-        cable_position=cable_position,
-        cable_tension=cable_tension,
-        tension_aircraft_end=columns["tension_aircraft_end_N"],
-        tension_body_end=columns["tension_body_end_N"],
-        cable_length=columns["cable_length_m"],
-        aircraft_position=aircraft_position,
-        body_position=body_position,
-        aircraft_velocity=vector("aircraft_v{}_m_s"),
-        body_attitude=angles("body"),
-        aircraft_attitude=angles("aircraft"),
-        aircraft_airspeed=columns.get("aircraft_airspeed_m_s"),
-        aircraft_throttle=columns.get("aircraft_throttle"),
-        scenario_name=scenario_name_of(results_dir),
-        extra={k: v for k, v in columns.items() if k not in known},
-    )

@@ -20,7 +20,8 @@ from matplotlib.figure import Figure
 from matplotlib.ticker import FuncFormatter, MaxNLocator
 from matplotlib.transforms import ScaledTranslation
 
-from towflight.viz.frames import RunData, load_run
+from towflight.results import RunData, load_run
+from towflight.viz.frames import aircraft_attitude
 
 AIRCRAFT_COLOR = "#1f5fbf"
 BODY_COLOR = "#e0701a"
@@ -192,7 +193,7 @@ def _detail_window(data: RunData) -> slice:
     0.1 deg/s); the window starts 5 s before it. Runs without a turn, or whose last turn ends
     early, show their last 40 %. At least ten levels are shown.
     """
-    attitude = data.aircraft_attitude_or_velocity()
+    attitude = aircraft_attitude(data)
     heading = np.unwrap(attitude[:, 2])
     rate = np.abs(np.gradient(heading, data.time)) if data.steps > 1 else np.zeros(1)
     turning = np.flatnonzero(rate > np.radians(0.1))

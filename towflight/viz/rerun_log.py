@@ -32,14 +32,13 @@ import pyarrow as pa
 import rerun as rr
 import rerun.blueprint as rrb
 
-from towflight.results import StepRecord
+from towflight.results import RunData, StepRecord, iter_run
 from towflight.viz.frames import (
     DROGUE_RADIUS_M,
     MODULE_DIAMETER_M,
     MODULE_LENGTH_M,
-    RunData,
+    aircraft_attitude,
     attitude_to_display_wxyz,
-    iter_run,
     tension_colors,
     tension_range_for,
     tension_range_from_first,
@@ -291,9 +290,7 @@ def _send_steps(
     else:
         body_columns = rr.Transform3D.columns(translation=body)
     rec.send_columns(BODY, indexes=times, columns=body_columns)
-    aircraft_quaternion = wxyz_to_xyzw(
-        attitude_to_display_wxyz(*data.aircraft_attitude_or_velocity().T)
-    )
+    aircraft_quaternion = wxyz_to_xyzw(attitude_to_display_wxyz(*aircraft_attitude(data).T))
     rec.send_columns(
         AIRCRAFT,
         indexes=times,

@@ -25,16 +25,15 @@ import numpy as np
 import viser
 import viser.uplot
 
-from towflight.results import StepRecord
+from towflight.results import RunData, StepRecord, load_run
 from towflight.viz.frames import (
     DROGUE_RADIUS_M,
     MODULE_DIAMETER_M,
     MODULE_LENGTH_M,
     TENSION_COLORMAP,
-    RunData,
+    aircraft_attitude,
     attitude_from_velocity,
     attitude_to_display_wxyz,
-    load_run,
     tension_colors,
     tension_range_for,
     tension_range_from_first,
@@ -158,7 +157,7 @@ class _History:
     def extend(self, data: RunData) -> None:
         """Append the levels of ``data`` (already in arrays)."""
         display_cable = to_display(data.cable_position)
-        aircraft_wxyz = attitude_to_display_wxyz(*data.aircraft_attitude_or_velocity().T)
+        aircraft_wxyz = attitude_to_display_wxyz(*aircraft_attitude(data).T)
         body_wxyz = (
             attitude_to_display_wxyz(*data.body_attitude.T)
             if data.body_attitude is not None
@@ -201,8 +200,8 @@ class _History:
         if not self.time:
             self.extend(RunData.from_records([record]))  # the first level sets the layout
             return
-        body_angles = _angles(record.body_outputs, "body")
-        aircraft_angles = _angles(record.aircraft_outputs, "aircraft")
+        body_angles = record.attitude("body")
+        aircraft_angles = record.attitude("aircraft")
         if aircraft_angles is None:
             aircraft_angles = attitude_from_velocity(record.aircraft_velocity)
         aircraft_wxyz = attitude_to_display_wxyz(*aircraft_angles)
@@ -222,22 +221,10 @@ class _History:
             self.tension_body_end.append(float(record.tension[0]))
             self.cable_length.append(float(record.cable_length))
             if self.coupled:
-                outputs = record.aircraft_outputs
                 self.bank_deg.append(math.degrees(aircraft_angles[0]))
-                self.airspeed.append(float(_output(outputs, "aircraft", "airspeed_m_s")))
-                self.throttle.append(float(_output(outputs, "aircraft", "throttle")))
+                self.airspeed.append(record.output("aircraft", "airspeed_m_s"))
+                self.throttle.append(record.output("aircraft", "throttle"))
             self.time.append(float(record.time))
-
-
-def _output(outputs: dict[str, float], prefix: str, name: str) -> float:
-    """An output by its CSV column name or without the prefix (NaN if absent)."""
-    return outputs.get(f"{prefix}_{name}", outputs.get(name, math.nan))
-
-
-def _angles(outputs: dict[str, float], prefix: str) -> tuple[float, float, float] | None:
-    """Roll, pitch, yaw from a record's outputs, or None if it has no attitude."""
-    values = [_output(outputs, prefix, f"{a}_rad") for a in ("roll", "pitch", "yaw")]
-    return None if any(math.isnan(v) for v in values) else (values[0], values[1], values[2])
 
 
 @dataclass

@@ -26,14 +26,17 @@ from typing import Any
 import numpy as np
 import tomli_w
 
-from towflight.results import (
+from towflight.results.layout import (
     CABLE_ARRAYS,
     CABLE_DIR,
+    CHECKPOINT_DIR,
     CONTRACT_COLUMNS,
-    StepRecord,
+    RUN_FILES,
+    VECTOR_ARRAYS,
     chunk_path,
-    read_chunk,
 )
+from towflight.results.reader import read_chunk
+from towflight.results.records import StepRecord
 
 #: wall time between flushes, s
 FLUSH_SECONDS = 1.0
@@ -42,9 +45,6 @@ CHUNK_BYTES = 4_000_000
 #: per-node float64 values of one level: arc length, position (3), tension, azimuth,
 #: depression, velocity_tnb (3), velocity (3)
 VALUES_PER_NODE = 13
-#: the files a run writes into its folder (and a fresh run clears)
-RUN_FILES = ("timeseries.csv", "scenario.toml", "summary.json")
-CHECKPOINT_DIR = "checkpoint"
 
 
 def chunk_levels_for(nodes: int) -> int:
@@ -144,7 +144,7 @@ def stack_levels(times: list[float], levels: list[dict[str, np.ndarray]]) -> dic
         "node_count": np.array(counts, dtype=np.int64),
     }
     for name in CABLE_ARRAYS:
-        trailing = (3,) if name in ("position_m", "velocity_tnb_m_s", "velocity_m_s") else ()
+        trailing = (3,) if name in VECTOR_ARRAYS else ()
         block = np.full((len(levels), width, *trailing), np.nan)
         for k, level in enumerate(levels):
             values = level[name]

@@ -3,8 +3,17 @@
 from __future__ import annotations
 
 import io
+from types import SimpleNamespace
 
-from towflight.viz.progress import Progress
+import pytest
+
+from towflight.progress import Progress
+
+
+@pytest.fixture
+def synthetic_records() -> list[SimpleNamespace]:
+    """Output levels every 0.1 s to 6 s (the bar reads a record's time only)."""
+    return [SimpleNamespace(time=0.1 * k) for k in range(61)]
 
 
 class FakeTerminal(io.StringIO):

@@ -1,0 +1,183 @@
+"""The one reader of a results folder (docs/results-format.md).
+
+``load_timeseries`` (timeseries.csv as columns), ``load_cable`` (the per-node chunks of
+cable/, concatenated), ``load_run`` (both, as a ``RunData``) and ``iter_run`` (the same one
+chunk at a time, in bounded memory). Each reads a folder at any moment of a run, up to its
+last flush, and after a kill.
+"""
+
+from __future__ import annotations
+
+import json
+import tomllib
+from collections.abc import Iterator
+from pathlib import Path
+
+import numpy as np
+
+from towflight.results.layout import CABLE_ARRAYS, CABLE_DIR, VECTOR_ARRAYS, chunk_paths
+from towflight.results.records import ATTITUDE, RunData
+
+
+def read_chunk(path: Path) -> dict[str, np.ndarray]:
+    """One chunk file: time_s, node_count and the per-node arrays of its levels."""
+    with np.load(path, allow_pickle=False) as chunk:
+        return {name: chunk[name] for name in chunk.files}
+
+
+def load_cable(results_dir: Path | str, max_levels: int | None = None) -> dict[str, np.ndarray]:
+    """The per-node arrays of a results folder (cable/ chunks, concatenated), NaN-padded to
+    the largest node count: shapes (S,), (S, N) or (S, N, 3), S levels. Readable at any
+    moment of a run (up to its last flush) and after a kill.
+
+    ``max_levels`` keeps the first levels only (to match a timeseries.csv read earlier).
+    """
+    chunks = [read_chunk(path) for path in chunk_paths(results_dir)]
+    if not chunks and not (Path(results_dir) / CABLE_DIR).is_dir():
+        raise FileNotFoundError(f"{results_dir}: no {CABLE_DIR}/ folder of per-node chunks")
+    width = max((c["tension_N"].shape[1] for c in chunks), default=0)
+    out: dict[str, np.ndarray] = {
+        "time_s": np.concatenate([c["time_s"] for c in chunks] or [np.zeros(0)]),
+        "node_count": np.concatenate(
+            [c["node_count"] for c in chunks] or [np.zeros(0, dtype=np.int64)]
+        ),
+    }
+    for name in CABLE_ARRAYS:
+        trailing = (3,) if name in VECTOR_ARRAYS else ()
+        blocks = []
+        for c in chunks:
+            block = np.full((c[name].shape[0], width, *trailing), np.nan)
+            block[:, : c[name].shape[1]] = c[name]
+            blocks.append(block)
+        out[name] = np.concatenate(blocks) if blocks else np.zeros((0, width, *trailing))
+    if max_levels is not None:
+        out = {name: value[:max_levels] for name, value in out.items()}
+    return out
+
+
+def load_timeseries(path: Path | str) -> dict[str, np.ndarray]:
+    """timeseries.csv (of a results folder, or the file itself) as a dict of columns.
+
+    ``pandas.read_csv`` reads the file just as well. A last line without its newline (a run
+    killed inside the write of a flush) is left out.
+    """
+    path = Path(path)
+    if path.is_dir():
+        path = path / "timeseries.csv"
+    with open(path, encoding="utf-8") as handle:
+        text = handle.read()
+    if text and not text.endswith("\n"):
+        text = text[: text.rfind("\n") + 1]
+    lines = text.splitlines()
+    if not lines or not lines[0].strip():
+        raise ValueError(f"{path}: empty, no header line")
+    names = [name.strip() for name in lines[0].split(",")]
+    if len(set(names)) != len(names) or not all(names):
+        raise ValueError(f"{path}: the header line {lines[0][:80]!r} is not a list of names")
+    rows = [line.split(",") for line in lines[1:] if line.strip()]
+    for k, row in enumerate(rows):
+        if len(row) != len(names):
+            raise ValueError(f"{path}: line {k + 2} has {len(row)} values for {len(names)} columns")
+    try:
+        table = np.array(rows, dtype=float).reshape(len(rows), len(names))
+    except ValueError as exc:
+        raise ValueError(f"{path}: a value is not a number ({exc})") from None
+    return {name: table[:, j] for j, name in enumerate(names)}
+
+
+def scenario_name_of(results_dir: Path) -> str:
+    """The scenario's name from summary.json or scenario.toml, else the directory's name."""
+    summary = results_dir / "summary.json"
+    if summary.exists():
+        try:
+            name = json.loads(summary.read_text()).get("scenario")
+            if name:
+                return str(name)
+        except (OSError, ValueError):
+            pass
+    scenario = results_dir / "scenario.toml"
+    if scenario.exists():
+        try:
+            data = tomllib.loads(scenario.read_text())
+            name = data.get("name") or data.get("scenario", {}).get("name")
+            if name:
+                return str(name)
+        except (OSError, ValueError, AttributeError):
+            pass
+    return results_dir.resolve().name
+
+
+def load_run(results_dir: Path) -> RunData:
+    """Read a results directory (timeseries.csv and the cable/ chunks) into a RunData.
+
+    At any moment of a run, or after a kill: the levels both files hold so far.
+    """
+    results_dir = Path(results_dir)
+    columns = load_timeseries(results_dir / "timeseries.csv")
+    cable = load_cable(results_dir)
+    return _run_data(results_dir, columns, cable)
+
+
+def iter_run(results_dir: Path) -> Iterator[RunData]:
+    """The run of a results directory one chunk of levels at a time (bounded memory)."""
+    results_dir = Path(results_dir)
+    columns = load_timeseries(results_dir / "timeseries.csv")
+    rows = columns["time_s"].size
+    start = 0
+    for path in chunk_paths(results_dir):
+        chunk = read_chunk(path)
+        stop = min(start + chunk["time_s"].size, rows)
+        if stop <= start:
+            return
+        piece = {name: values[start:stop] for name, values in columns.items()}
+        cut = {name: values[: stop - start] for name, values in chunk.items()}
+        yield _run_data(results_dir, piece, cut)
+        start = stop
+
+
+def _run_data(
+    results_dir: Path, columns: dict[str, np.ndarray], cable: dict[str, np.ndarray]
+) -> RunData:
+    """The columns of timeseries.csv and the per-node arrays of cable/ as a RunData (the
+    levels both hold)."""
+    levels = min(columns["time_s"].size, cable["time_s"].size)
+    columns = {name: values[:levels] for name, values in columns.items()}
+    cable_position = np.asarray(cable["position_m"][:levels], dtype=float)
+    cable_tension = np.asarray(cable["tension_N"][:levels], dtype=float)
+    node_count = np.asarray(cable["node_count"][:levels]).astype(int)
+
+    def vector(template: str) -> np.ndarray | None:
+        names = [template.format(axis) for axis in ("x", "y", "z")]
+        if all(n in columns for n in names):
+            return np.stack([columns[n] for n in names], axis=-1)
+        return None
+
+    def angles(prefix: str) -> np.ndarray | None:
+        names = [f"{prefix}_{name}" for name in ATTITUDE]
+        if all(n in columns for n in names):
+            return np.stack([columns[n] for n in names], axis=-1)
+        return None
+
+    aircraft_position = vector("aircraft_{}_m")
+    body_position = vector("body_{}_m")
+    if aircraft_position is None or body_position is None:
+        raise ValueError(f"{results_dir / 'timeseries.csv'} lacks the position columns")
+    known = {"time_s", "tension_aircraft_end_N", "tension_body_end_N", "cable_length_m"}
+    return RunData(
+        time=columns["time_s"],
+        node_count=node_count,
+        cable_position=cable_position,
+        cable_tension=cable_tension,
+        tension_aircraft_end=columns["tension_aircraft_end_N"],
+        tension_body_end=columns["tension_body_end_N"],
+        cable_length=columns["cable_length_m"],
+        aircraft_position=aircraft_position,
+        body_position=body_position,
+        aircraft_velocity=vector("aircraft_v{}_m_s"),
+        body_attitude=angles("body"),
+        aircraft_attitude=angles("aircraft"),
+        aircraft_airspeed=columns.get("aircraft_airspeed_m_s"),
+        aircraft_throttle=columns.get("aircraft_throttle"),
+        scenario_name=scenario_name_of(results_dir),
+        extra={k: v for k, v in columns.items() if k not in known},
+    )

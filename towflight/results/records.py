@@ -1,0 +1,174 @@
+"""What a run produces: one ``StepRecord`` per output level, and ``RunData``, a run as arrays.
+
+Observers (the results writer, rerun logging, the live viewer, progress) receive one
+``StepRecord`` per output level from the simulation loop. ``RunData`` is the same levels
+stacked into arrays, gathered from records (``RunData.from_records``) or read from a results
+folder (``reader.load_run``): every viewer and plot reads a run through it.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from typing import Protocol
+
+import numpy as np
+
+#: the attitude outputs of a body or an aircraft (``{prefix}_{name}`` in timeseries.csv)
+ATTITUDE = ("roll_rad", "pitch_rad", "yaw_rad")
+
+
+@dataclass(frozen=True)
+class StepRecord:
+    """The whole system at one time level (fixed frame, SI units).
+
+    Node 0 is the body end (s = 0), the last node the aircraft end (s = L).
+    """
+
+    time: float
+    arc_length: np.ndarray  # (N,) unstretched s from the body end, m
+    position: np.ndarray  # (N, 3) node positions, m
+    tension: np.ndarray  # (N,) T, N
+    azimuth: np.ndarray  # (N,) theta, rad
+    depression: np.ndarray  # (N,) phi, rad
+    velocity_tnb: np.ndarray  # (N, 3) u_t, u_n, u_b, m/s
+    velocity: np.ndarray  # (N, 3) node velocity in the fixed frame, m/s
+    cable_length: float  # unstretched length L, m
+    body_position: np.ndarray  # (3,) centre of mass of the body, m
+    aircraft_position: np.ndarray  # (3,) tow point, m
+    aircraft_velocity: np.ndarray  # (3,) tow point velocity, m/s
+    payout_speed: float  # u_c, m/s
+    iterations: int  # nonlinear iterations of the step that produced this level
+    body_outputs: dict[str, float] = field(default_factory=dict)
+    aircraft_outputs: dict[str, float] = field(default_factory=dict)
+
+    @property
+    def node_count(self) -> int:
+        return int(self.arc_length.shape[0])
+
+    def output(self, prefix: str, name: str) -> float:
+        """The body's (``prefix`` "body") or aircraft's ("aircraft") output ``name``, looked
+        up by its timeseries.csv column (``{prefix}_{name}``) or by ``name``; NaN if absent."""
+        outputs = self.body_outputs if prefix == "body" else self.aircraft_outputs
+        return float(outputs.get(f"{prefix}_{name}", outputs.get(name, math.nan)))
+
+    def attitude(self, prefix: str) -> tuple[float, float, float] | None:
+        """Roll, pitch, yaw (rad) of the body or the aircraft; None when not recorded."""
+        roll, pitch, yaw = (self.output(prefix, name) for name in ATTITUDE)
+        return None if math.isnan(roll + pitch + yaw) else (roll, pitch, yaw)
+
+
+class StepObserver(Protocol):
+    """Anything that wants to see the run as it goes (called once per time level)."""
+
+    def __call__(self, record: StepRecord) -> None: ...
+
+
+@dataclass
+class RunData:
+    """One run as arrays, physics frame, SI units. S time levels, N the largest node count.
+
+    Optional series are None when the run does not have them (e.g. no body attitude for a
+    drogue, no aircraft attitude for a prescribed path).
+    """
+
+    time: np.ndarray  # (S,)
+    node_count: np.ndarray  # (S,) int
+    cable_position: np.ndarray  # (S, N, 3), NaN past each level's node count
+    cable_tension: np.ndarray  # (S, N)
+    tension_aircraft_end: np.ndarray  # (S,)
+    tension_body_end: np.ndarray  # (S,)
+    cable_length: np.ndarray  # (S,)
+    aircraft_position: np.ndarray  # (S, 3)
+    body_position: np.ndarray  # (S, 3)
+    aircraft_velocity: np.ndarray | None = None  # (S, 3)
+    body_attitude: np.ndarray | None = None  # (S, 3) roll, pitch, yaw, rad
+    aircraft_attitude: np.ndarray | None = None  # (S, 3) roll, pitch, yaw, rad
+    aircraft_airspeed: np.ndarray | None = None  # (S,) m/s
+    aircraft_throttle: np.ndarray | None = None  # (S,) 0..1
+    scenario_name: str = "towflight run"
+    extra: dict[str, np.ndarray] = field(default_factory=dict)
+
+    @property
+    def steps(self) -> int:
+        """Number of time levels S."""
+        return int(self.time.shape[0])
+
+    @property
+    def is_coupled(self) -> bool:
+        """True for a run with a flown aircraft (bank, airspeed and throttle recorded)."""
+        return (
+            self.aircraft_attitude is not None
+            and self.aircraft_airspeed is not None
+            and self.aircraft_throttle is not None
+        )
+
+    @property
+    def has_body_attitude(self) -> bool:
+        """True when the body is the 6-DOF module (its attitude is recorded)."""
+        return self.body_attitude is not None
+
+    def slice(self, start: int, stop: int) -> RunData:
+        """Time levels [start, stop) as a new RunData sharing nothing mutable with this one."""
+
+        def cut(a: np.ndarray | None) -> np.ndarray | None:
+            return None if a is None else a[start:stop]
+
+        return RunData(
+            time=self.time[start:stop],
+            node_count=self.node_count[start:stop],
+            cable_position=self.cable_position[start:stop],
+            cable_tension=self.cable_tension[start:stop],
+            tension_aircraft_end=self.tension_aircraft_end[start:stop],
+            tension_body_end=self.tension_body_end[start:stop],
+            cable_length=self.cable_length[start:stop],
+            aircraft_position=self.aircraft_position[start:stop],
+            body_position=self.body_position[start:stop],
+            aircraft_velocity=cut(self.aircraft_velocity),
+            body_attitude=cut(self.body_attitude),
+            aircraft_attitude=cut(self.aircraft_attitude),
+            aircraft_airspeed=cut(self.aircraft_airspeed),
+            aircraft_throttle=cut(self.aircraft_throttle),
+            scenario_name=self.scenario_name,
+            extra={k: v[start:stop] for k, v in self.extra.items()},
+        )
+
+    @classmethod
+    def from_records(
+        cls, records: Sequence[StepRecord], scenario_name: str = "towflight run"
+    ) -> RunData:
+        """Gather live step records into arrays (the same layout as a results directory)."""
+        if not records:
+            raise ValueError("no step records to gather")
+        steps = len(records)
+        width = max(r.node_count for r in records)
+        cable_position = np.full((steps, width, 3), np.nan)
+        cable_tension = np.full((steps, width), np.nan)
+        for k, r in enumerate(records):
+            cable_position[k, : r.node_count] = r.position
+            cable_tension[k, : r.node_count] = r.tension
+
+        def series(prefix: str, names: Sequence[str]) -> np.ndarray | None:
+            values = np.array([[r.output(prefix, n) for n in names] for r in records])
+            return None if np.isnan(values).any() else values
+
+        airspeed = series("aircraft", ("airspeed_m_s",))
+        throttle = series("aircraft", ("throttle",))
+        return cls(
+            time=np.array([r.time for r in records], dtype=float),
+            node_count=np.array([r.node_count for r in records], dtype=int),
+            cable_position=cable_position,
+            cable_tension=cable_tension,
+            tension_aircraft_end=np.array([r.tension[-1] for r in records], dtype=float),
+            tension_body_end=np.array([r.tension[0] for r in records], dtype=float),
+            cable_length=np.array([r.cable_length for r in records], dtype=float),
+            aircraft_position=np.array([r.aircraft_position for r in records], dtype=float),
+            body_position=np.array([r.body_position for r in records], dtype=float),
+            aircraft_velocity=np.array([r.aircraft_velocity for r in records], dtype=float),
+            body_attitude=series("body", ATTITUDE),
+            aircraft_attitude=series("aircraft", ATTITUDE),
+            aircraft_airspeed=None if airspeed is None else airspeed[:, 0],
+            aircraft_throttle=None if throttle is None else throttle[:, 0],
+            scenario_name=scenario_name,
+        )
