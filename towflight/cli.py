@@ -191,26 +191,12 @@ def _print_keys() -> None:
 
 def _run(args: argparse.Namespace) -> int:
     # imported here so that `towflight --help` stays instant
-    from towflight import assemble
-    from towflight.limits import check_disk
-    from towflight.outputs import check_recording_file, check_results_folder
-    from towflight.runner import autopilot_saturations, run_scenario
+    from towflight import api
+    from towflight.outputs import check_recording_file
 
-    if args.scenario is None:
-        sc = scenario_io.load_default(args.overrides)
-    else:
-        sc = scenario_io.load(args.scenario, args.overrides)
-    # every output checked before any computation
-    check_results_folder(args.out)
+    sc = api.load_scenario(args.scenario, args.overrides)
     if args.rrd:
-        check_recording_file(args.rrd)
-    check_disk(sc, args.out)
-    if args.resume and not (args.out / "scenario.toml").is_file():
-        raise TowflightError(f"--resume: {args.out} holds no run to resume (no scenario.toml)")
-    try:
-        sim = assemble.simulation(sc)
-    except ScenarioError as exc:
-        raise ScenarioError(f"{args.scenario or 'the default scenario'}: {exc}") from None
+        check_recording_file(args.rrd)  # the results folder is checked by api.run
     observers = []
     live = None
     if args.live:
@@ -229,8 +215,12 @@ def _run(args: argparse.Namespace) -> int:
 
         # streamed: the recording holds the run up to its last flush at any moment
         observers.append(LiveRecording(args.rrd, scenario_name=sc["name"]))
-    outcome = run_scenario(sim, sc, args.out, observers, quiet=args.quiet, resume=args.resume)
-    for saturation in autopilot_saturations(sim) or []:
+    results = api.run(
+        sc, args.out, progress=not args.quiet, observers=observers, resume=args.resume
+    )
+    outcome = results.outcome
+    assert outcome is not None  # a run just computed
+    for saturation in results.saturations or []:
         print(f"towflight: autopilot: {saturation.describe()}", file=sys.stderr)
     if outcome.status == "completed":
         print(
@@ -273,18 +263,9 @@ def _plot(args: argparse.Namespace) -> int:
 
 
 def _check_results(results: Path) -> None:
-    if not results.is_dir():
-        raise TowflightError(
-            f"{results}: no such folder; make a results folder with "
-            "`towflight run SCENARIO --out DIR`"
-        )
-    missing = [n for n in ("timeseries.csv",) if not (results / n).is_file()]
-    missing += [n for n in ("cable/",) if not (results / n).is_dir()]
-    if missing:
-        raise TowflightError(
-            f"{results}: not a results folder (no {', '.join(missing)}); "
-            "make one with `towflight run SCENARIO --out DIR`"
-        )
+    from towflight.api import require_results_folder
+
+    require_results_folder(results)
 
 
 def _compare(args: argparse.Namespace) -> int:
