@@ -19,7 +19,6 @@ import json
 import math
 import re
 import tempfile
-import tomllib
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -32,6 +31,8 @@ from towflight.results import (
     CABLE_DIR,
     StepObserver,
     load_cable,
+    load_scenario_file,
+    load_summary,
     load_timeseries,
 )
 
@@ -240,28 +241,20 @@ class Results:
     def summary(self) -> dict[str, Any]:
         """summary.json: status, message, wall time, steps, solver statistics."""
         if self._summary is None:
-            path = self._file("summary.json")
-            try:
-                self._summary = json.loads(path.read_text(encoding="utf-8"))
-            except (OSError, ValueError) as exc:
-                raise TowflightError(f"{path}: unreadable ({exc})") from None
+            self._summary = load_summary(self._file("summary.json").parent)
         return self._summary
 
     @property
     def scenario(self) -> dict[str, Any]:
         """scenario.toml: the scenario as run, every default filled in."""
         if self._scenario is None:
-            path = self._file("scenario.toml")
-            try:
-                self._scenario = tomllib.loads(path.read_text(encoding="utf-8"))
-            except (OSError, tomllib.TOMLDecodeError) as exc:
-                raise TowflightError(f"{path}: unreadable ({exc})") from None
+            self._scenario = load_scenario_file(self._file("scenario.toml").parent)
         return self._scenario
 
     @property
     def status(self) -> str:
-        """ "completed" or "failed" (summary.json's status); "running" while the run goes, and
-        after a kill."""
+        """summary.json's status: completed or failed; running while the run goes, and after
+        a kill."""
         return str(self.summary.get("status", "unknown"))
 
     @property

@@ -12,7 +12,6 @@ import contextlib
 import signal
 import threading
 import time
-import tomllib
 from collections.abc import Iterator, Sequence
 from pathlib import Path
 from typing import Any
@@ -23,7 +22,7 @@ from towflight import __version__
 from towflight import checkpoint as checkpoint_io
 from towflight.errors import RunInterrupted, TowflightError
 from towflight.progress import Progress
-from towflight.results import StepObserver
+from towflight.results import StepObserver, load_scenario_file
 from towflight.results import writer as results_writer
 from towflight.results.writer import ResultsWriter, chunk_levels_for
 from towflight.simulation import LoopState, Run, RunOutcome, Simulation
@@ -92,10 +91,7 @@ def _resume_point(
     recorded = out / "scenario.toml"
     if not recorded.is_file():
         raise TowflightError(f"{out}: no scenario.toml, not the folder of a run to resume")
-    try:
-        previous = tomllib.loads(recorded.read_text(encoding="utf-8"))
-    except (OSError, UnicodeDecodeError, tomllib.TOMLDecodeError) as exc:
-        raise TowflightError(f"{recorded}: unreadable ({exc})") from None
+    previous = load_scenario_file(out)
     if tomli_w.dumps(previous) != tomli_w.dumps(scenario):
         raise TowflightError(
             f"--resume: the scenario differs from the one {out} was run with "

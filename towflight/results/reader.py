@@ -12,9 +12,11 @@ import json
 import tomllib
 from collections.abc import Iterator
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
+from towflight.errors import TowflightError
 from towflight.results.layout import CABLE_ARRAYS, CABLE_DIR, VECTOR_ARRAYS, chunk_paths
 from towflight.results.records import ATTITUDE, RunData
 
@@ -85,25 +87,33 @@ def load_timeseries(path: Path | str) -> dict[str, np.ndarray]:
     return {name: table[:, j] for j, name in enumerate(names)}
 
 
+def load_summary(results_dir: Path | str) -> dict[str, Any]:
+    """summary.json: status, message, wall time, steps, solver statistics."""
+    path = Path(results_dir) / "summary.json"
+    try:
+        return json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError, ValueError) as exc:
+        raise TowflightError(f"{path}: unreadable ({exc})") from None
+
+
+def load_scenario_file(results_dir: Path | str) -> dict[str, Any]:
+    """scenario.toml: the scenario as run, every default filled in."""
+    path = Path(results_dir) / "scenario.toml"
+    try:
+        return tomllib.loads(path.read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError, tomllib.TOMLDecodeError) as exc:
+        raise TowflightError(f"{path}: unreadable ({exc})") from None
+
+
 def scenario_name_of(results_dir: Path) -> str:
     """The scenario's name from summary.json or scenario.toml, else the directory's name."""
-    summary = results_dir / "summary.json"
-    if summary.exists():
+    for load, key in ((load_summary, "scenario"), (load_scenario_file, "name")):
         try:
-            name = json.loads(summary.read_text()).get("scenario")
-            if name:
-                return str(name)
-        except (OSError, ValueError):
-            pass
-    scenario = results_dir / "scenario.toml"
-    if scenario.exists():
-        try:
-            data = tomllib.loads(scenario.read_text())
-            name = data.get("name") or data.get("scenario", {}).get("name")
-            if name:
-                return str(name)
-        except (OSError, ValueError, AttributeError):
-            pass
+            name = load(results_dir).get(key)
+        except TowflightError:
+            continue
+        if name:
+            return str(name)
     return results_dir.resolve().name
 
 
