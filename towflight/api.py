@@ -194,25 +194,29 @@ class Results:
 
     def __repr__(self) -> str:
         where = self.folder if self.folder is not None else "in memory"
-        return f"<towflight Results {self.summary.get('scenario', '?')!r}: {self.status}, {where}>"
+        try:
+            name, status = self.summary.get("scenario", "?"), self.status
+        except TowflightError:
+            name, status = "?", "no summary.json"
+        return f"<towflight Results {name!r}: {status}, {where}>"
 
     def load(self) -> Results:
         """Read everything now (the arrays stay in memory); returns self."""
         _ = self.columns, self.cable, self.summary, self.scenario
         return self
 
-    def _file(self, name: str) -> Path:
-        """``name`` in the results folder (only read once: the results keep what they read)."""
+    def _folder_for(self, name: str) -> Path:
+        """The folder to read ``name`` from (each file is read once: the results keep it)."""
         if self.folder is None:
             raise TowflightError(f"these results are in memory; {name} was not loaded")
-        return self.folder / name
+        return self.folder
 
     # --- the files --------------------------------------------------------------------------
     @property
     def columns(self) -> dict[str, np.ndarray]:
         """timeseries.csv as a dict of float64 columns, in the file's order."""
         if self._columns is None:
-            self._columns = load_timeseries(self._file("timeseries.csv"))
+            self._columns = load_timeseries(self._folder_for("timeseries.csv"))
         return self._columns
 
     @property
@@ -234,21 +238,21 @@ class Results:
         levels as timeseries.csv has rows."""
         if self._cable is None:
             rows = self.columns["time_s"].size
-            self._cable = load_cable(self._file(CABLE_DIR).parent, max_levels=rows)
+            self._cable = load_cable(self._folder_for(CABLE_DIR), max_levels=rows)
         return self._cable
 
     @property
     def summary(self) -> dict[str, Any]:
         """summary.json: status, message, wall time, steps, solver statistics."""
         if self._summary is None:
-            self._summary = load_summary(self._file("summary.json").parent)
+            self._summary = load_summary(self._folder_for("summary.json"))
         return self._summary
 
     @property
     def scenario(self) -> dict[str, Any]:
         """scenario.toml: the scenario as run, every default filled in."""
         if self._scenario is None:
-            self._scenario = load_scenario_file(self._file("scenario.toml").parent)
+            self._scenario = load_scenario_file(self._folder_for("scenario.toml"))
         return self._scenario
 
     @property

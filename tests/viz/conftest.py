@@ -4,7 +4,7 @@ Both fly the level-turn scenario shortened to 6 s, with the turn entered at once
 ramped to 10 m/s, so that they hold a swing and a node insertion (at 523 m): one prescribed
 with the point drogue (no optional column; about a second to compute), which feeds every test
 of what the viewers draw, and one coupled (JSBSim flies, the 6-DOF module is towed: every
-optional column; tens of seconds), kept for the tests of what only it has: the body's and the
+optional column; about 20 s), kept for the tests of what only it has: the body's and the
 aircraft's attitude, airspeed and throttle, the module's shape.
 """
 
