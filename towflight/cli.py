@@ -27,6 +27,7 @@ examples:
   towflight view runs/turn       replay a finished run in the browser
   towflight plot runs/turn       figures (PNG) in runs/turn/figures
   towflight keys                 every scenario key, its default and meaning
+  towflight sweep sweeps/level-turn-grid.toml --out runs/grid    a parameter sweep on Dask
 """
 
 
@@ -125,9 +126,49 @@ def _parser() -> argparse.ArgumentParser:
         "about five times the cost)",
     )
 
+    _add_sweep_parser(commands)
+
     keys = commands.add_parser("keys", help="list every scenario key with its default")
     keys.set_defaults(command="keys")
     return parser
+
+
+def _add_sweep_parser(commands: argparse._SubParsersAction) -> None:
+    sweep = commands.add_parser(
+        "sweep",
+        help="run a parameter sweep (grid or sampled) on Dask",
+        description="Run every case of a sweep file (a base scenario, shared overrides, and a "
+        "grid of [parameters] or a [sample] design) on a Dask cluster: DIR/case-NNNN/ per case "
+        "and the table DIR/results.csv and results.parquet, one row per case. Exit 0 when "
+        "every case completed, 1 when some failed (their rows say why). docs/sweeps.md.",
+    )
+    sweep.add_argument("sweep", type=Path, metavar="SWEEP.toml", help="sweep file")
+    sweep.add_argument("--out", type=Path, required=True, metavar="DIR", help="sweep folder")
+    sweep.add_argument(
+        "--scheduler",
+        metavar="ADDRESS",
+        help="an existing distributed scheduler (tcp://host:port); default: a local cluster",
+    )
+    sweep.add_argument(
+        "--workers",
+        type=_positive_integer,
+        metavar="N",
+        help="local cluster size (default: one worker process per core)",
+    )
+    sweep.add_argument(
+        "--resume", action="store_true", help="keep the cases already done in DIR, run the rest"
+    )
+    sweep.add_argument("--quiet", action="store_true", help="no progress bar")
+
+
+def _positive_integer(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not an integer") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"{value}: must be at least 1")
+    return value
 
 
 def _add_scenario_options(parser: argparse.ArgumentParser) -> None:
@@ -265,6 +306,12 @@ def _view(args: argparse.Namespace) -> int:
 def _plot(args: argparse.Namespace) -> int:
     from towflight.viz.plots import write_figures
 
+    if (args.results / "sweep.toml").is_file():
+        from towflight.viz.sweep_plots import write_sweep_figures
+
+        for path in write_sweep_figures(args.results, args.out or args.results / "figures"):
+            print(path)
+        return 0
     _check_results(args.results)
     out = args.out or args.results / "figures"
     for path in write_figures(args.results, out):
@@ -309,6 +356,24 @@ def _compare(args: argparse.Namespace) -> int:
     return 0 if result.completed else 1
 
 
+def _sweep(args: argparse.Namespace) -> int:
+    from towflight.analysis.sweep.execute import run_sweep
+    from towflight.analysis.sweep.spec import load_sweep
+
+    spec = load_sweep(args.sweep)
+    outcome = run_sweep(spec, args.out, args.scheduler, args.workers, args.resume, args.quiet)
+    where = args.scheduler or "a local cluster"
+    print(
+        f"towflight: sweep {args.sweep}: {len(outcome.rows)} cases ({outcome.resumed} resumed), "
+        f"{outcome.failed} failed, in {outcome.wall_time_s:.1f} s on {where} of "
+        f"{len(outcome.workers)} workers; table in {args.out / 'results.csv'}"
+    )
+    for row in outcome.rows:
+        if row["status"] != "completed":
+            print(f"towflight: {row['case']}: {row['status']}: {row['message']}", file=sys.stderr)
+    return 0 if outcome.failed == 0 else 1
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = _parser()
     args = parser.parse_args(argv)
@@ -327,6 +392,8 @@ def main(argv: list[str] | None = None) -> int:
             return _view(args)
         if args.command == "plot":
             return _plot(args)
+        if args.command == "sweep":
+            return _sweep(args)
     except TowflightError as exc:
         print(f"towflight: error: {exc}", file=sys.stderr)
         return 2

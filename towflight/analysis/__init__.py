@@ -1,0 +1,1 @@
+"""Analysis of results: metrics, comparisons, reports and parameter sweeps."""
