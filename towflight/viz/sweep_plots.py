@@ -104,9 +104,8 @@ def _against_parameters(
         x = numeric[parameter]
         other = parameters[1 - k] if len(parameters) == 2 else None
         colour = numeric[other][completed] if other else None
-        points = axis.scatter(
-            x[completed], values[completed], c=colour, cmap="viridis", s=28, zorder=3
-        )
+        style = {"c": colour, "cmap": "viridis"} if other else {"color": "#1f5fbf"}
+        points = axis.scatter(x[completed], values[completed], s=28, zorder=3, **style)
         if other is not None:
             figure.colorbar(points, ax=axis, label=other)
         axis.set_xlabel(parameter)

@@ -41,6 +41,8 @@ SWEEP_SUMMARY = "sweep.json"
 CASE_FILE = "case.json"
 #: rewrite the table at most this often while the sweep goes (it is complete at the end)
 TABLE_EVERY_S = 5.0
+#: how long to try reaching a --scheduler before giving up
+CONNECT_TIMEOUT_S = 15.0
 
 MISSING_DASK = (
     "towflight sweep needs dask and distributed: pip install 'towflight[sweep]' "
@@ -181,12 +183,15 @@ def run_sweep(
         else:
             todo.append(case)
     resumed = len(rows)
-    with _client(scheduler, workers) as client:
-        addresses = sorted(client.scheduler_info(n_workers=-1)["workers"])
-        if todo and not addresses:
-            raise TowflightError(f"--scheduler {scheduler}: the cluster has no workers")
-        futures = {client.submit(*_task(spec, out_dir, case), pure=False): case for case in todo}
-        rows += _collect(futures, spec, out_dir, rows, resumed, quiet)
+    addresses: list[str] = []
+    if todo:  # (a resumed sweep with every case done starts no cluster)
+        with _client(scheduler, workers) as client:
+            addresses = sorted(client.scheduler_info(n_workers=-1)["workers"])
+            if not addresses:
+                raise TowflightError(f"--scheduler {scheduler}: the cluster has no workers")
+            tasks = [_task(spec, out_dir, case) for case in todo]
+            futures = {client.submit(*t, pure=False): c for t, c in zip(tasks, todo, strict=True)}
+            rows += _collect(futures, spec, out_dir, rows, resumed, quiet)
     table.write_table(out_dir, rows, spec.parameters)
     outcome = SweepOutcome(rows, time.perf_counter() - started, addresses, resumed)
     _write_summary(spec, out_dir, outcome, scheduler)
@@ -259,7 +264,7 @@ def _client(scheduler: str | None, workers: int | None) -> Iterator[Any]:
         raise TowflightError(MISSING_DASK) from None
     if scheduler is not None:
         try:
-            client = Client(scheduler, timeout="15s")
+            client = Client(scheduler, timeout=f"{CONNECT_TIMEOUT_S}s")
         except (OSError, TimeoutError, ValueError) as exc:
             raise TowflightError(
                 f"--scheduler {scheduler}: cannot connect ({exc}); start one with "
