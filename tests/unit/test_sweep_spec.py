@@ -3,7 +3,10 @@ cluster, no simulation."""
 
 from __future__ import annotations
 
+import json
 import math
+import sys
+import types
 from pathlib import Path
 
 import numpy as np
@@ -11,9 +14,10 @@ import pytest
 
 from towflight import cli
 from towflight import scenario as scenario_io
+from towflight.analysis.sweep import execute
 from towflight.analysis.sweep.metrics_bridge import run_metrics
 from towflight.analysis.sweep.spec import load_sweep
-from towflight.errors import ScenarioError
+from towflight.errors import ScenarioError, TowflightError
 
 SCENARIOS = Path(__file__).resolve().parents[2] / "scenarios"
 
@@ -201,3 +205,50 @@ def test_run_metrics_straight_flight_has_no_orbit():
     metrics = run_metrics(data)
     assert math.isnan(metrics["aircraft_orbit_radius_m"]) and math.isnan(metrics["body_inside_m"])
     assert metrics["body_below_aircraft_m"] == pytest.approx(50.0)
+
+
+def steady_case(tmp_path: Path) -> tuple[list, Path]:
+    spec = load_sweep(
+        sweep_file(
+            tmp_path,
+            'kind = "steady"\n[parameters]\n"steady.turn_rate_rad_s" = [0.05]\n'
+            '"cable.length_m" = [400.0]\n',
+        )
+    )
+    _function, *arguments = execute._task(spec, tmp_path / "out", spec.cases[0])
+    return arguments, tmp_path / "out" / "case-0000"
+
+
+def test_steady_case_without_the_solver_is_an_unavailable_row(tmp_path, monkeypatch):
+    monkeypatch.setitem(sys.modules, "towflight.steady.turn", None)  # import fails
+    arguments, case_dir = steady_case(tmp_path)
+    row = execute.run_case(*arguments)
+    assert row["status"] == "unavailable" and "towflight.steady.turn" in row["message"]
+    assert row["steady.turn_rate_rad_s"] == 0.05 and row["worker"] == "in-process"
+    assert json.loads((case_dir / "row.json").read_text()) == row
+
+
+def test_steady_case_calls_the_solver_with_the_case(tmp_path, monkeypatch):
+    calls = []
+
+    def steady(scenario, turn_rate_rad_s=0.0, climb_rate_m_s=0.0, out_dir=None):
+        calls.append((scenario["cable"]["length_m"], turn_rate_rad_s, climb_rate_m_s, out_dir))
+        return {"tension_aircraft_end_N": 1234.5, "body_orbit_radius_m": 1900.0, "wall_time_s": 0.1}
+
+    module = types.ModuleType("towflight.steady.turn")
+    module.steady = steady
+    monkeypatch.setitem(sys.modules, "towflight.steady.turn", module)
+    monkeypatch.setitem(sys.modules, "towflight.steady", types.ModuleType("towflight.steady"))
+    sys.modules["towflight.steady"].turn = module
+    arguments, case_dir = steady_case(tmp_path)
+    row = execute.run_case(*arguments)
+    assert calls == [(400.0, 0.05, 0.0, case_dir)]
+    assert row["status"] == "completed", row["message"]
+    assert row["tension_aircraft_end_N"] == 1234.5 and row["body_orbit_radius_m"] == 1900.0
+    assert json.loads((case_dir / "steady.json").read_text())["tension_aircraft_end_N"] == 1234.5
+
+
+def test_missing_dask_is_a_clear_error(monkeypatch):
+    monkeypatch.setitem(sys.modules, "distributed", None)
+    with pytest.raises(TowflightError, match=r"towflight\[sweep\]"), execute._client(None, 1):
+        pass
