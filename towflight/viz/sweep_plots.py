@@ -18,7 +18,8 @@ import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
-from towflight.analysis.sweep.table import FIXED_COLUMNS, read_table
+from towflight.analysis.sweep.table import FIXED_COLUMNS, PARQUET_NAME, read_table
+from towflight.errors import TowflightError
 from towflight.viz.plots import _STYLE
 
 #: columns of the table that are bookkeeping, not metrics
@@ -27,23 +28,28 @@ NOT_METRICS = {"case", "index", *FIXED_COLUMNS, "final_window_s", "simulated_tim
 
 def write_sweep_figures(sweep_dir: Path, out_dir: Path | None = None) -> list[Path]:
     """Write the sweep's figures (PNG) into ``out_dir`` (default sweep_dir/figures)."""
-    import json
-
     sweep_dir = Path(sweep_dir)
+    if not (sweep_dir / PARQUET_NAME).is_file():
+        raise TowflightError(
+            f"{sweep_dir}: a sweep folder without its {PARQUET_NAME} yet (the table is written "
+            "every few seconds while the sweep runs); finish it with `towflight sweep SWEEP.toml "
+            f"--out {sweep_dir} --resume`"
+        )
     out_dir = Path(out_dir) if out_dir is not None else sweep_dir / "figures"
     out_dir.mkdir(parents=True, exist_ok=True)
-    summary = json.loads((sweep_dir / "sweep.json").read_text(encoding="utf-8"))
-    parameters = [p for p in summary["parameters"]]
     columns = read_table(sweep_dir)
+    names = list(columns)
+    # the parameters are the table's columns between "index" and "status" (table.py)
+    swept = names[names.index("index") + 1 : names.index("status")]
     completed = np.array([s == "completed" for s in columns["status"]], dtype=bool)
     failed = int(np.count_nonzero(~completed))
     numeric = {name: _numeric(columns[name]) for name in columns}
-    parameters = [p for p in parameters if numeric.get(p) is not None]
+    parameters = [p for p in swept if numeric.get(p) is not None]
     metrics = [
         name
         for name in columns
         if name not in NOT_METRICS
-        and name not in summary["parameters"]
+        and name not in swept
         and numeric[name] is not None
         and np.isfinite(numeric[name][completed]).any()
     ]

@@ -23,7 +23,6 @@ import os
 import shutil
 import sys
 import time
-import tomllib
 import traceback
 from collections.abc import Iterator
 from dataclasses import dataclass
@@ -307,7 +306,6 @@ def _prepare_folder(spec: SweepSpec, out_dir: Path, resume: bool) -> None:
     if out_dir.is_file():
         raise TowflightError(f"--out {out_dir}: is a file, where the sweep's folder goes")
     out_dir.mkdir(parents=True, exist_ok=True)
-    tomllib.loads(current)  # it reads back
     record.write_text(current, encoding="utf-8")
 
 
