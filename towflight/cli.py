@@ -360,6 +360,11 @@ def _sweep(args: argparse.Namespace) -> int:
     from towflight.analysis.sweep.execute import run_sweep
     from towflight.analysis.sweep.spec import load_sweep
 
+    if args.scheduler and args.workers:
+        raise TowflightError(
+            "--workers sizes the local cluster; with --scheduler the cluster's own workers run "
+            "the cases (leave out one of the two)"
+        )
     spec = load_sweep(args.sweep)
     outcome = run_sweep(spec, args.out, args.scheduler, args.workers, args.resume, args.quiet)
     where = args.scheduler or "a local cluster"

@@ -252,3 +252,10 @@ def test_missing_dask_is_a_clear_error(monkeypatch):
     monkeypatch.setitem(sys.modules, "distributed", None)
     with pytest.raises(TowflightError, match=r"towflight\[sweep\]"), execute._client(None, 1):
         pass
+
+
+def test_cli_workers_with_scheduler_is_refused(tmp_path, capsys):
+    path = sweep_file(tmp_path, '[parameters]\n"cable.length_m" = [400.0]\n')
+    argv = ["sweep", str(path), "--out", str(tmp_path / "o"), "--scheduler", "tcp://127.0.0.1:1"]
+    assert cli.main([*argv, "--workers", "2"]) == 2
+    assert "--workers" in capsys.readouterr().err
