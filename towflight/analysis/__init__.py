@@ -6,5 +6,7 @@
 - ``runs``: one scenario in one tow-point mode, and the untowed flight;
 - ``comparison``: ``compare``, the study of prescribed against coupled against replayed;
 - ``staggering``: the co-simulation's staggering error, by refining dt;
-- ``report``: the studies' CSV and markdown; ``figures``: their PNGs.
+- ``report``: the studies' CSV and markdown; ``figures``: their PNGs;
+- ``steady_tow``: a scenario's steady tow solved directly (``towflight steady``);
+- ``sweep``: parameter sweeps on Dask (``towflight sweep``).
 """
