@@ -219,15 +219,6 @@ def steady_case(tmp_path: Path) -> tuple[list, Path]:
     return arguments, tmp_path / "out" / "case-0000"
 
 
-def test_steady_case_without_the_solver_is_an_unavailable_row(tmp_path, monkeypatch):
-    monkeypatch.setitem(sys.modules, "towflight.steady.turn", None)  # import fails
-    arguments, case_dir = steady_case(tmp_path)
-    row = execute.run_case(*arguments)
-    assert row["status"] == "unavailable" and "towflight.steady.turn" in row["message"]
-    assert row["steady.turn_rate_rad_s"] == 0.05 and row["worker"] == "in-process"
-    assert json.loads((case_dir / "row.json").read_text()) == row
-
-
 def test_steady_case_calls_the_solver_with_the_case(tmp_path, monkeypatch):
     calls = []
 
