@@ -19,17 +19,15 @@ from towflight.errors import ModelError, ScenarioError
 from towflight.numerics.broyden import SolverOptions
 from towflight.numerics.generalized_alpha import TimeLevels
 from towflight.results import load_timeseries
-from towflight.schedule import Schedule
 from towflight.simulation import Simulation
 from towflight.towpoint.base import TowPoint
 from towflight.towpoint.prescribed import PrescribedPath
 from towflight.towpoint.replay import ReplayPath
-from towflight.towpoint.winched import WinchedTowPoint
 from towflight.winch.base import Winch
 from towflight.winch.constant_tension import ConstantTensionWinch, TensionLoop
 from towflight.winch.drum import DrumParameters
 from towflight.winch.motor import MotorWinch
-from towflight.winch.schedule import PayoutSchedule
+from towflight.winch.schedule import PayoutSchedule, ScheduleWinch
 
 
 def environment(sc: dict[str, Any]) -> Environment:
@@ -85,15 +83,16 @@ PRESCRIBED_KEYS = {
     "speed": "speed_m_s",
     "turn_rate": "turn_rate_rad_s",
     "climb_rate": "climb_rate_m_s",
-    "payout_speed": "payout_speed_m_s",
 }
 
 
-def winch(sc: dict[str, Any]) -> Winch | None:
-    """The [winch] model, or None for the schedule (the tow point's schedule is u_c)."""
+def winch(sc: dict[str, Any]) -> Winch:
+    """The [winch] model, the loop's actor beside the tow point: ``tow.payout_speed_m_s`` is
+    u_c (schedule) or the drum's command (motor); constant_tension has no command."""
     w = sc["winch"]
+    payout = PayoutSchedule(scenario_io.schedule(sc["tow"]["payout_speed_m_s"]))
     if w["model"] == "schedule":
-        return None
+        return ScheduleWinch(payout)
     drum = DrumParameters(
         inertia=w["inertia_kg_m2"],
         radius=w["radius_m"],
@@ -103,9 +102,10 @@ def winch(sc: dict[str, Any]) -> Winch | None:
         max_tension=w["max_tension_N"],
         speed_loop_frequency=w["speed_loop_frequency_rad_s"],
         speed_loop_damping=w["speed_loop_damping"],
+        max_jerk=w["max_jerk_m_s3"],
     )
     if w["model"] == "motor":
-        return MotorWinch(drum)
+        return MotorWinch(payout, drum)
     loop = TensionLoop(
         tension_setpoint=w["tension_setpoint_N"],
         max_speed=w["max_speed_m_s"],
@@ -117,13 +117,7 @@ def winch(sc: dict[str, Any]) -> Winch | None:
 
 
 def tow_point(sc: dict[str, Any]) -> TowPoint:
-    """The tow point driver, with the [winch] model beside it unless that is the schedule."""
-    driver = tow_point_driver(sc)
-    model = winch(sc)
-    return driver if model is None else WinchedTowPoint(driver, model)
-
-
-def tow_point_driver(sc: dict[str, Any]) -> TowPoint:
+    """The tow point driver (the aircraft end's motion; the winch is ``winch``)."""
     tow = sc["tow"]
     if tow["mode"] == "prescribed":
         try:
@@ -133,9 +127,8 @@ def tow_point_driver(sc: dict[str, Any]) -> TowPoint:
         except ModelError as exc:
             key = PRESCRIBED_KEYS.get(exc.parameter, exc.parameter)
             raise ScenarioError(f"[tow] {key} {exc.problem}") from None
-    payout = scenario_io.schedule(tow["payout_speed_m_s"])
     if tow["mode"] == "replay":
-        replay = replay_path(tow["replay_file"], payout)
+        replay = replay_path(tow["replay_file"])
         first, last = float(replay.time[0]), float(replay.time[-1])
         if not (first <= 1e-9 and sc["duration_s"] <= last + 1e-9):
             raise ScenarioError(
@@ -162,7 +155,6 @@ def tow_point_driver(sc: dict[str, Any]) -> TowPoint:
             speed_m_s=scenario_io.schedule(tow["speed_m_s"]),
             turn_rate_rad_s=scenario_io.schedule(tow["turn_rate_rad_s"]),
             climb_rate_m_s=scenario_io.schedule(tow["climb_rate_m_s"]),
-            payout_speed_m_s=payout,
             dt=tow["jsbsim_dt_s"],
             wind_m_s=sc["environment"]["wind_m_s"],
             tow_point=tow["tow_point"],
@@ -208,7 +200,7 @@ def check_speed_limits(sc: dict[str, Any]) -> None:
             )
 
 
-def replay_path(path: str, payout: Schedule) -> ReplayPath:
+def replay_path(path: str) -> ReplayPath:
     """The tow point of a recorded run (its timeseries.csv)."""
     try:
         columns = load_timeseries(path)
@@ -221,7 +213,7 @@ def replay_path(path: str, payout: Schedule) -> ReplayPath:
     position = np.column_stack([columns[f"aircraft_{c}_m"] for c in "xyz"])
     velocity = np.column_stack([columns[f"aircraft_v{c}_m_s"] for c in "xyz"])
     try:
-        path_model = ReplayPath(columns["time_s"], position, velocity, payout)
+        path_model = ReplayPath(columns["time_s"], position, velocity)
     except ModelError as exc:
         raise ScenarioError(
             f"[tow] replay_file {path!r}: the recorded {exc.parameter} {exc.problem}"
@@ -263,6 +255,7 @@ def simulation(sc: dict[str, Any]) -> Simulation:
         arc_length=graded_arc_lengths(c["length_m"], c["nodes"], c["grading_ratio"]),
         body=body(sc, env),
         tow_point=tow_point(sc),
+        winch=winch(sc),
         env=env,
         dt=sc["dt_s"],
         duration=sc["duration_s"],

@@ -4,8 +4,9 @@ A results folder's ``checkpoint/`` holds ``tow_forces.f64`` (the force on the to
 every step, three float64 each, appended) and ``state.npz`` (replaced atomically after the
 flush it belongs to): the loop's state (``simulation.LoopState``: unknowns, the predictor's
 history, the mesh, the solver's scales, the statistics), the solver's kept LU and staleness
-(``QuasiNewtonSolver.save_state``), the cable's and body's history (strain and carried rates)
-and where the results files stood (levels, bytes of
+(``QuasiNewtonSolver.save_state``), the cable's and body's history (strain and carried rates),
+the winch's state (``Winch.save_state``: drum speed, reference, integrals; JSON, whose floats
+round-trip exactly) and where the results files stood (levels, bytes of
 timeseries.csv). A resumed run re-flies the tow point from t = 0 with the recorded forces
 (every driver is deterministic), restores the rest, truncates the files to the checkpoint and
 continues: it ends with the same files, byte for byte, as a run never interrupted.
@@ -31,7 +32,7 @@ from towflight.simulation import FallbackCounts, LoopState
 
 FORCES = "tow_forces.f64"
 STATE = "state.npz"
-FORMAT = 2
+FORMAT = 3  # 3: the winch's state
 
 
 class Checkpointer:
@@ -74,6 +75,7 @@ class Checkpointer:
                 [state.tension_scale, state.speed, state.solver_dt], dtype=float
             ),  # exact: float64 round trip
             "fallbacks": np.array(json.dumps(vars(state.fallbacks))),
+            "winch": np.array(json.dumps(state.winch)),
             "counts": np.array(
                 [state.step, state.iterations_sum, state.iterations_max, state.jacobians],
                 dtype=np.int64,
@@ -145,6 +147,7 @@ def load(out: Path) -> tuple[LoopState, np.ndarray, dict[str, np.ndarray], dict[
         iterations_max=iterations_max,
         jacobians=jacobians,
         fallbacks=FallbackCounts(**json.loads(str(arrays["fallbacks"]))),
+        winch=json.loads(str(arrays["winch"])),
     )
     solver_state = {k[len("solver_") :]: v for k, v in arrays.items() if k.startswith("solver_")}
     raw = np.fromfile(folder / FORCES, dtype="<f8") if (folder / FORCES).is_file() else []

@@ -236,6 +236,14 @@ SECTIONS: dict[str, dict[str, Field]] = {
         "max_acceleration_m_s2": Field(
             "number", DRUM.max_acceleration, "largest |du_c/dt| commanded, m/s^2", positive
         ),
+        "max_jerk_m_s3": Field(
+            "number",
+            DRUM.max_jerk,
+            "motor and constant_tension: largest |d^2u_c/dt^2| of the drum's speed reference, "
+            "m/s^3 (rounds a ramp's corners over max_acceleration_m_s2 / max_jerk_m_s3 s); "
+            "0: no limit",
+            non_negative,
+        ),
         "max_tension_N": Field(
             "number",
             DRUM.max_tension,

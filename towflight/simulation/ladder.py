@@ -4,8 +4,9 @@ A step that the (globalised) Broyden solve cannot solve climbs a ladder of fallb
 step restarted from its start with a fresh Jacobian and Newton with a line search, then the
 step subdivided into substeps (dt/2, dt/4, ... dt/2^max_halvings, halving where a substep
 fails and growing again after two that pass), the tow point, its schedules and the body
-evaluated at the sub-times; output levels stay every dt. Only then does the step fail, and
-the message blames the cable only from a converged state (``diagnosis``).
+evaluated at the sub-times (the winch too: ``winch.base.winch_within_step``); output
+levels stay every dt. Only then does the step fail, and the message blames the cable only
+from a converged state (``diagnosis``).
 
 ``StepLadder`` is the part of the run (``loop.Run``) that solves one step: it owns the
 per-step solver (rebuilt after a remesh, invalidated when the step size changes), the mesh's
@@ -33,6 +34,7 @@ from towflight.simulation.diagnosis import (
 )
 from towflight.simulation.step_system import StepSystem
 from towflight.towpoint.base import TowPointState, state_within_step
+from towflight.winch.base import WinchState, winch_within_step
 
 if TYPE_CHECKING:
     from towflight.simulation.loop import Simulation
@@ -155,18 +157,20 @@ class StepLadder:
         x_old: np.ndarray,
         tow_start: TowPointState,
         tow_new: TowPointState,
+        winch_new: WinchState,
         dt: float,
         history: tuple[np.ndarray, float] | None,
         method: str | None,
     ) -> tuple[np.ndarray, SolveStats]:
         """Solve one (sub)step from x_old (the tow point at ``tow_start``) to
-        ``tow_new.time``; returns (x_new, its stats).
+        ``tow_new.time`` (the winch at ``winch_new``: u_c and the length paid out); returns
+        (x_new, its stats).
 
         ``history`` = (the level before x_old, its step) gives the linear predictor; None
         starts from x_old. Adapts the mesh first. Raises what a rung may fail with, or
         CableStateError if the converged state is slack or vertical.
         """
-        new_length = self.initial_length + tow_new.paid_out
+        new_length = self.initial_length + winch_new.paid_out
         x_old, remeshed = self._adapt_mesh(x_old, new_length, tow_new.time)
         if remeshed:
             self._new_solver()
@@ -180,7 +184,7 @@ class StepLadder:
         system = self.system
         prepare_node_density(system, x_old, tow_start.position, dt)  # layered atmosphere
         residual = system.step_equations(
-            x_old, tow_new.velocity, tow_new.payout_speed, dt, new_length
+            x_old, tow_new.velocity, winch_new.payout_speed, dt, new_length
         )
         # non-finite values are detected and reported by the solver itself
         with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
@@ -206,6 +210,7 @@ class StepLadder:
         x_old: np.ndarray,
         tow_start: TowPointState,
         tow_new: TowPointState,
+        winch_new: WinchState,
         dt: float,
         history: tuple[np.ndarray, float] | None,
     ) -> tuple[np.ndarray, int, int]:
@@ -222,7 +227,7 @@ class StepLadder:
         iterations = 0
         for k, (method, hist) in enumerate(rungs):
             try:
-                x_new, stats = self._solve(x_old, tow_start, tow_new, dt, hist, method)
+                x_new, stats = self._solve(x_old, tow_start, tow_new, winch_new, dt, hist, method)
                 rung = 2 if k > 0 else int(stats.backtracks > 0 or stats.rejected > 0)
                 return x_new, iterations + stats.iterations, rung
             except RUNG_FAILURES as exc:
@@ -244,7 +249,12 @@ class StepLadder:
         return ConvergedState(time, y[0].copy(), y[2].copy(), self.system.arc_length.copy())
 
     def _subdivide(
-        self, n: int, tow_old: TowPointState, tow_new: TowPointState, failed: StepUnsolvedError
+        self,
+        n: int,
+        tow_old: TowPointState,
+        tow_new: TowPointState,
+        winch: tuple[WinchState, WinchState],
+        failed: StepUnsolvedError,
     ) -> tuple[np.ndarray, int, int, float]:
         """Solve the step by substeps; returns (x_new, iterations, substeps, smallest dt).
 
@@ -266,9 +276,12 @@ class StepLadder:
             t_start = tow_old.time + sim.dt * position / units
             t_end = tow_new.time if end == units else tow_old.time + sim.dt * end / units
             tow_sub = state_within_step(sim.tow_point, tow_old, tow_new, t_end)
+            winch_sub = winch_within_step(sim.winch, *winch, t_end)
             saved = self._save_mesh()
             try:
-                x_new, its, _ = self._solve_with_restart(x, tow_start, tow_sub, h, history)
+                x_new, its, _ = self._solve_with_restart(
+                    x, tow_start, tow_sub, winch_sub, h, history
+                )
             except StepUnsolvedError as exc:
                 iterations += exc.iterations
                 self._restore_mesh(saved)
@@ -302,15 +315,17 @@ class StepLadder:
         tow_old: TowPointState,
         tow_new: TowPointState,
         history: tuple[np.ndarray, float] | None,
+        winch: tuple[WinchState, WinchState],
     ) -> tuple[np.ndarray, int, bool]:
-        """Step n from ``self.x`` (the tow point at ``tow_old``) to ``tow_new``, climbing the
+        """Step n from ``self.x`` (the tow point at ``tow_old``, the winch at ``winch[0]``) to
+        ``tow_new`` (the winch at ``winch[1]``), climbing the
         ladder as far as needed and counting the fallbacks; returns (x_new, iterations,
         whether a fallback was needed). Raises SolverError when every rung fails."""
         sim = self.sim
         fallbacks = self.fallbacks
         try:
             x_new, iterations, rung = self._solve_with_restart(
-                self.x, tow_old, tow_new, sim.dt, history
+                self.x, tow_old, tow_new, winch[1], sim.dt, history
             )
             fallbacks.backtracked_steps += rung == 1
             fallbacks.newton_restarts += rung == 2
@@ -327,7 +342,9 @@ class StepLadder:
                         self.tension_scale,
                     )
                 ) from failed
-            x_new, iterations, substeps, smallest = self._subdivide(n, tow_old, tow_new, failed)
+            x_new, iterations, substeps, smallest = self._subdivide(
+                n, tow_old, tow_new, winch, failed
+            )
             fallbacks.subdivided_steps += 1
             fallbacks.substeps += substeps
             fallbacks.smallest_substep = min(fallbacks.smallest_substep or smallest, smallest)

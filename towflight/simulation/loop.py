@@ -1,11 +1,12 @@
-"""The time loop: tow point, then one nonlinear solve of cable and body per step.
+"""The time loop: tow point and winch, then one nonlinear solve of cable and body per step.
 
 The simulation knows its parts through small interfaces: a ``TowedBody`` (body/base.py), a
-``TowPoint`` (towpoint/base.py) and the ``StepSystem`` of the cable's box scheme. It starts at
-the discrete equilibrium, advances the tow point with the cable force of the last step
-(staggered co-simulation: exact for a prescribed path), solves the step, checks the cable is
-still in the model's domain and hands a ``StepRecord`` to every observer. A failure part-way
-keeps the records computed so far and says why.
+``TowPoint`` (towpoint/base.py), a ``Winch`` (winch/base.py) and the ``StepSystem`` of the
+cable's box scheme. It starts at the discrete equilibrium, advances the tow point with the
+cable force of the last step and the winch with its magnitude, the tension at the aircraft end
+(staggered co-simulation: exact for a prescribed path and a payout schedule), solves the
+step, checks the cable is still in the model's domain and hands a ``StepRecord`` to every
+observer. A failure part-way keeps the records computed so far and says why.
 
 A step that the plain solve cannot solve climbs the fallback ladder of ``ladder.py``; a
 failure's message comes from ``diagnosis.py``.
@@ -42,6 +43,8 @@ from towflight.simulation.step_system import StepSystem
 from towflight.steady.straight import straight_equilibrium
 from towflight.steady.turn import turning_start
 from towflight.towpoint.base import TowPoint, TowPointState
+from towflight.winch.base import Winch, WinchState
+from towflight.winch.schedule import ScheduleWinch
 
 #: the cable's length (``CableProperties.length``) and the mesh's end may differ by this
 #: fraction of the length at most (rounding); the mesh's end is the length the run uses
@@ -64,6 +67,8 @@ class Simulation:
         solver: per-step nonlinear solver settings.
         mesh: where nodes go when the cable is paid out or reeled in; by default the
             geometric mesh of the first two elements of ``arc_length``.
+        winch: what sets the payout speed u_c and the length paid out (winch/); by default
+            a winch holding the cable.
     """
 
     cable: CableProperties
@@ -77,6 +82,7 @@ class Simulation:
     mesh: GradedMesh | None = None
     levels: TimeLevels = field(default_factory=TimeLevels.centred)
     output_every: int = 1
+    winch: Winch = field(default_factory=ScheduleWinch)
 
     def __post_init__(self) -> None:
         check_initial_length(self.cable, self.arc_length)
@@ -142,7 +148,8 @@ class LoopState:
     (the predictor's history; None right after a remesh); arc_length: the mesh; history,
     body_rates: the cable's and the body's history at the current level (strain and carried
     rates; None at the start); solver_dt: the step the solver's LU was built for;
-    tension_scale, speed: the solver's scales; iterations_*, fallbacks: running statistics.
+    tension_scale, speed: the solver's scales; iterations_*, fallbacks: running statistics;
+    winch: the winch's own state (``Winch.save_state``).
     """
 
     step: int
@@ -158,6 +165,7 @@ class LoopState:
     iterations_max: int
     jacobians: int
     fallbacks: FallbackCounts
+    winch: dict = field(default_factory=dict)
 
 
 class Run(StepLadder):
@@ -207,13 +215,16 @@ class Run(StepLadder):
         self.x: np.ndarray | None = None
         self.x_previous: np.ndarray | None = None
         self.tow: TowPointState | None = None
+        self.winch: WinchState | None = None  # the winch at the last level
         self.tension_scale = 1.0
         self.speed = 1.0
         self._solver_dt = sim.dt  # the step size the solver's LU was built for
         #: set (to the signal's name) to stop after the step in progress
         self.stop_requested: str | None = None
 
-    def _record(self, x: np.ndarray, tow: TowPointState, iterations: int) -> StepRecord:
+    def _record(
+        self, x: np.ndarray, tow: TowPointState, winch: WinchState, iterations: int
+    ) -> StepRecord:
         system = self.system
         body_state, y = system.split(x)
         positions = system.node_positions(x, tow.position)
@@ -230,10 +241,10 @@ class Run(StepLadder):
             body_position=np.asarray(system.body.position(body_state, positions[0]), float),
             aircraft_position=np.asarray(tow.position, float),
             aircraft_velocity=np.asarray(tow.velocity, float),
-            payout_speed=float(tow.payout_speed),
+            payout_speed=float(winch.payout_speed),
             iterations=iterations,
             body_outputs=dict(system.body.outputs(body_state)),
-            aircraft_outputs=dict(tow.outputs),
+            aircraft_outputs={**tow.outputs, **winch.outputs()},
         )
         self.last = record
         if self.records is not None:
@@ -258,7 +269,9 @@ class Run(StepLadder):
         system, tow_point = self.system, self.sim.tow_point
         velocity = np.asarray(tow_point.initial_velocity(), float)
         x = straight_equilibrium(system, velocity)
-        tow = tow_point.start(system.tension_on_aircraft(x))
+        tension_on_aircraft = system.tension_on_aircraft(x)
+        tow = tow_point.start(tension_on_aircraft)
+        self.winch = self.sim.winch.start(float(np.linalg.norm(tension_on_aircraft)))
         if not np.allclose(tow.velocity, velocity, rtol=1e-12, atol=1e-12):
             # a flown aircraft trims to a slightly different velocity: re-balance the cable
             x = straight_equilibrium(system, np.asarray(tow.velocity, float))
@@ -278,9 +291,13 @@ class Run(StepLadder):
         force = np.asarray(self.system.tension_on_aircraft(self.x), float).copy()
         self.tow_forces.append(force)  # a resumed run re-flies the tow point with these
         tow_new = sim.tow_point.advance(t_new, force)
+        winch_old = self.winch
+        self.winch = sim.winch.advance(t_new, float(np.linalg.norm(force)), sim.dt)
         history = None if self.x_previous is None else (self.x_previous, sim.dt)
         system_before = self.system
-        x_new, iterations, fell_back = self._ladder_step(n, tow_old, tow_new, history)
+        x_new, iterations, fell_back = self._ladder_step(
+            n, tow_old, tow_new, history, (winch_old, self.winch)
+        )
         # the predictor's history only on an unchanged mesh
         self.x_previous = self.x if self.system is system_before else None
         self.x, self.tow = x_new, tow_new
@@ -291,7 +308,7 @@ class Run(StepLadder):
             self.fallbacks.wall_time += wallclock.perf_counter() - started
         steps = int(round(sim.duration / sim.dt))
         if n % max(int(sim.output_every), 1) == 0 or n == steps:
-            self._record(x_new, tow_new, iterations)
+            self._record(x_new, tow_new, self.winch, iterations)
             if self.on_output is not None:
                 self.on_output(self, self.loop_state())
 
@@ -313,11 +330,13 @@ class Run(StepLadder):
             iterations_max=self.iterations_max,
             jacobians=self.jacobians,
             fallbacks=FallbackCounts(**vars(self.fallbacks)),
+            winch=self.sim.winch.save_state(),
         )
 
     def _resume_from(self, state: LoopState, tow_forces: np.ndarray, solver_state: dict) -> None:
         """Put the run back where ``state`` was taken. The tow point is re-flown from t = 0
-        with the recorded force of every step (exact: the drivers are deterministic)."""
+        with the recorded force of every step (exact: the drivers are deterministic); the
+        winch is put back from its saved state."""
         sim = self.sim
         _, tow = self._start()  # the same start, so the tow point starts the same way
         if tow_forces.shape != (state.step, 3):
@@ -327,6 +346,7 @@ class Run(StepLadder):
         for n in range(1, state.step + 1):
             tow = sim.tow_point.advance(round(n * sim.dt, 10), tow_forces[n - 1])
         self.tow = tow
+        self.winch = sim.winch.restore_state(state.winch)
         self.system = StepSystem(
             sim.cable,
             state.arc_length.copy(),
@@ -358,7 +378,7 @@ class Run(StepLadder):
             steps = int(round(sim.duration / sim.dt))
             if resume is None:
                 self.x, self.tow = self._start()
-                self._record(self.x, self.tow, 0)
+                self._record(self.x, self.tow, self.winch, 0)
                 self.tension_scale = float(np.max(self.system.split(self.x)[1][0]))
                 self.speed = max(float(np.linalg.norm(self.tow.velocity)), 1.0)
                 self._new_solver()

@@ -2,8 +2,9 @@
 
 A tow point is advanced once per cable step. It receives the force the cable exerts on it
 (T t at s = L: the cable pulls the aircraft towards the body) and returns where the tow point
-is, how fast it moves and how fast the winch pays out. A prescribed path ignores the force; a
-JSBSim aircraft flies with it.
+is and how fast it moves (the winch, which sets how fast the cable is paid out, is the loop's
+own actor beside it: towflight/winch/). A prescribed path ignores the force; a JSBSim
+aircraft flies with it.
 
 All vectors are in the paper's fixed frame (origin at the aircraft at t = 0, x along the
 initial heading, y right, z down), SI units.
@@ -23,16 +24,12 @@ class TowPointState:
         time: s.
         position: tow point position, m, shape (3,).
         velocity: tow point velocity relative to the ground, m/s, shape (3,).
-        payout_speed: winch speed u_c, m/s; positive pays cable out.
-        paid_out: cable paid out since t = 0, the integral of u_c, m (negative when reeled in).
         outputs: extra per-step outputs for timeseries.csv (e.g. ``aircraft_roll_rad``).
     """
 
     time: float
     position: np.ndarray
     velocity: np.ndarray
-    payout_speed: float
-    paid_out: float = 0.0
     outputs: dict[str, float] = field(default_factory=dict)
 
 
@@ -73,7 +70,5 @@ def state_within_step(
         time=time,
         position=(1.0 - w) * start.position + w * end.position,
         velocity=(1.0 - w) * start.velocity + w * end.velocity,
-        payout_speed=(1.0 - w) * start.payout_speed + w * end.payout_speed,
-        paid_out=(1.0 - w) * start.paid_out + w * end.paid_out,
         outputs=end.outputs,
     )

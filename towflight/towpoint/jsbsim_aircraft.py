@@ -57,7 +57,6 @@ from towflight.towpoint.autopilot import (
     Saturation,
 )
 from towflight.towpoint.base import TowPointState
-from towflight.winch.schedule import PayoutSchedule
 
 TOW_FORCE_NAME = "tow"
 _TOW = f"external_reactions/{TOW_FORCE_NAME}"
@@ -220,8 +219,6 @@ class JSBSimTowPoint:
         altitude_m: start altitude above sea level.
         speed_m_s, turn_rate_rad_s, climb_rate_m_s: the autopilot's schedules (true airspeed;
             positive turn rate turns right, towards +y; positive climb rate climbs).
-        payout_speed_m_s: the winch speed schedule (``winch.schedule.PayoutSchedule``), passed
-            through into ``TowPointState``.
         dt: JSBSim's time step, s.
         latitude_deg, longitude_deg: the start point (geodetic latitude).
         gains: autopilot gains; default: ``GAINS_FOR_AIRCRAFT`` or ``AutopilotGains()``.
@@ -241,7 +238,6 @@ class JSBSimTowPoint:
         speed_m_s: Schedule | None = None,
         turn_rate_rad_s: Schedule | None = None,
         climb_rate_m_s: Schedule | None = None,
-        payout_speed_m_s: Schedule | None = None,
         dt: float = 1.0 / 120.0,
         latitude_deg: float = 0.0,
         longitude_deg: float = 0.0,
@@ -254,7 +250,6 @@ class JSBSimTowPoint:
         self.speed_m_s = speed_m_s or Schedule.constant(150.0)
         self.turn_rate_rad_s = turn_rate_rad_s or Schedule.constant(0.0)
         self.climb_rate_m_s = climb_rate_m_s or Schedule.constant(0.0)
-        self.winch = PayoutSchedule(payout_speed_m_s or Schedule.constant(0.0))
         self.dt = float(dt)
         self.latitude_deg = float(latitude_deg)
         self.longitude_deg = float(longitude_deg)
@@ -602,7 +597,5 @@ class JSBSimTowPoint:
             time=float(time),
             position=position,
             velocity=velocity,
-            payout_speed=self.winch.payout_speed(time),
-            paid_out=self.winch.paid_out(time),
             outputs=outputs,
         )

@@ -20,7 +20,6 @@ import numpy as np
 from towflight.errors import ModelError
 from towflight.schedule import Schedule
 from towflight.towpoint.base import TowPointState
-from towflight.winch.schedule import PayoutSchedule
 
 _GAUSS_NODES, _GAUSS_WEIGHTS = np.polynomial.legendre.leggauss(5)
 
@@ -44,18 +43,18 @@ def _check_times(schedules: tuple[Schedule, ...]) -> list[float]:
 
 
 class PrescribedPath:
-    """A tow point flying given speed, turn-rate, climb-rate and payout schedules."""
+    """A tow point flying given speed, turn-rate and climb-rate schedules."""
 
     def __init__(
         self,
         speed: Schedule,
         turn_rate: Schedule,
         climb_rate: Schedule,
-        payout_speed: Schedule,
         start_position: np.ndarray | None = None,
     ) -> None:
         """A path flying the schedules (speed: the flight-path speed, m/s; turn rate, rad/s,
-        positive right; climb rate, m/s, positive up; winch speed, m/s).
+        positive right; climb rate, m/s, positive up). The winch is the loop's own actor
+        (towflight/winch/).
 
         Raises:
             ModelError: a speed that is not positive, or a climb rate not below the speed, at
@@ -66,7 +65,6 @@ class PrescribedPath:
         self.speed = speed
         self.turn_rate = turn_rate
         self.climb_rate = climb_rate
-        self.winch = PayoutSchedule(payout_speed)
         self._breaks = sorted(
             set(speed.breakpoints + turn_rate.breakpoints + climb_rate.breakpoints)
         )
@@ -119,8 +117,6 @@ class PrescribedPath:
             time=time,
             position=position,
             velocity=self.velocity(time),
-            payout_speed=self.winch.payout_speed(time),
-            paid_out=self.winch.paid_out(time),
         )
 
     def state_at(self, time: float) -> TowPointState:

@@ -4,7 +4,7 @@ Typically the ``timeseries.csv`` of a coupled (JSBSim) run: replaying its flown 
 prescribed mode separates the effect of a smooth, flown path from that of the force feedback
 (the cable pulling on the aircraft). Position and velocity are interpolated linearly in time
 between the recorded levels (exact at them, so a replay on the recording's own time grid
-sees exactly the recorded boundary values); the winch follows its own schedule.
+sees exactly the recorded boundary values); the winch is the loop's own actor.
 """
 
 from __future__ import annotations
@@ -12,9 +12,7 @@ from __future__ import annotations
 import numpy as np
 
 from towflight.errors import ModelError
-from towflight.schedule import Schedule
 from towflight.towpoint.base import TowPointState
-from towflight.winch.schedule import PayoutSchedule
 
 
 class ReplayPath:
@@ -24,12 +22,9 @@ class ReplayPath:
         time: recorded times, s, increasing, shape (K,).
         position: recorded tow-point positions, m, shape (K, 3).
         velocity: recorded tow-point velocities, m/s, shape (K, 3).
-        payout_speed: the winch speed schedule (``winch.schedule.PayoutSchedule``).
     """
 
-    def __init__(
-        self, time: np.ndarray, position: np.ndarray, velocity: np.ndarray, payout_speed: Schedule
-    ) -> None:
+    def __init__(self, time: np.ndarray, position: np.ndarray, velocity: np.ndarray) -> None:
         self.time = np.asarray(time, dtype=float)
         self.position = np.asarray(position, dtype=float)
         self.velocity = np.asarray(velocity, dtype=float)
@@ -39,7 +34,6 @@ class ReplayPath:
             raise ModelError("ReplayPath", "position", "and velocity must be (times, 3) arrays")
         if not (np.all(np.isfinite(self.position)) and np.all(np.isfinite(self.velocity))):
             raise ModelError("ReplayPath", "position", "or velocity has missing (NaN) values")
-        self.winch = PayoutSchedule(payout_speed)
 
     def _at(self, values: np.ndarray, time: float) -> np.ndarray:
         if not self.time[0] - 1e-9 <= time <= self.time[-1] + 1e-9:
@@ -59,8 +53,6 @@ class ReplayPath:
             time=time,
             position=self._at(self.position, time),
             velocity=self._at(self.velocity, time),
-            payout_speed=self.winch.payout_speed(time),
-            paid_out=self.winch.paid_out(time),
         )
 
     # --- TowPoint protocol --------------------------------------------------------------

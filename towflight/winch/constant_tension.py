@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Any
 
 from towflight.winch.base import WinchState
 from towflight.winch.drum import Drum, DrumParameters
@@ -70,7 +71,7 @@ class TensionLoop:
 
 
 class ConstantTensionWinch:
-    """A drum commanded by a tension loop (the ``Winch`` interface; the command is unused)."""
+    """A drum commanded by a tension loop (the ``Winch`` interface)."""
 
     def __init__(self, loop: TensionLoop | None = None, params: DrumParameters | None = None):
         self.loop = loop or TensionLoop()
@@ -78,10 +79,11 @@ class ConstantTensionWinch:
         self.drum = Drum(self.params)
         self.integral = 0.0  # of the tension error, N s
         self.speed_limited = False
+        self.current = self.start(0.0)
 
     def _state(self, time: float, tension: float) -> WinchState:
         drum, last = self.drum, self.drum.last
-        return WinchState(
+        self.current = WinchState(
             time=time,
             payout_speed=drum.speed,
             paid_out=drum.paid_out,
@@ -92,12 +94,14 @@ class ConstantTensionWinch:
             torque_limited=last.torque_limited,
             speed_limited=self.speed_limited,
         )
+        return self.current
 
-    def start(self, command: float, tension: float) -> WinchState:
+    def start(self, tension: float) -> WinchState:
         """At t = 0 the drum is at rest and holds the tension."""
         self.drum = Drum(self.params)
         self.drum.last.torque = self.drum.hold(tension)
         self.integral = 0.0
+        self.speed_limited = False
         return self._state(0.0, tension)
 
     def speed_command(self, tension: float, dt: float) -> float:
@@ -111,6 +115,21 @@ class ConstantTensionWinch:
             return trial
         return math.copysign(loop.max_speed, trial)
 
-    def advance(self, time: float, command: float, tension: float, dt: float) -> WinchState:
+    def advance(self, time: float, tension: float, dt: float) -> WinchState:
         self.drum.advance(self.speed_command(tension, dt), tension, dt)
         return self._state(time, tension)
+
+    def save_state(self) -> dict[str, Any]:
+        return {
+            "drum": self.drum.save_state(),
+            "integral": self.integral,
+            "speed_limited": self.speed_limited,
+            "state": self.current.saved(),
+        }
+
+    def restore_state(self, saved: dict[str, Any]) -> WinchState:
+        self.drum.restore_state(saved["drum"])
+        self.integral = float(saved["integral"])
+        self.speed_limited = bool(saved["speed_limited"])
+        self.current = WinchState.from_saved(saved["state"])
+        return self.current

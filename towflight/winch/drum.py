@@ -24,6 +24,16 @@ a_max; and above the clutch capacity T_max r the clutch slips and the cable drag
 out until the tension falls back to T_max. The integral is frozen while anything saturates
 (anti-windup). The drum is integrated in substeps of at most 0.05 / omega_n with the
 tension held (explicit Euler, exact for a constant acceleration).
+
+With a jerk limit j_max (``max_jerk``) the reference's acceleration a_ref also changes at no
+more than j_max, and it is aimed at the rate that can still be braked to zero within the
+remaining speed error e_c = u_cmd - u_ref at that jerk:
+
+    a_target = clip(sign(e_c) sqrt(2 j_max |e_c|), -a_max, a_max),  also within e_c / h,
+    da_ref/dt = clip((a_target - a_ref) / h, -j_max, j_max),
+
+so a step or a ramp's corner is rounded over a_max / j_max seconds instead of switching the
+acceleration at once (a ramp of rate a is then followed with a lag of a^2 / (2 j_max) in speed).
 """
 
 from __future__ import annotations
@@ -45,6 +55,8 @@ class DrumParameters:
         max_tension: T_max, the tension at which the slip clutch (brake) slips, N.
         speed_loop_frequency: omega_n, the speed loop's natural frequency, rad/s.
         speed_loop_damping: zeta, the speed loop's damping ratio.
+        max_jerk: j_max, the largest |d^2u_ref/dt^2| of the reference, m/s^3; 0: no limit
+            (the reference's acceleration switches at once).
     """
 
     inertia: float = 1.0
@@ -55,6 +67,7 @@ class DrumParameters:
     max_tension: float = 3000.0
     speed_loop_frequency: float = 10.0
     speed_loop_damping: float = 0.7
+    max_jerk: float = 0.0
 
     def __post_init__(self) -> None:
         positive = (
@@ -70,8 +83,10 @@ class DrumParameters:
             value = getattr(self, name)
             if not (math.isfinite(value) and value > 0.0):
                 raise ValueError(f"{name} must be a positive number, not {value}")
-        if not (math.isfinite(self.friction) and self.friction >= 0.0):
-            raise ValueError(f"friction must be >= 0, not {self.friction}")
+        for name in ("friction", "max_jerk"):
+            value = getattr(self, name)
+            if not (math.isfinite(value) and value >= 0.0):
+                raise ValueError(f"{name} must be >= 0, not {value}")
 
     @property
     def equivalent_mass(self) -> float:
@@ -107,7 +122,27 @@ class Drum:
         self.reference = float(speed)  # u_ref, m/s
         self.integral = 0.0  # of the speed error, m
         self.paid_out = 0.0  # m
+        self.reference_rate = 0.0  # du_ref/dt, m/s^2 (carried only with a jerk limit)
         self.last = DrumStep(0.0, False, False)
+
+    #: the state a checkpoint saves (floats; the last substep's outcome besides)
+    SAVED = ("speed", "reference", "integral", "paid_out", "reference_rate")
+
+    def save_state(self) -> dict[str, float | bool]:
+        last = self.last
+        return {
+            **{name: getattr(self, name) for name in self.SAVED},
+            "torque": last.torque,
+            "slipping": last.slipping,
+            "torque_limited": last.torque_limited,
+        }
+
+    def restore_state(self, saved: dict[str, float | bool]) -> None:
+        for name in self.SAVED:
+            setattr(self, name, float(saved[name]))
+        self.last = DrumStep(
+            float(saved["torque"]), bool(saved["slipping"]), bool(saved["torque_limited"])
+        )
 
     def hold(self, tension: float) -> float:
         """The holding torque at rest-free steady speed: T r - c omega, N m."""
@@ -130,7 +165,10 @@ class Drum:
             p.speed_loop_frequency,
             p.speed_loop_damping,
         )
-        step = min(max(command - self.reference, -a_max * h), a_max * h)
+        if p.max_jerk > 0.0:
+            step = self._jerk_limited_step(command, h)
+        else:
+            step = min(max(command - self.reference, -a_max * h), a_max * h)
         self.reference += step
         error = self.reference - self.speed
         wanted = step / h + 2.0 * zeta * wn * error + wn**2 * self.integral
@@ -149,3 +187,15 @@ class Drum:
         self.paid_out += 0.5 * (self.speed + new_speed) * h
         self.speed = new_speed
         return DrumStep(torque, slipping, torque_limited)
+
+    def _jerk_limited_step(self, command: float, h: float) -> float:
+        """The reference's change over a substep under the jerk limit (module docstring)."""
+        p = self.params
+        a_max, j_max = p.max_acceleration, p.max_jerk
+        gap = command - self.reference
+        target = math.copysign(min(math.sqrt(2.0 * j_max * abs(gap)), a_max), gap)
+        if abs(target * h) > abs(gap):
+            target = gap / h  # do not step past the command
+        change = min(max(target - self.reference_rate, -j_max * h), j_max * h)
+        self.reference_rate += change
+        return self.reference_rate * h
