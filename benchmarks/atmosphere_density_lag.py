@@ -38,7 +38,7 @@ class FixedPointRun(Run):
     def run_fixed_point(self) -> tuple[list, list[int]]:
         sim = self.sim
         x, tow = self._start()
-        self._record(x, tow, 0)
+        self._record(x, tow, self.winch, 0)
         self.tension_scale = float(np.max(self.system.split(x)[1][0]))
         self.speed = max(float(np.linalg.norm(tow.velocity)), 1.0)
         solver = self._new_solver()
@@ -46,8 +46,10 @@ class FixedPointRun(Run):
         x_previous = None
         for n in range(1, int(round(sim.duration / sim.dt)) + 1):
             t_new = round(n * sim.dt, 10)
-            tow_new = sim.tow_point.advance(t_new, self.system.tension_on_aircraft(x))
-            new_length = self.initial_length + tow_new.paid_out
+            force = self.system.tension_on_aircraft(x)
+            tow_new = sim.tow_point.advance(t_new, force)
+            winch = sim.winch.advance(t_new, float(np.linalg.norm(force)), sim.dt)
+            new_length = self.initial_length + winch.paid_out
             x, remeshed = self._adapt_mesh(x, new_length, t_new)
             if remeshed:
                 solver = self._new_solver()
@@ -60,7 +62,7 @@ class FixedPointRun(Run):
             for _ in range(29):
                 count += 1
                 residual = system.step_equations(
-                    x, tow_new.velocity, tow_new.payout_speed, sim.dt, new_length
+                    x, tow_new.velocity, winch.payout_speed, sim.dt, new_length
                 )
                 try:
                     x_new, _ = solver.solve(residual, guess)
@@ -75,7 +77,7 @@ class FixedPointRun(Run):
             passes.append(count)
             system.set_length(new_length)
             x_previous, x, tow = x, x_new, tow_new
-            self._record(x, tow_new, 0)
+            self._record(x, tow_new, winch, 0)
         return self.records, passes
 
 

@@ -30,7 +30,7 @@ from towflight.towpoint.prescribed import PrescribedPath
 def speed_step(damping: float, levels: TimeLevels) -> tuple[float, float, float, float]:
     env = Environment()
     still = Schedule.constant(0.0)
-    tow = PrescribedPath(Schedule((10.0, 10.0), (150.0, 152.0)), still, still, still)
+    tow = PrescribedPath(Schedule((10.0, 10.0), (150.0, 152.0)), still, still)
     sim = Simulation(
         CableProperties(axial_damping=damping),
         graded_arc_lengths(500.0, 31, 1.15),

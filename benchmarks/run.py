@@ -46,7 +46,6 @@ def jsbsim_tow_point():
         speed_m_s=Schedule.constant(150.0),
         turn_rate_rad_s=TURN,
         climb_rate_m_s=Schedule.constant(0.0),
-        payout_speed_m_s=Schedule.constant(0.0),
     )
 
 
@@ -64,7 +63,6 @@ def straight_then_turn(
     tow = tow or PrescribedPath(
         Schedule.constant(150.0),
         TURN,
-        Schedule.constant(0.0),
         Schedule.constant(0.0),
     )
     body = body_factory(env) if body_factory else Drogue(31.0, 0.05, env)

@@ -34,9 +34,7 @@ def run(nodes: int, duration: float) -> tuple[float, int]:
     """(wall s, steps) of one whole simulate() call: equilibrium start plus the loop."""
     env = Environment()
     arc = graded_arc_lengths(500.0, nodes, 1.15 ** (30.0 / (nodes - 1)))
-    tow = PrescribedPath(
-        Schedule.constant(150.0), TURN, Schedule.constant(0.0), Schedule.constant(0.0)
-    )
+    tow = PrescribedPath(Schedule.constant(150.0), TURN, Schedule.constant(0.0))
     sim = Simulation(CableProperties(), arc, Drogue(31.0, 0.05, env), tow, env, 0.1, duration)
     started = time.perf_counter()
     outcome = simulate(sim)

@@ -18,7 +18,7 @@ NO_TURN = Schedule.constant(0.0)
 
 def tow(turn_rate=NO_TURN, speed=150.0):
     return PrescribedPath(
-        Schedule.constant(speed), turn_rate, Schedule.constant(0.0), Schedule.constant(0.0)
+        Schedule.constant(speed), turn_rate, Schedule.constant(0.0)
     )
 
 

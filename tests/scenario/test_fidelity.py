@@ -15,6 +15,7 @@ from towflight.numerics.generalized_alpha import TimeLevels
 from towflight.schedule import Schedule
 from towflight.simulation import Simulation, simulate
 from towflight.towpoint.prescribed import PrescribedPath
+from towflight.winch.schedule import ScheduleWinch
 
 ENV = Environment()
 STILL = Schedule.constant(0.0)
@@ -23,7 +24,7 @@ SPEED_STEP = Schedule((0.5, 0.5), (150.0, 152.0))  # a 2 m/s step at t = 0.5 s
 
 
 def run(dt, duration, body=None, cable=None, levels=None, speed=None, turn=STILL, payout=STILL):
-    tow = PrescribedPath(speed or Schedule.constant(150.0), turn, STILL, payout)
+    tow = PrescribedPath(speed or Schedule.constant(150.0), turn, STILL)
     sim = Simulation(
         cable or CableProperties(),
         graded_arc_lengths(500.0, 31, 1.15),
@@ -34,6 +35,7 @@ def run(dt, duration, body=None, cable=None, levels=None, speed=None, turn=STILL
         duration,
         mesh=GradedMesh.for_cable(500.0, 31, 1.15),
         levels=levels or TimeLevels.centred(),
+        winch=ScheduleWinch(payout),
     )
     outcome = simulate(sim)
     assert outcome.status == "completed", outcome.message

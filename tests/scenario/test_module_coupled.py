@@ -19,7 +19,7 @@ STILL = Schedule.constant(0.0)
 
 def simulation(dt, duration, scheme="backward_euler", **params):
     body = ModuleBody(ModuleParameters(time_scheme=scheme, **params), ENV)
-    tow = PrescribedPath(Schedule.constant(150.0), STILL, STILL, STILL)
+    tow = PrescribedPath(Schedule.constant(150.0), STILL, STILL)
     arc = graded_arc_lengths(500.0, 31, 1.15)
     return Simulation(CableProperties(), arc, body, tow, ENV, dt, duration)
 

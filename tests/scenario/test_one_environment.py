@@ -26,7 +26,7 @@ MASS, DRAG_AREA = 31.0, 0.05
 
 
 def _run(body, env: Environment):
-    tow = PrescribedPath(Schedule.constant(SPEED), STILL, STILL, STILL)
+    tow = PrescribedPath(Schedule.constant(SPEED), STILL, STILL)
     sim = Simulation(
         CableProperties(), graded_arc_lengths(500.0, 31, 1.15), body, tow, env, 0.1, 0.2
     )

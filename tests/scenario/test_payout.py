@@ -10,6 +10,7 @@ from towflight.environment import Environment
 from towflight.schedule import Schedule
 from towflight.simulation import Simulation, simulate
 from towflight.towpoint.prescribed import PrescribedPath
+from towflight.winch.schedule import ScheduleWinch
 
 ENV = Environment()
 STILL = Schedule.constant(0.0)
@@ -18,7 +19,7 @@ PAPER_RETRIEVAL = Schedule((10.0, 20.0, 30.0, 40.0), (0.0, -15.0, -15.0, 0.0), "
 
 
 def straight_run(payout, duration, dt=0.1, turn=STILL):
-    tow = PrescribedPath(Schedule.constant(150.0), turn, STILL, payout)
+    tow = PrescribedPath(Schedule.constant(150.0), turn, STILL)
     sim = Simulation(
         CableProperties(),
         graded_arc_lengths(500.0, 31, 1.15),
@@ -28,6 +29,7 @@ def straight_run(payout, duration, dt=0.1, turn=STILL):
         dt,
         duration,
         mesh=GradedMesh.for_cable(500.0, 31, 1.15),
+        winch=ScheduleWinch(payout),
     )
     outcome = simulate(sim)
     assert outcome.status == "completed", outcome.message

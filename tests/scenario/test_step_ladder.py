@@ -22,6 +22,9 @@ from towflight.schedule import Schedule
 from towflight.simulation import Run
 from towflight.towpoint.base import TowPointState, state_within_step
 from towflight.towpoint.prescribed import PrescribedPath
+from towflight.winch.base import WinchState, winch_within_step
+from towflight.winch.motor import MotorWinch
+from towflight.winch.schedule import ScheduleWinch
 
 
 def manoeuvre(dt: float, body: str = "drogue", duration: float = 2.0) -> dict:
@@ -53,10 +56,10 @@ def fail_steps_longer_than(monkeypatch, longest: float) -> None:
     """Make every (sub)step longer than ``longest`` fail, as a step too hard would."""
     solve = Run._solve
 
-    def solve_or_fail(self, x_old, tow_start, tow_new, dt, history, method):
+    def solve_or_fail(self, x_old, tow_start, tow_new, winch_new, dt, history, method):
         if dt > longest * (1 + 1e-9):
             raise ConvergenceError(f"forced failure of a {dt:g} s step", 1.0)
-        return solve(self, x_old, tow_start, tow_new, dt, history, method)
+        return solve(self, x_old, tow_start, tow_new, winch_new, dt, history, method)
 
     monkeypatch.setattr(Run, "_solve", solve_or_fail)
 
@@ -115,10 +118,10 @@ def test_a_step_that_nothing_solves_is_the_solvers_failure_not_the_cables(monkey
     without blaming the cable."""
     solve = Run._solve
 
-    def fails_late(self, x_old, tow_start, tow_new, dt, history, method):
+    def fails_late(self, x_old, tow_start, tow_new, winch_new, dt, history, method):
         if tow_new.time > 0.53 + 1e-9:
             raise ConvergenceError("forced failure", 0.5)
-        return solve(self, x_old, tow_start, tow_new, dt, history, method)
+        return solve(self, x_old, tow_start, tow_new, winch_new, dt, history, method)
 
     monkeypatch.setattr(Run, "_solve", fails_late)
     outcome = run(manoeuvre(0.1))
@@ -142,7 +145,6 @@ def test_prescribed_path_is_exact_inside_its_last_step():
             Schedule.constant(150.0),
             Schedule((0.0, 0.5), (0.0, 0.1), "cosine"),
             Schedule((0.0, 0.3), (0.0, 4.0)),
-            Schedule((0.0, 0.4), (0.0, 8.0)),
         )
 
     stepped, direct = path(), path()
@@ -153,8 +155,17 @@ def test_prescribed_path_is_exact_inside_its_last_step():
     sub = state_within_step(stepped, start, end, 0.45)
     assert np.allclose(sub.position, inside.position, rtol=0, atol=1e-10)
     assert np.allclose(sub.velocity, inside.velocity, rtol=0, atol=1e-12)
-    assert sub.payout_speed == pytest.approx(inside.payout_speed, abs=1e-12)
-    assert sub.paid_out == pytest.approx(inside.paid_out, abs=1e-12)
+
+
+def test_the_payout_schedule_is_exact_inside_its_last_step():
+    """The schedule winch, like the prescribed path, is a function of time: a substep sees
+    u_c and the exact integral at its own time, not an interpolation."""
+    winch = ScheduleWinch(Schedule((0.0, 0.4), (0.0, 8.0)))
+    start = winch.advance(0.2, 1000.0, 0.2)
+    end = winch.advance(0.6, 1000.0, 0.4)
+    sub = winch_within_step(winch, start, end, 0.45)
+    assert sub.payout_speed == pytest.approx(8.0, abs=1e-12)
+    assert sub.paid_out == pytest.approx(0.5 * 8.0 * 0.4 + 8.0 * 0.05, abs=1e-12)
 
 
 def test_a_flown_tow_point_is_interpolated_within_the_step_it_flew():
@@ -164,13 +175,23 @@ def test_a_flown_tow_point_is_interpolated_within_the_step_it_flew():
     class Flown:
         pass
 
-    start = TowPointState(1.0, np.array([0.0, 0.0, 0.0]), np.array([150.0, 0.0, 0.0]), 2.0, 5.0)
-    end = TowPointState(1.1, np.array([15.0, 1.0, 0.0]), np.array([149.0, 2.0, 0.0]), 3.0, 5.25)
+    start = TowPointState(1.0, np.array([0.0, 0.0, 0.0]), np.array([150.0, 0.0, 0.0]))
+    end = TowPointState(1.1, np.array([15.0, 1.0, 0.0]), np.array([149.0, 2.0, 0.0]))
     sub = state_within_step(Flown(), start, end, 1.025)
     assert np.allclose(sub.position, [3.75, 0.25, 0.0])
     assert np.allclose(sub.velocity, [149.75, 0.5, 0.0])
-    assert sub.payout_speed == pytest.approx(2.25) and sub.paid_out == pytest.approx(5.0625)
     assert sub.time == 1.025
+
+
+def test_a_drum_is_interpolated_within_the_step_it_was_advanced_over():
+    """A dynamic winch (the motor's drum) is advanced once per step; a substep sees u_c and
+    the paid-out length interpolated linearly between the levels, the rest of the state of
+    the step's end."""
+    start = WinchState(1.0, 2.0, 5.0, 2.0 / 0.15, 150.0, 1000.0)
+    end = WinchState(1.1, 3.0, 5.25, 3.0 / 0.15, 140.0, 990.0, slipping=True)
+    sub = winch_within_step(MotorWinch(), start, end, 1.025)
+    assert sub.payout_speed == pytest.approx(2.25) and sub.paid_out == pytest.approx(5.0625)
+    assert sub.time == 1.025 and sub.slipping and sub.motor_torque == 140.0
 
 
 def test_summary_and_command_line_report_the_fallbacks(monkeypatch, tmp_path, capsys):

@@ -29,7 +29,7 @@ def crossing_time(t, signal, level):
 
 def run(cable, nodes, dt, duration, speed, climb):
     arc = graded_arc_lengths(500.0, nodes, 1.0)
-    tow = PrescribedPath(speed, STILL, climb, STILL)
+    tow = PrescribedPath(speed, STILL, climb)
     outcome = simulate(Simulation(cable, arc, Drogue(31.0, 0.05, ENV), tow, ENV, dt, duration))
     assert outcome.status == "completed", outcome.message
     return arc, outcome.records

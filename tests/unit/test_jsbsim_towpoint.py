@@ -47,7 +47,7 @@ def _fit_circle(x: np.ndarray, y: np.ndarray) -> tuple[float, float, float]:
 
 def test_start_is_at_the_origin_flying_north_and_quiet(capfd, tmp_path, monkeypatch) -> None:
     monkeypatch.chdir(tmp_path)
-    tow_point = JSBSimTowPoint(payout_speed_m_s=Schedule((0.0, 10.0), (2.0, 4.0)))
+    tow_point = JSBSimTowPoint()
     _protocol_check: TowPoint = tow_point  # static check: it implements the protocol
     assert all(callable(getattr(tow_point, m)) for m in ("initial_velocity", "start", "advance"))
     state = tow_point.start(TOW_FORCE)
@@ -56,9 +56,8 @@ def test_start_is_at_the_origin_flying_north_and_quiet(capfd, tmp_path, monkeypa
     # trimmed straight and level: the tow point moves with the aircraft at 150 m/s along +x
     # (trim residuals are below 1e-6 m/s)
     np.testing.assert_allclose(state.velocity, [SPEED, 0.0, 0.0], atol=1e-4)
-    assert state.payout_speed == pytest.approx(2.0)
     later = tow_point.advance(5.0, TOW_FORCE)
-    assert later.payout_speed == pytest.approx(3.0)  # the payout schedule is passed through
+    assert not hasattr(later, "payout_speed")  # the winch is the loop's actor
     assert set(later.outputs) == {
         "aircraft_roll_rad",
         "aircraft_pitch_rad",

@@ -20,7 +20,7 @@ def test_a_speed_that_turns_negative_later_is_refused_at_construction() -> None:
     with pytest.raises(
         ModelError, match=r"speed must be positive; it is -[01]\.\d+ at t = 50 s"
     ) as info:
-        PrescribedPath(speed, STILL, STILL, STILL)
+        PrescribedPath(speed, STILL, STILL)
     assert info.value.parameter == "speed" and "tow." not in str(info.value)
 
 
@@ -29,8 +29,8 @@ def test_a_climb_rate_reaching_the_speed_inside_a_piece_is_refused() -> None:
     speed = Schedule((0.0, 10.0), (150.0, 100.0))
     climb = Schedule((0.0, 10.0), (0.0, 200.0))
     with pytest.raises(ModelError, match=r"climb_rate \(12\d\.\d+ m/s at t = 6\.\d+ s\)"):
-        PrescribedPath(speed, STILL, climb, STILL)
-    PrescribedPath(speed, STILL, Schedule((0.0, 10.0), (0.0, 99.0)), STILL)  # always below
+        PrescribedPath(speed, STILL, climb)
+    PrescribedPath(speed, STILL, Schedule((0.0, 10.0), (0.0, 99.0)))  # always below
 
 
 def test_the_scenario_names_the_key_and_the_cli_exits_2() -> None:
@@ -39,7 +39,7 @@ def test_the_scenario_names_the_key_and_the_cli_exits_2() -> None:
         ScenarioError, match=r"^\[tow\] speed_m_s must be positive; it is 0.0 at t = 5 s"
     ):
         assemble.tow_point(sc)
-    assert PrescribedPath(CRUISE, STILL, STILL, STILL).velocity(3.0)[0] == 150.0
+    assert PrescribedPath(CRUISE, STILL, STILL).velocity(3.0)[0] == 150.0
 
 
 def test_a_replay_shorter_than_the_run_is_refused_before_it(tmp_path) -> None:

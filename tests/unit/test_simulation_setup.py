@@ -16,7 +16,7 @@ ENV = Environment()
 
 def simulation(cable: CableProperties, arc_length: np.ndarray, duration: float = 0.2):
     still = Schedule.constant(0.0)
-    tow = PrescribedPath(Schedule.constant(150.0), still, still, still)
+    tow = PrescribedPath(Schedule.constant(150.0), still, still)
     return Simulation(cable, arc_length, Drogue(31.0, 0.05, ENV), tow, ENV, 0.1, duration)
 
 

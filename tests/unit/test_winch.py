@@ -21,6 +21,16 @@ from towflight.winch.motor import MotorWinch
 IMPEDANCE = math.sqrt(0.030 / 1.516e-6)
 
 
+class Command:
+    """A payout command: ``start`` at t = 0, ``then`` after (a step at the first step)."""
+
+    def __init__(self, start: float, then: float) -> None:
+        self.start, self.then = start, then
+
+    def payout_speed(self, time: float) -> float:
+        return self.start if time == 0.0 else self.then
+
+
 def _speed_loop_error_ode():
     """e = u_ref - u for a constant reference with the law of docs/winch.md, unsaturated."""
     t = sp.symbols("t", nonnegative=True)
@@ -73,11 +83,11 @@ def test_drum_free_response_matches_the_analytic_second_order_solution():
 
 def test_a_step_command_ramps_at_exactly_the_acceleration_limit():
     params = DrumParameters(max_acceleration=2.0)
-    winch = MotorWinch(params)
-    winch.start(0.0, 1192.0)
+    winch = MotorWinch(Command(0.0, 10.0), params)
+    winch.start(1192.0)
     dt, speeds, paid = 0.1, [0.0], [0.0]
     for n in range(1, 101):
-        state = winch.advance(n * dt, 10.0, 1192.0, dt)
+        state = winch.advance(n * dt, 1192.0, dt)
         speeds.append(state.payout_speed)
         paid.append(state.paid_out)
         assert not state.torque_limited and not state.slipping
@@ -94,11 +104,11 @@ def test_a_step_command_ramps_at_exactly_the_acceleration_limit():
 def test_the_torque_limit_caps_the_reel_in_acceleration():
     """Reeling in against 1000 N with tau_max = 300 N m: J du/dt / r = T r - tau_max."""
     params = DrumParameters(max_acceleration=1e3, motor_torque_limit=300.0, max_tension=1e4)
-    winch = MotorWinch(params)
-    winch.start(0.0, 1000.0)
+    winch = MotorWinch(Command(0.0, -10.0), params)
+    winch.start(1000.0)
     r, J = params.radius, params.inertia
     expected = r * (1000.0 * r - 300.0) / J  # -22.5 m/s^2
-    state = winch.advance(0.1, -10.0, 1000.0, 0.1)
+    state = winch.advance(0.1, 1000.0, 0.1)
     assert state.torque_limited and state.motor_torque == pytest.approx(300.0)
     assert state.payout_speed == pytest.approx(expected * 0.1, rel=1e-12)
 
@@ -108,13 +118,13 @@ def test_above_the_clutch_tension_the_cable_runs_out_where_the_clutch_balances(f
     """Dashpot cable T = T_0 - Z u: slipping at T_max, the drum settles where
     T_0 - Z u_s = T_max + (c / r^2) u_s (the clutch torque and friction balance T r)."""
     params = DrumParameters(friction=friction)
-    winch = MotorWinch(params)
+    winch = MotorWinch(params=params)
     tension0 = 4000.0
-    state = winch.start(0.0, tension0)
+    state = winch.start(tension0)
     dt = 0.01
     for n in range(1, 1001):
         tension = tension0 - IMPEDANCE * state.payout_speed  # the last accepted level
-        state = winch.advance(n * dt, 0.0, tension, dt)
+        state = winch.advance(n * dt, tension, dt)
     r = params.radius
     slip_speed = (tension0 - params.max_tension) / (IMPEDANCE + friction / r**2)
     print(f"[measured] slip speed {state.payout_speed:.6f} m/s, analytic {slip_speed:.6f} m/s")
@@ -122,8 +132,8 @@ def test_above_the_clutch_tension_the_cable_runs_out_where_the_clutch_balances(f
     assert state.motor_torque == pytest.approx(params.clutch_torque)
     assert state.payout_speed == pytest.approx(slip_speed, rel=1e-9)
     # below the clutch tension the drum holds
-    winch.start(0.0, 2900.0)
-    held = winch.advance(0.1, 0.0, 2900.0, 0.1)
+    winch.start(2900.0)
+    held = winch.advance(0.1, 2900.0, 0.1)
     assert not held.slipping and held.payout_speed == pytest.approx(0.0, abs=1e-12)
 
 
@@ -139,13 +149,13 @@ def test_explicit_staggering_limit_while_slipping():
     slip_speed = (4000.0 - params.max_tension) / IMPEDANCE
     swing = {}
     for ratio in (0.9, 1.1):
-        winch = MotorWinch(params)
-        state = winch.start(0.0, 4000.0)
+        winch = MotorWinch(params=params)
+        state = winch.start(4000.0)
         step = ratio * dt_limit
         speeds = []
         for n in range(1, 301):
             tension = 4000.0 - IMPEDANCE * state.payout_speed
-            state = winch.advance(n * step, 0.0, tension, step)
+            state = winch.advance(n * step, tension, step)
             speeds.append(state.payout_speed)
         swing[ratio] = float(np.ptp(speeds[-50:]))  # the oscillation over the last 50 steps
         if ratio < 1.0:
@@ -165,11 +175,11 @@ def test_a_tracking_drum_is_deaf_to_the_stale_tension():
     (dashpot) tension does, at a step 5 times the slipping limit."""
     params = DrumParameters()
     dt = 5 * 2 * params.equivalent_mass / IMPEDANCE
-    winch = MotorWinch(params)
-    state = winch.start(0.0, 1192.0)
+    winch = MotorWinch(Command(2.0, 2.0), params)
+    state = winch.start(1192.0)
     for n in range(1, 41):
         tension = 1192.0 - IMPEDANCE * state.payout_speed
-        state = winch.advance(n * dt, 2.0, tension, dt)
+        state = winch.advance(n * dt, tension, dt)
         assert not state.slipping and not state.torque_limited
     assert state.payout_speed == pytest.approx(2.0, abs=1e-6)
 
@@ -209,12 +219,12 @@ def test_constant_tension_settles_on_a_spring_cable_as_the_loop_predicts():
     winch = ConstantTensionWinch(loop, drum)
     k, v, tension0 = 1320.0, 3.0, 1192.0
     slack = tension0 / k  # D - L at t = 0
-    state = winch.start(0.0, tension0)
+    state = winch.start(tension0)
     dt, n_steps = 0.005, 6000
     tensions = []
     for n in range(1, n_steps + 1):
         tension = k * (slack + v * n * dt - state.paid_out)
-        state = winch.advance(n * dt, 0.0, tension, dt)
+        state = winch.advance(n * dt, tension, dt)
         tensions.append(tension)
     # analytic: e'' + k Kp e' + k Ki e = 0 (D'' = 0) with e(0) = -108 N,
     # e'(0) = k (v - u(0)) where u(0+) = Kp e(0)
@@ -243,7 +253,7 @@ def test_constant_tension_settles_on_a_spring_cable_as_the_loop_predicts():
 def test_constant_tension_stops_at_its_speed_limit():
     loop = TensionLoop(tension_setpoint=1300.0, max_speed=5.0)
     winch = ConstantTensionWinch(loop, DrumParameters(max_acceleration=20.0))
-    state = winch.start(0.0, 2500.0)
+    state = winch.start(2500.0)
     for n in range(1, 101):
-        state = winch.advance(n * 0.1, 0.0, 2500.0, 0.1)  # a tension it cannot pay out of
+        state = winch.advance(n * 0.1, 2500.0, 0.1)  # a tension it cannot pay out of
     assert state.speed_limited and state.payout_speed == pytest.approx(5.0, abs=1e-9)

@@ -1,4 +1,4 @@
-"""The payout schedule (towflight/winch/schedule.py), the one winch of the three tow points."""
+"""The payout schedule (towflight/winch/schedule.py): the winch of ``model = "schedule"``."""
 
 import numpy as np
 import pytest
@@ -7,7 +7,7 @@ from scipy.integrate import quad
 from towflight.schedule import Schedule
 from towflight.towpoint.prescribed import PrescribedPath
 from towflight.towpoint.replay import ReplayPath
-from towflight.winch.schedule import PayoutSchedule
+from towflight.winch.schedule import PayoutSchedule, ScheduleWinch
 
 # pay out at up to 10 m/s (cosine ramps), then reel in at 4 m/s
 SPEED = Schedule((1.0, 3.0, 6.0, 8.0), (0.0, 10.0, 10.0, -4.0), "cosine")
@@ -24,15 +24,21 @@ def test_paid_out_is_the_integral_of_the_speed() -> None:
     assert PayoutSchedule.still().paid_out(9.0) == 0.0
 
 
-def test_the_tow_points_report_the_same_winch() -> None:
+def test_the_schedule_winch_is_the_schedule_and_the_tow_points_carry_none() -> None:
+    """The schedule is the loop's winch (u_c and its exact integral at every level, substeps
+    included); the three tow points carry no payout of their own any more."""
+    winch = ScheduleWinch(SPEED)
+    schedule = PayoutSchedule(SPEED)
+    assert winch.start(1192.0).payout_speed == 0.0
+    for time in np.linspace(0.5, 12.0, 7):
+        state = winch.advance(float(time), 1192.0, 0.1)
+        assert state.payout_speed == schedule.payout_speed(float(time))
+        assert state.paid_out == schedule.paid_out(float(time))
+        assert state.outputs() == {}  # no drum: timeseries.csv as the paper's
+    resumed = ScheduleWinch(SPEED)
+    assert resumed.restore_state(winch.save_state()) == state
     still = Schedule.constant(0.0)
-    prescribed = PrescribedPath(Schedule.constant(150.0), still, still, SPEED)
-    times = np.linspace(0.0, 12.0, 7)
-    replay = ReplayPath(times, np.zeros((7, 3)), np.tile([150.0, 0.0, 0.0], (7, 1)), SPEED)
-    winch = PayoutSchedule(SPEED)
-    for time in times[1:]:
-        a = prescribed.advance(float(time), np.zeros(3))
-        b = replay.advance(float(time), np.zeros(3))
-        for state in (a, b):
-            assert state.payout_speed == winch.payout_speed(float(time))
-            assert state.paid_out == winch.paid_out(float(time))
+    prescribed = PrescribedPath(Schedule.constant(150.0), still, still)
+    replay = ReplayPath(np.array([0.0, 1.0]), np.zeros((2, 3)), np.tile([150.0, 0.0, 0.0], (2, 1)))
+    for tow in (prescribed.advance(1.0, np.zeros(3)), replay.advance(1.0, np.zeros(3))):
+        assert not hasattr(tow, "payout_speed") and not hasattr(tow, "paid_out")
