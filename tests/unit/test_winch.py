@@ -7,6 +7,7 @@ T = T_0 - Z u_c (the cable's wave impedance Z = sqrt(EA mu): its instantaneous a
 change of payout speed) and a spring cable T = k (D - L).
 """
 
+import json
 import math
 
 import numpy as np
@@ -99,6 +100,88 @@ def test_a_step_command_ramps_at_exactly_the_acceleration_limit():
     assert max(speeds) < 10.0 + 1e-3 and abs(speeds[-1] - 10.0) < 1e-6
     # paid out: the ramp's 10^2 / (2 a) = 25 m in 5 s, then 10 m/s for 5 s
     assert paid[-1] == pytest.approx(25.0 + 10.0 * (10.0 - 5.0), abs=1e-9)
+
+
+def test_the_jerk_limit_rounds_the_steps_corners_into_an_s_curve():
+    """A step command 0 -> 10 m/s with a_max = 2 m/s^2 and j_max = 4 m/s^3: the reference's
+    acceleration rises at j_max for a_max / j_max = 0.5 s, holds a_max, and falls along the
+    braking curve a = sqrt(2 j_max (u_cmd - u_ref)) at j_max, so that the reference arrives
+    without overshoot after u/a_max + a_max/j_max = 5.5 s (the time-optimal S-curve), having
+    paid out 10 (5.5 - 2.75) = 27.5 m (the S-curve is symmetric about its midpoint)."""
+    params = DrumParameters(max_acceleration=2.0, max_jerk=4.0)
+    drum = Drum(params)
+    h = params.substep
+    references, rates = [0.0], [0.0]
+    for _ in range(int(round(8.0 / h))):
+        drum._substep(10.0, 1192.0, h)
+        references.append(drum.reference)
+        rates.append(drum.reference_rate)
+    references, rates = np.array(references), np.array(rates)
+    jerk = np.diff(rates) / h
+    arrived = h * int(np.argmax(references > 10.0 - 1e-3))
+    print(
+        f"[measured] S-curve: largest |jerk| {np.abs(jerk).max():.6f} m/s^3, largest rate "
+        f"{rates.max():.6f} m/s^2, within 1 mm/s of the command at {arrived:.3f} s, overshoot "
+        f"{references.max() - 10.0:.2e} m/s, paid out {drum.paid_out:.4f} m at 8 s"
+    )
+    assert np.abs(jerk).max() <= 4.0 * (1 + 1e-9)
+    assert rates.max() <= 2.0 + 1e-12
+    assert arrived == pytest.approx(5.5, abs=0.03)
+    assert references.max() <= 10.0 + 1e-9 and references[-1] == pytest.approx(10.0, abs=1e-9)
+    # the drum follows the reference (its acceleration fed forward): paid out 27.5 m by
+    # 5.5 s, then 10 m/s; the discrete reference leads the continuous curve by one to two
+    # substeps (h = 5 ms: the rate is raised before the speed), 10 m/s x 2 h = 0.1 m
+    assert drum.paid_out == pytest.approx(27.5 + 10.0 * 2.5, abs=10.0 * 2 * h)
+
+
+def test_with_a_jerk_limit_a_ramp_is_followed_with_the_lag_of_its_corner():
+    """The command ramps at a = 1 m/s^2 (manoeuvre 1's payout ramp) with j_max = 2 m/s^3:
+    the reference's acceleration rises to a over a / j_max = 0.5 s and the reference then
+    follows the ramp a^2 / (2 j_max) = 0.25 m/s behind it (the braking curve's gap at rate a),
+    its acceleration continuous; without the limit it follows at once."""
+    for j_max, lag in ((2.0, 0.25), (0.0, 0.0)):
+        params = DrumParameters(max_acceleration=2.0, max_jerk=j_max)
+        drum, h = Drum(params), params.substep
+        jumps = [0.0]  # at rest before the ramp
+        for k in range(1, int(round(4.0 / h)) + 1):
+            before = drum.reference
+            drum._substep(1.0 * k * h, 1000.0, h)
+            jumps.append((drum.reference - before) / h)
+        # to a h / 2 = 2.5 mm/s (the command is sampled at the substep's end)
+        assert 1.0 * 4.0 - drum.reference == pytest.approx(lag, abs=0.51 * 1.0 * h)
+        largest = np.abs(np.diff(jumps)).max() / h
+        print(
+            f"[measured] ramp, j_max {j_max}: lag {4.0 - drum.reference:.5f} m/s, "
+            f"largest |jerk| {largest:.3g} m/s^3"
+        )
+        if j_max:
+            assert largest <= j_max * (1 + 1e-9)
+        else:
+            assert largest > 100.0  # the acceleration switches within one substep
+
+
+def test_the_drum_state_round_trips_through_a_checkpoint():
+    """save_state/restore_state: a winch restored mid-run continues identically (the
+    reference's rate under a jerk limit included)."""
+    params = DrumParameters(max_acceleration=2.0, max_jerk=3.0)
+    first = MotorWinch(Command(0.0, 10.0), params)
+    first.start(1192.0)
+    for n in range(1, 8):
+        first.advance(n * 0.1, 1192.0 - 5.0 * n, 0.1)
+    saved = json.loads(json.dumps(first.save_state()))  # as the checkpoint stores it
+    second = MotorWinch(Command(0.0, 10.0), params)
+    second.start(1192.0)
+    assert second.restore_state(saved) == first.current
+    for n in range(8, 30):
+        assert first.advance(n * 0.1, 1100.0, 0.1) == second.advance(n * 0.1, 1100.0, 0.1)
+    loop = ConstantTensionWinch(TensionLoop(), params)
+    loop.start(1192.0)
+    for n in range(1, 8):
+        loop.advance(n * 0.1, 1192.0 + 10.0 * n, 0.1)
+    again = ConstantTensionWinch(TensionLoop(), params)
+    again.restore_state(json.loads(json.dumps(loop.save_state())))
+    for n in range(8, 30):
+        assert loop.advance(n * 0.1, 1250.0, 0.1) == again.advance(n * 0.1, 1250.0, 0.1)
 
 
 def test_the_torque_limit_caps_the_reel_in_acceleration():

@@ -193,7 +193,11 @@ class Drum:
         p = self.params
         a_max, j_max = p.max_acceleration, p.max_jerk
         gap = command - self.reference
-        target = math.copysign(min(math.sqrt(2.0 * j_max * abs(gap)), a_max), gap)
+        # the rate a whose braking at j_max per substep, a h + (a - j h) h + ... =
+        # a^2 / (2 j) + a h / 2, covers the gap (the continuous sqrt(2 j gap), discretised)
+        half = 0.5 * j_max * h
+        braking = math.sqrt(half * half + 2.0 * j_max * abs(gap)) - half
+        target = math.copysign(min(braking, a_max), gap)
         if abs(target * h) > abs(gap):
             target = gap / h  # do not step past the command
         change = min(max(target - self.reference_rate, -j_max * h), j_max * h)
