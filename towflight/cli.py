@@ -120,6 +120,14 @@ def _parser() -> argparse.ArgumentParser:
     _add_scenario_options(compare)
     compare.add_argument("--quiet", action="store_true", help="no progress bars")
     compare.add_argument(
+        "--winch",
+        metavar="MODELS",
+        help="compare winch models instead of tow-point modes: a comma-separated list of "
+        "[winch] models (schedule, motor, constant_tension), each optionally with its own "
+        "number keys, e.g. schedule,motor,motor:max_jerk_m_s3=1; writes DIR/<model>/, "
+        "winch_comparison.md, winch_comparison.csv and figures",
+    )
+    compare.add_argument(
         "--staggering",
         action="store_true",
         help="also measure the co-simulation's staggering error (coupled runs at dt/2 and dt/4; "
@@ -310,6 +318,8 @@ def _compare(args: argparse.Namespace) -> int:
     from towflight.outputs import check_results_folder
 
     sc = scenario_io.load(args.scenario, args.overrides)
+    if args.winch is not None:
+        return _compare_winches(args, sc)
     check_results_folder(args.out)
     try:
         result = compare(sc, args.out, quiet=args.quiet, staggering=args.staggering)
@@ -324,6 +334,30 @@ def _compare(args: argparse.Namespace) -> int:
     walls = ", ".join(f"{m} {r.wall_time:.2f} s" for m, r in result.runs.items())
     print(f"towflight: {sc['name']}: compared ({walls}); results in {args.out}")
     print(f"towflight: tables in {args.out / 'comparison.md'} and {args.out / 'comparison.csv'}")
+    return 0 if result.completed else 1
+
+
+def _compare_winches(args: argparse.Namespace, sc: dict) -> int:
+    from towflight.analysis.winch_comparison import compare_winches, parse_winch_models
+    from towflight.outputs import check_results_folder
+
+    if args.staggering:
+        raise ScenarioError("--staggering compares tow-point modes; it does not go with --winch")
+    variants = parse_winch_models(args.winch)
+    check_results_folder(args.out)
+    try:
+        result = compare_winches(sc, args.out, variants, quiet=args.quiet)
+    except ScenarioError as exc:
+        raise ScenarioError(f"{args.scenario}: {exc}") from None
+    for label, run in result.runs.items():
+        if run.status != "completed":
+            print(f"towflight: the {label} run {run.status}: {run.message}", file=sys.stderr)
+    walls = ", ".join(f"{m} {r.wall_time:.2f} s" for m, r in result.runs.items())
+    print(f"towflight: {sc['name']}: winch models compared ({walls}); results in {args.out}")
+    print(
+        f"towflight: tables in {args.out / 'winch_comparison.md'} and "
+        f"{args.out / 'winch_comparison.csv'}"
+    )
     return 0 if result.completed else 1
 
 

@@ -1,4 +1,4 @@
-"""The changes of a scenario's commanded turn and climb rates: where the studies measure.
+"""The changes of a scenario's commands (turn and climb rates, payout): where the studies measure.
 
 A change excites a transient in the cable; the comparison measures the tension ripple after
 each one (``metrics.window_metrics``), the staggering study the ripple's change.
@@ -70,6 +70,57 @@ def command_changes(scenario: dict[str, Any]) -> list[Change]:
     found.sort(key=lambda c: c.time)
     merged: list[Change] = []
     for change in found:
+        if merged and abs(change.time - merged[-1].time) < TIME_EPS:
+            last = merged[-1]
+            merged[-1] = Change(
+                last.time, max(last.end, change.end), f"{last.description}, {change.description}"
+            )
+        else:
+            merged.append(change)
+    return merged
+
+
+def payout_corners(scenario: dict[str, Any]) -> list[Change]:
+    """The corners of the payout command (``tow.payout_speed_m_s``): every breakpoint where it
+    jumps or its slope changes (a ramp's start and end), in time order.
+
+    A winch model meets the payout where its acceleration jumps: the ripple after each corner
+    is what the winch comparison measures (the paper's ramps of manoeuvre 1 at 10 and 20 s).
+    """
+    speed = parse_schedule(scenario["tow"]["payout_speed_m_s"])
+    if speed.is_constant:
+        return []
+    times, values = list(speed.times), list(speed.values)
+
+    def slope(k: int) -> float:  # over [times[k], times[k + 1]]; 0 outside the breakpoints
+        if k < 0 or k + 1 >= len(times) or times[k + 1] == times[k]:
+            return 0.0
+        return (values[k + 1] - values[k]) / (times[k + 1] - times[k])
+
+    corners: list[Change] = []
+    for k, t in enumerate(times):
+        if corners and abs(corners[-1].time - t) < TIME_EPS:
+            continue  # a jump's second breakpoint
+        if k + 1 < len(times) and times[k + 1] == t:
+            text = f"payout command jumps {values[k]:.4g} -> {values[k + 1]:.4g} m/s"
+        elif abs(slope(k) - slope(k - 1)) > 1e-12:
+            text = (
+                f"payout command at {values[k]:.4g} m/s, slope {slope(k - 1):.3g} -> "
+                f"{slope(k):.3g} m/s^2"
+            )
+        else:
+            continue
+        corners.append(Change(t, t, text))
+    return corners
+
+
+def winch_changes(scenario: dict[str, Any]) -> list[Change]:
+    """The payout command's corners and the turn and climb changes, merged where they fall
+    together (manoeuvre 1's turn and payout ramp both start at t = 10 s)."""
+    merged: list[Change] = []
+    for change in sorted(
+        payout_corners(scenario) + command_changes(scenario), key=lambda c: c.time
+    ):
         if merged and abs(change.time - merged[-1].time) < TIME_EPS:
             last = merged[-1]
             merged[-1] = Change(
