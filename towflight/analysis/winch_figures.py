@@ -9,6 +9,7 @@
 
 from __future__ import annotations
 
+import textwrap
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -94,7 +95,8 @@ def _changes(result, runs, styles, dpi: int) -> Path:
             window = (t >= change.time - 2.0) & (t <= change.time + RIPPLE_WINDOW_S)
             axis.plot(t[window], ripple[window], label=label, **styles[label])
         axis.axvline(change.time, color="#888888", linewidth=0.9, linestyle=":")
-        axis.set_title(f"t = {change.time:g} s: {change.description}", fontsize=8)
+        title = textwrap.fill(f"t = {change.time:g} s: {change.description}", 48)
+        axis.set_title(title, fontsize=8)
         axis.set_xlabel("time t, s")
         axis.set_ylabel(f"tension minus its {FAST_AVERAGE_WIDTH_S:g} s mean, N")
     for k in range(count, axes.size):
