@@ -136,6 +136,7 @@ class WinchComparisonResult:
     changes: list[Change]
     rows: list[WinchRow]
     files: list[Path]
+    variants: list[WinchVariant] = field(default_factory=list)
 
     def row(self, winch: str, change_time: float | None = None) -> WinchRow:
         """The row of ``winch`` for the change at ``change_time`` (None: the whole run)."""
@@ -251,7 +252,9 @@ def compare_winches(
     rows = _rows(runs, changes)
     files = [out_dir / "winch_comparison.csv", out_dir / "winch_comparison.md"]
     write_csv(files[0], rows)
-    result = WinchComparisonResult(scenario["name"], out_dir, runs, changes, rows, files)
+    result = WinchComparisonResult(
+        scenario["name"], out_dir, runs, changes, rows, files, list(variants)
+    )
     files.extend(winch_figures.write_figures(result))
     files[1].write_text(markdown(result), encoding="utf-8")
     return result
@@ -364,10 +367,11 @@ def markdown(result: WinchComparisonResult) -> str:
         ],
         cells,
     )
-    lines += [
-        "",
-        "The schedule model has no drum: its drum, torque and limit columns are empty (–).",
-    ]
+    if any(r.model == "schedule" for r in result.variants):
+        lines += [
+            "",
+            "The schedule model has no drum: its drum, torque and limit columns are empty (–).",
+        ]
     figures = [p.name for p in result.files if p.suffix == ".png"]
     if figures:
         lines += ["", "## Figures", ""] + [f"![{n}]({n})" for n in figures]
