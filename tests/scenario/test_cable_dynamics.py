@@ -17,9 +17,7 @@ NO_TURN = Schedule.constant(0.0)
 
 
 def tow(turn_rate=NO_TURN, speed=150.0):
-    return PrescribedPath(
-        Schedule.constant(speed), turn_rate, Schedule.constant(0.0)
-    )
+    return PrescribedPath(Schedule.constant(speed), turn_rate, Schedule.constant(0.0))
 
 
 def run(arc_length, dt, duration, turn_rate=NO_TURN, cable=None):
