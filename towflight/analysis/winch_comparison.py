@@ -137,6 +137,8 @@ class WinchComparisonResult:
     rows: list[WinchRow]
     files: list[Path]
     variants: list[WinchVariant] = field(default_factory=list)
+    #: the tension each constant-tension model holds, N, by label
+    setpoints: dict[str, float] = field(default_factory=dict)
 
     def row(self, winch: str, change_time: float | None = None) -> WinchRow:
         """The row of ``winch`` for the change at ``change_time`` (None: the whole run)."""
@@ -252,8 +254,13 @@ def compare_winches(
     rows = _rows(runs, changes)
     files = [out_dir / "winch_comparison.csv", out_dir / "winch_comparison.md"]
     write_csv(files[0], rows)
+    setpoints = {
+        label: sc["winch"]["tension_setpoint_N"]
+        for label, sc in scenarios.items()
+        if sc["winch"]["model"] == "constant_tension"
+    }
     result = WinchComparisonResult(
-        scenario["name"], out_dir, runs, changes, rows, files, list(variants)
+        scenario["name"], out_dir, runs, changes, rows, files, list(variants), setpoints
     )
     files.extend(winch_figures.write_figures(result))
     files[1].write_text(markdown(result), encoding="utf-8")

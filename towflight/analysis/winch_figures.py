@@ -1,6 +1,7 @@
 """The winch comparison's figures (PNG), in the run figures' one style (``viz/style.py``).
 
-- winch_tension.png: the aircraft-end tension of every winch model, the changes marked;
+- winch_tension.png: the aircraft-end tension of every winch model, the changes and the
+  constant-tension set-points marked;
 - winch_tension_changes.png: a zoom on each change, the tension minus its centred 1 s mean
   (the fast ripple the table measures);
 - winch_state.png: the winch's state over the run: u_c, the cable length, the drum speed and
@@ -74,6 +75,19 @@ def _tension(result, runs, styles, dpi: int) -> Path:
         if run.status != "completed":  # where it stopped
             color = styles[label]["color"]
             axis.plot(c["time_s"][-1], c["tension_aircraft_end_N"][-1], "X", color=color)
+    for label, setpoint in result.setpoints.items():
+        if label in runs:
+            color = styles[label]["color"]
+            axis.axhline(setpoint, color=color, linewidth=0.9, linestyle="--", zorder=0)
+            axis.annotate(
+                f"set-point {setpoint:g} N",
+                (0.0, setpoint),
+                xycoords=("axes fraction", "data"),
+                xytext=(4, 3),
+                textcoords="offset points",
+                fontsize=8,
+                color=color,
+            )
     _mark(axis, result)
     axis.set_xlabel("time t, s")
     axis.set_ylabel("tension at the aircraft end, N")
