@@ -269,14 +269,14 @@ class Run(StepLadder):
         system, tow_point = self.system, self.sim.tow_point
         velocity = np.asarray(tow_point.initial_velocity(), float)
         x = straight_equilibrium(system, velocity)
-        tension_on_aircraft = system.tension_on_aircraft(x)
-        tow = tow_point.start(tension_on_aircraft)
-        self.winch = self.sim.winch.start(float(np.linalg.norm(tension_on_aircraft)))
+        tow = tow_point.start(system.tension_on_aircraft(x))
         if not np.allclose(tow.velocity, velocity, rtol=1e-12, atol=1e-12):
             # a flown aircraft trims to a slightly different velocity: re-balance the cable
             x = straight_equilibrium(system, np.asarray(tow.velocity, float))
         # a tow point already turning at t = 0 starts in the steady turn (issue 14)
         x = turning_start(system, tow_point, x, self.sim.dt)
+        # the winch starts holding the tension of the start the cable has
+        self.winch = self.sim.winch.start(float(np.linalg.norm(system.tension_on_aircraft(x))))
         if self.disturbance is not None:
             x = self.disturbance(system, x.copy())
         check_cable_state(system.split(x)[1], system.arc_length, 0.0)
