@@ -14,9 +14,11 @@ drum much faster than this loop the tension error obeys
 so K_p = 2 zeta_T omega_T / k and K_i = omega_T^2 / k give the natural frequency omega_T and
 damping zeta_T, and a steady drift dD/dt is paid out with no tension error.
 
-A towed cable is such a spring only for seconds; in steady flight a longer cable pulls
+A towed cable is such a spring only above its axial resonance (about 5 rad/s on 500 m);
+below it the cable answers the payout speed as a damper, and in steady flight a longer cable pulls
 harder (dT/dL > 0), and then holding a tension by paying out when it is high is unstable on
-the long time scale: docs/winch.md, "Constant tension on an aerodynamic cable".
+the long time scale, and the gains (designed against the spring) are too slow against the
+cable's answer to the payout speed: docs/winch.md, "Constant tension on a 500 m drogue tow".
 """
 
 from __future__ import annotations
