@@ -7,6 +7,7 @@ T = T_0 - Z u_c (the cable's wave impedance Z = sqrt(EA mu): its instantaneous a
 change of payout speed) and a spring cable T = k (D - L).
 """
 
+import json
 import math
 
 import numpy as np
@@ -19,6 +20,16 @@ from towflight.winch.motor import MotorWinch
 
 #: the paper's cable: EA = 1 / 1.516e-6 N, mu = 0.030 kg/m
 IMPEDANCE = math.sqrt(0.030 / 1.516e-6)
+
+
+class Command:
+    """A payout command: ``start`` at t = 0, ``then`` after (a step at the first step)."""
+
+    def __init__(self, start: float, then: float) -> None:
+        self.start, self.then = start, then
+
+    def payout_speed(self, time: float) -> float:
+        return self.start if time == 0.0 else self.then
 
 
 def _speed_loop_error_ode():
@@ -73,11 +84,11 @@ def test_drum_free_response_matches_the_analytic_second_order_solution():
 
 def test_a_step_command_ramps_at_exactly_the_acceleration_limit():
     params = DrumParameters(max_acceleration=2.0)
-    winch = MotorWinch(params)
-    winch.start(0.0, 1192.0)
+    winch = MotorWinch(Command(0.0, 10.0), params)
+    winch.start(1192.0)
     dt, speeds, paid = 0.1, [0.0], [0.0]
     for n in range(1, 101):
-        state = winch.advance(n * dt, 10.0, 1192.0, dt)
+        state = winch.advance(n * dt, 1192.0, dt)
         speeds.append(state.payout_speed)
         paid.append(state.paid_out)
         assert not state.torque_limited and not state.slipping
@@ -91,14 +102,96 @@ def test_a_step_command_ramps_at_exactly_the_acceleration_limit():
     assert paid[-1] == pytest.approx(25.0 + 10.0 * (10.0 - 5.0), abs=1e-9)
 
 
+def test_the_jerk_limit_rounds_the_steps_corners_into_an_s_curve():
+    """A step command 0 -> 10 m/s with a_max = 2 m/s^2 and j_max = 4 m/s^3: the reference's
+    acceleration rises at j_max for a_max / j_max = 0.5 s, holds a_max, and falls along the
+    braking curve a = sqrt(2 j_max (u_cmd - u_ref)) at j_max, so that the reference arrives
+    without overshoot after u/a_max + a_max/j_max = 5.5 s (the time-optimal S-curve), having
+    paid out 10 (5.5 - 2.75) = 27.5 m (the S-curve is symmetric about its midpoint)."""
+    params = DrumParameters(max_acceleration=2.0, max_jerk=4.0)
+    drum = Drum(params)
+    h = params.substep
+    references, rates = [0.0], [0.0]
+    for _ in range(int(round(8.0 / h))):
+        drum._substep(10.0, 1192.0, h)
+        references.append(drum.reference)
+        rates.append(drum.reference_rate)
+    references, rates = np.array(references), np.array(rates)
+    jerk = np.diff(rates) / h
+    arrived = h * int(np.argmax(references > 10.0 - 1e-3))
+    print(
+        f"[measured] S-curve: largest |jerk| {np.abs(jerk).max():.6f} m/s^3, largest rate "
+        f"{rates.max():.6f} m/s^2, within 1 mm/s of the command at {arrived:.3f} s, overshoot "
+        f"{references.max() - 10.0:.2e} m/s, paid out {drum.paid_out:.4f} m at 8 s"
+    )
+    assert np.abs(jerk).max() <= 4.0 * (1 + 1e-9)
+    assert rates.max() <= 2.0 + 1e-12
+    assert arrived == pytest.approx(5.5, abs=0.03)
+    assert references.max() <= 10.0 + 1e-9 and references[-1] == pytest.approx(10.0, abs=1e-9)
+    # the drum follows the reference (its acceleration fed forward): paid out 27.5 m by
+    # 5.5 s, then 10 m/s; the discrete reference leads the continuous curve by one to two
+    # substeps (h = 5 ms: the rate is raised before the speed), 10 m/s x 2 h = 0.1 m
+    assert drum.paid_out == pytest.approx(27.5 + 10.0 * 2.5, abs=10.0 * 2 * h)
+
+
+def test_with_a_jerk_limit_a_ramp_is_followed_with_the_lag_of_its_corner():
+    """The command ramps at a = 1 m/s^2 (manoeuvre 1's payout ramp) with j_max = 2 m/s^3:
+    the reference's acceleration rises to a over a / j_max = 0.5 s and the reference then
+    follows the ramp a^2 / (2 j_max) = 0.25 m/s behind it (the braking curve's gap at rate a),
+    its acceleration continuous; without the limit it follows at once."""
+    for j_max, lag in ((2.0, 0.25), (0.0, 0.0)):
+        params = DrumParameters(max_acceleration=2.0, max_jerk=j_max)
+        drum, h = Drum(params), params.substep
+        jumps = [0.0]  # at rest before the ramp
+        for k in range(1, int(round(4.0 / h)) + 1):
+            before = drum.reference
+            drum._substep(1.0 * k * h, 1000.0, h)
+            jumps.append((drum.reference - before) / h)
+        # to a h / 2 = 2.5 mm/s (the command is sampled at the substep's end)
+        assert 1.0 * 4.0 - drum.reference == pytest.approx(lag, abs=0.51 * 1.0 * h)
+        largest = np.abs(np.diff(jumps)).max() / h
+        print(
+            f"[measured] ramp, j_max {j_max}: lag {4.0 - drum.reference:.5f} m/s, "
+            f"largest |jerk| {largest:.3g} m/s^3"
+        )
+        if j_max:
+            assert largest <= j_max * (1 + 1e-9)
+        else:
+            assert largest > 100.0  # the acceleration switches within one substep
+
+
+def test_the_drum_state_round_trips_through_a_checkpoint():
+    """save_state/restore_state: a winch restored mid-run continues identically (the
+    reference's rate under a jerk limit included)."""
+    params = DrumParameters(max_acceleration=2.0, max_jerk=3.0)
+    first = MotorWinch(Command(0.0, 10.0), params)
+    first.start(1192.0)
+    for n in range(1, 8):
+        first.advance(n * 0.1, 1192.0 - 5.0 * n, 0.1)
+    saved = json.loads(json.dumps(first.save_state()))  # as the checkpoint stores it
+    second = MotorWinch(Command(0.0, 10.0), params)
+    second.start(1192.0)
+    assert second.restore_state(saved) == first.current
+    for n in range(8, 30):
+        assert first.advance(n * 0.1, 1100.0, 0.1) == second.advance(n * 0.1, 1100.0, 0.1)
+    loop = ConstantTensionWinch(TensionLoop(), params)
+    loop.start(1192.0)
+    for n in range(1, 8):
+        loop.advance(n * 0.1, 1192.0 + 10.0 * n, 0.1)
+    again = ConstantTensionWinch(TensionLoop(), params)
+    again.restore_state(json.loads(json.dumps(loop.save_state())))
+    for n in range(8, 30):
+        assert loop.advance(n * 0.1, 1250.0, 0.1) == again.advance(n * 0.1, 1250.0, 0.1)
+
+
 def test_the_torque_limit_caps_the_reel_in_acceleration():
     """Reeling in against 1000 N with tau_max = 300 N m: J du/dt / r = T r - tau_max."""
     params = DrumParameters(max_acceleration=1e3, motor_torque_limit=300.0, max_tension=1e4)
-    winch = MotorWinch(params)
-    winch.start(0.0, 1000.0)
+    winch = MotorWinch(Command(0.0, -10.0), params)
+    winch.start(1000.0)
     r, J = params.radius, params.inertia
     expected = r * (1000.0 * r - 300.0) / J  # -22.5 m/s^2
-    state = winch.advance(0.1, -10.0, 1000.0, 0.1)
+    state = winch.advance(0.1, 1000.0, 0.1)
     assert state.torque_limited and state.motor_torque == pytest.approx(300.0)
     assert state.payout_speed == pytest.approx(expected * 0.1, rel=1e-12)
 
@@ -108,13 +201,13 @@ def test_above_the_clutch_tension_the_cable_runs_out_where_the_clutch_balances(f
     """Dashpot cable T = T_0 - Z u: slipping at T_max, the drum settles where
     T_0 - Z u_s = T_max + (c / r^2) u_s (the clutch torque and friction balance T r)."""
     params = DrumParameters(friction=friction)
-    winch = MotorWinch(params)
+    winch = MotorWinch(params=params)
     tension0 = 4000.0
-    state = winch.start(0.0, tension0)
+    state = winch.start(tension0)
     dt = 0.01
     for n in range(1, 1001):
         tension = tension0 - IMPEDANCE * state.payout_speed  # the last accepted level
-        state = winch.advance(n * dt, 0.0, tension, dt)
+        state = winch.advance(n * dt, tension, dt)
     r = params.radius
     slip_speed = (tension0 - params.max_tension) / (IMPEDANCE + friction / r**2)
     print(f"[measured] slip speed {state.payout_speed:.6f} m/s, analytic {slip_speed:.6f} m/s")
@@ -122,8 +215,8 @@ def test_above_the_clutch_tension_the_cable_runs_out_where_the_clutch_balances(f
     assert state.motor_torque == pytest.approx(params.clutch_torque)
     assert state.payout_speed == pytest.approx(slip_speed, rel=1e-9)
     # below the clutch tension the drum holds
-    winch.start(0.0, 2900.0)
-    held = winch.advance(0.1, 0.0, 2900.0, 0.1)
+    winch.start(2900.0)
+    held = winch.advance(0.1, 2900.0, 0.1)
     assert not held.slipping and held.payout_speed == pytest.approx(0.0, abs=1e-12)
 
 
@@ -139,13 +232,13 @@ def test_explicit_staggering_limit_while_slipping():
     slip_speed = (4000.0 - params.max_tension) / IMPEDANCE
     swing = {}
     for ratio in (0.9, 1.1):
-        winch = MotorWinch(params)
-        state = winch.start(0.0, 4000.0)
+        winch = MotorWinch(params=params)
+        state = winch.start(4000.0)
         step = ratio * dt_limit
         speeds = []
         for n in range(1, 301):
             tension = 4000.0 - IMPEDANCE * state.payout_speed
-            state = winch.advance(n * step, 0.0, tension, step)
+            state = winch.advance(n * step, tension, step)
             speeds.append(state.payout_speed)
         swing[ratio] = float(np.ptp(speeds[-50:]))  # the oscillation over the last 50 steps
         if ratio < 1.0:
@@ -165,11 +258,11 @@ def test_a_tracking_drum_is_deaf_to_the_stale_tension():
     (dashpot) tension does, at a step 5 times the slipping limit."""
     params = DrumParameters()
     dt = 5 * 2 * params.equivalent_mass / IMPEDANCE
-    winch = MotorWinch(params)
-    state = winch.start(0.0, 1192.0)
+    winch = MotorWinch(Command(2.0, 2.0), params)
+    state = winch.start(1192.0)
     for n in range(1, 41):
         tension = 1192.0 - IMPEDANCE * state.payout_speed
-        state = winch.advance(n * dt, 2.0, tension, dt)
+        state = winch.advance(n * dt, tension, dt)
         assert not state.slipping and not state.torque_limited
     assert state.payout_speed == pytest.approx(2.0, abs=1e-6)
 
@@ -209,12 +302,12 @@ def test_constant_tension_settles_on_a_spring_cable_as_the_loop_predicts():
     winch = ConstantTensionWinch(loop, drum)
     k, v, tension0 = 1320.0, 3.0, 1192.0
     slack = tension0 / k  # D - L at t = 0
-    state = winch.start(0.0, tension0)
+    state = winch.start(tension0)
     dt, n_steps = 0.005, 6000
     tensions = []
     for n in range(1, n_steps + 1):
         tension = k * (slack + v * n * dt - state.paid_out)
-        state = winch.advance(n * dt, 0.0, tension, dt)
+        state = winch.advance(n * dt, tension, dt)
         tensions.append(tension)
     # analytic: e'' + k Kp e' + k Ki e = 0 (D'' = 0) with e(0) = -108 N,
     # e'(0) = k (v - u(0)) where u(0+) = Kp e(0)
@@ -243,7 +336,7 @@ def test_constant_tension_settles_on_a_spring_cable_as_the_loop_predicts():
 def test_constant_tension_stops_at_its_speed_limit():
     loop = TensionLoop(tension_setpoint=1300.0, max_speed=5.0)
     winch = ConstantTensionWinch(loop, DrumParameters(max_acceleration=20.0))
-    state = winch.start(0.0, 2500.0)
+    state = winch.start(2500.0)
     for n in range(1, 101):
-        state = winch.advance(n * 0.1, 0.0, 2500.0, 0.1)  # a tension it cannot pay out of
+        state = winch.advance(n * 0.1, 2500.0, 0.1)  # a tension it cannot pay out of
     assert state.speed_limited and state.payout_speed == pytest.approx(5.0, abs=1e-9)
