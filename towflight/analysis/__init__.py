@@ -9,7 +9,7 @@
 - ``staggering``: the co-simulation's staggering error, by refining dt;
 - ``report``: the studies' CSV and markdown; ``figures``: their PNGs;
 - ``steady_tow``: a scenario's steady tow solved directly (``towflight steady``);
-- ``sweep``: parameter sweeps on Dask (``towflight sweep``).
+- ``sweep``: parameter sweeps on Dask (``towflight sweep``);
 - ``winch_comparison``: one manoeuvre with several winch models (``compare --winch``), its
   tables; ``winch_figures``: its PNGs.
 """
