@@ -94,7 +94,7 @@ def test_replay_renders_plays_and_is_photographed(drogue_results_dir: Path) -> N
             # Let it play a little further, dismiss viser's software-rendering notice, and
             # photograph the page for the README.
             time.sleep(1.5)
-            viewer.app.view.value = "whole cable"  # the README picture shows the whole system
+            viewer.app.panel.view.value = "whole cable"  # the README picture shows the whole system
             time.sleep(1.0)
             close = page.locator("button.mantine-Notification-closeButton")
             if close.count():

@@ -53,19 +53,19 @@ def test_replay_draws_the_chosen_time(drogue_results_dir: Path) -> None:
         app._draw(40)
         assert app.shown_index == 40
         # Following the body: the body is at the scene origin, the aircraft ~470 m ahead.
-        assert tuple(app.handles.body.position) == (0.0, 0.0, 0.0)
-        assert app.handles.aircraft.position[0] > 400.0
-        assert "t = 4.0 s" in app.time_readout.content
+        assert tuple(app.scene.handles.body.position) == (0.0, 0.0, 0.0)
+        assert app.scene.handles.aircraft.position[0] > 400.0
+        assert "t = 4.0 s" in app.panel.time_readout.content
 
         def drawn_segments() -> int:
-            points = app.handles.cable.points
+            points = app.scene.handles.cable.points
             return int(np.count_nonzero(np.linalg.norm(points[:, 1] - points[:, 0], axis=1)))
 
         # A fixed-size segment buffer (see _cable_handle); the spare ones have zero length.
         assert drawn_segments() == 31  # 32 nodes at step 40
         app._draw(10)
         assert drawn_segments() == 30  # 31 nodes at step 10
-        assert app.handles.cable.points.shape == (31, 2, 3)
+        assert app.scene.handles.cable.points.shape == (31, 2, 3)
     finally:
         viewer.stop()
 
