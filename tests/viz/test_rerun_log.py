@@ -10,6 +10,7 @@ import pytest
 import rerun.chunk
 
 from towflight.results import load_run
+from towflight.viz import rerun_entities as ent
 from towflight.viz import rerun_log as rl
 from towflight.viz.frames import (
     attitude_to_display_wxyz,
@@ -25,16 +26,16 @@ from towflight.viz.frames import (
 F32_RTOL = 1e-6
 
 TEMPORAL_ENTITIES = [
-    rl.CABLE,
-    rl.CABLE_NODES,
-    rl.BODY,
-    rl.AIRCRAFT,
-    rl.TRAIL_AIRCRAFT,
-    rl.TRAIL_BODY,
-    rl.TENSION_AIRCRAFT,
-    rl.TENSION_BODY,
-    rl.CABLE_LENGTH,
-    rl.NODE_COUNT,
+    ent.CABLE,
+    ent.CABLE_NODES,
+    ent.BODY,
+    ent.AIRCRAFT,
+    ent.TRAIL_AIRCRAFT,
+    ent.TRAIL_BODY,
+    ent.TENSION_AIRCRAFT,
+    ent.TENSION_BODY,
+    ent.CABLE_LENGTH,
+    ent.NODE_COUNT,
 ]
 
 
@@ -48,9 +49,9 @@ def read_recording(path: Path) -> dict[str, dict[str, dict[int, object]]]:
         if chunk.is_static:
             times = [-1] * batch.num_rows
         else:
-            times = [int(v.value) for v in batch.column(names.index(rl.TIMELINE))]
+            times = [int(v.value) for v in batch.column(names.index(ent.TIMELINE))]
         for name in names:
-            if name in (rl.TIMELINE, "rerun.controls.RowId"):
+            if name in (ent.TIMELINE, "rerun.controls.RowId"):
                 continue
             values = batch.column(names.index(name)).to_pylist()
             for t, value in zip(times, values, strict=True):
@@ -91,7 +92,7 @@ def test_every_entity_has_every_step(bulk, drogue_results_dir: Path) -> None:
 
 
 def test_every_attitude_plot_has_every_step(bulk_coupled, coupled_results_dir: Path) -> None:
-    optional = [rl.BODY_ROLL, rl.AIRCRAFT_BANK, rl.AIRCRAFT_THROTTLE]
+    optional = [ent.BODY_ROLL, ent.AIRCRAFT_BANK, ent.AIRCRAFT_THROTTLE]
     _assert_every_step(bulk_coupled, coupled_results_dir, TEMPORAL_ENTITIES + optional)
 
 
@@ -100,15 +101,15 @@ def test_cable_geometry_and_tension_match_the_results(bulk, drogue_results_dir: 
     for k, t in enumerate(_ns(data.time)):
         n = data.node_count[k]
         nodes = to_display(data.cable_position[k, :n])
-        strips = np.array(bulk[rl.CABLE]["LineStrips3D:strips"][t])
+        strips = np.array(bulk[ent.CABLE]["LineStrips3D:strips"][t])
         assert strips.shape == (n - 1, 2, 3)
         np.testing.assert_allclose(strips[:, 0], nodes[:-1], rtol=F32_RTOL, atol=1e-4)
         np.testing.assert_allclose(strips[:, 1], nodes[1:], rtol=F32_RTOL, atol=1e-4)
-        points = np.array(bulk[rl.CABLE_NODES]["Points3D:positions"][t])
+        points = np.array(bulk[ent.CABLE_NODES]["Points3D:positions"][t])
         np.testing.assert_allclose(points, nodes, rtol=F32_RTOL, atol=1e-4)
         # The tension values ride along unrounded (float64).
         np.testing.assert_array_equal(
-            bulk[rl.CABLE_NODES]["tension_N"][t], data.cable_tension[k, :n]
+            bulk[ent.CABLE_NODES]["tension_N"][t], data.cable_tension[k, :n]
         )
 
 
@@ -122,7 +123,7 @@ def test_cable_colours_follow_the_tension(bulk, drogue_results_dir: Path) -> Non
     tension = data.cable_tension[k, :n]
     rgb = tension_colors(0.5 * (tension[:-1] + tension[1:]), scale).astype(np.uint32)
     packed = (rgb[:, 0] << 24) | (rgb[:, 1] << 16) | (rgb[:, 2] << 8) | 0xFF
-    logged = bulk[rl.CABLE]["LineStrips3D:colors"][_ns(data.time)[k]]
+    logged = bulk[ent.CABLE]["LineStrips3D:colors"][_ns(data.time)[k]]
     assert logged == packed.tolist()
     assert len(set(logged)) > 1  # the cable's tension varies along it
 
@@ -135,25 +136,25 @@ def test_body_and_aircraft_poses_match_the_results(bulk_coupled, coupled_results
     aircraft_q = wxyz_to_xyzw(attitude_to_display_wxyz(*data.aircraft_attitude.T))
     for k, t in enumerate(times):
         np.testing.assert_allclose(
-            bulk[rl.BODY]["Transform3D:translation"][t][0],
+            bulk[ent.BODY]["Transform3D:translation"][t][0],
             to_display(data.body_position[k]),
             rtol=F32_RTOL,
             atol=1e-4,
         )
         np.testing.assert_allclose(
-            bulk[rl.AIRCRAFT]["Transform3D:translation"][t][0],
+            bulk[ent.AIRCRAFT]["Transform3D:translation"][t][0],
             to_display(data.aircraft_position[k]),
             rtol=F32_RTOL,
             atol=1e-4,
         )
         np.testing.assert_allclose(
-            bulk[rl.BODY]["Transform3D:quaternion"][t][0], body_q[k], atol=1e-6
+            bulk[ent.BODY]["Transform3D:quaternion"][t][0], body_q[k], atol=1e-6
         )
         np.testing.assert_allclose(
-            bulk[rl.AIRCRAFT]["Transform3D:quaternion"][t][0], aircraft_q[k], atol=1e-6
+            bulk[ent.AIRCRAFT]["Transform3D:quaternion"][t][0], aircraft_q[k], atol=1e-6
         )
     # The trail segment of level k joins the positions of levels k - 1 and k.
-    segment = np.array(bulk[rl.TRAIL_BODY]["LineStrips3D:strips"][times[10]])[0]
+    segment = np.array(bulk[ent.TRAIL_BODY]["LineStrips3D:strips"][times[10]])[0]
     np.testing.assert_allclose(segment[0], to_display(data.body_position[9]), rtol=F32_RTOL)
     np.testing.assert_allclose(segment[1], to_display(data.body_position[10]), rtol=F32_RTOL)
 
@@ -163,14 +164,14 @@ def test_scalars_match_the_timeseries(bulk_coupled, coupled_results_dir: Path) -
     data = load_run(coupled_results_dir)
     times = _ns(data.time)
     expected = {
-        rl.TENSION_AIRCRAFT: data.tension_aircraft_end,
-        rl.TENSION_BODY: data.tension_body_end,
-        rl.CABLE_LENGTH: data.cable_length,
-        rl.NODE_COUNT: data.node_count.astype(float),
-        rl.BODY_ROLL: np.degrees(data.body_attitude[:, 0]),
-        rl.AIRCRAFT_BANK: np.degrees(data.aircraft_attitude[:, 0]),
-        rl.AIRCRAFT_AIRSPEED: data.aircraft_airspeed,
-        rl.AIRCRAFT_THROTTLE: 100 * data.aircraft_throttle,
+        ent.TENSION_AIRCRAFT: data.tension_aircraft_end,
+        ent.TENSION_BODY: data.tension_body_end,
+        ent.CABLE_LENGTH: data.cable_length,
+        ent.NODE_COUNT: data.node_count.astype(float),
+        ent.BODY_ROLL: np.degrees(data.body_attitude[:, 0]),
+        ent.AIRCRAFT_BANK: np.degrees(data.aircraft_attitude[:, 0]),
+        ent.AIRCRAFT_AIRSPEED: data.aircraft_airspeed,
+        ent.AIRCRAFT_THROTTLE: 100 * data.aircraft_throttle,
     }
     for entity, values in expected.items():
         logged = [bulk[entity]["Scalars:scalars"][t][0] for t in times]
@@ -179,10 +180,10 @@ def test_scalars_match_the_timeseries(bulk_coupled, coupled_results_dir: Path) -
 
 def test_static_shapes(bulk_coupled) -> None:
     bulk = bulk_coupled
-    assert bulk[rl.BODY_SHAPE]["Cylinders3D:lengths"][-1] == [pytest.approx(2.8)]
-    assert bulk[rl.BODY_SHAPE]["Cylinders3D:radii"][-1] == [pytest.approx(0.1)]
-    assert len(bulk[rl.AIRCRAFT_SHAPE]["Boxes3D:half_sizes"][-1]) == 4
-    assert "Image:buffer" in bulk[rl.LEGEND]
+    assert bulk[ent.BODY_SHAPE]["Cylinders3D:lengths"][-1] == [pytest.approx(2.8)]
+    assert bulk[ent.BODY_SHAPE]["Cylinders3D:radii"][-1] == [pytest.approx(0.1)]
+    assert len(bulk[ent.AIRCRAFT_SHAPE]["Boxes3D:half_sizes"][-1]) == 4
+    assert "Image:buffer" in bulk[ent.LEGEND]
 
 
 def test_drogue_run_is_a_sphere_with_no_attitude_plots(
@@ -191,11 +192,11 @@ def test_drogue_run_is_a_sphere_with_no_attitude_plots(
     path = tmp_path / "drogue.rrd"
     rl.write_recording(drogue_results_dir, path)
     content = read_recording(path)
-    assert "Ellipsoids3D:half_sizes" in content[rl.BODY_SHAPE]
-    assert "Transform3D:quaternion" not in content[rl.BODY]
+    assert "Ellipsoids3D:half_sizes" in content[ent.BODY_SHAPE]
+    assert "Transform3D:quaternion" not in content[ent.BODY]
     # The aircraft still gets an attitude, from its velocity (heading = turn rate * t).
-    assert "Transform3D:quaternion" in content[rl.AIRCRAFT]
-    assert rl.BODY_ROLL not in content and rl.AIRCRAFT_BANK not in content
+    assert "Transform3D:quaternion" in content[ent.AIRCRAFT]
+    assert ent.BODY_ROLL not in content and ent.AIRCRAFT_BANK not in content
 
 
 def _temporal(content):

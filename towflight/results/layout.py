@@ -19,6 +19,31 @@ CONTRACT_COLUMNS = (
     "body_z_m",
 )
 
+#: the payout speed u_c column (every run; with a winch model it is the drum's)
+PAYOUT_SPEED = "payout_speed_m_s"
+
+#: the winch's columns (winch/base.py ``WinchState.outputs``), in runs with a winch model
+WINCH_DRUM_SPEED = "winch_drum_speed_rad_s"
+WINCH_MOTOR_TORQUE = "winch_motor_torque_N_m"
+WINCH_TENSION = "winch_tension_N"
+WINCH_SLIPPING = "winch_slipping"
+WINCH_TORQUE_LIMITED = "winch_torque_limited"
+WINCH_SPEED_LIMITED = "winch_speed_limited"
+WINCH_COLUMNS = (
+    WINCH_DRUM_SPEED,
+    WINCH_MOTOR_TORQUE,
+    WINCH_TENSION,
+    WINCH_SLIPPING,
+    WINCH_TORQUE_LIMITED,
+    WINCH_SPEED_LIMITED,
+)
+
+#: the wind (fixed frame, m/s) where the aircraft and the body are, in runs with a wind field:
+#: the one spelling of those columns (``at`` is "aircraft" or "body", ``axis`` x, y or z)
+WIND_COLUMN = "wind_{at}_{axis}_m_s"
+WIND_AIRCRAFT_COLUMNS = tuple(WIND_COLUMN.format(at="aircraft", axis=a) for a in "xyz")
+WIND_BODY_COLUMNS = tuple(WIND_COLUMN.format(at="body", axis=a) for a in "xyz")
+
 #: the per-node arrays of cable/ (besides time_s and node_count)
 CABLE_ARRAYS = (
     "arc_length_m",

@@ -15,6 +15,8 @@ from typing import Protocol
 
 import numpy as np
 
+from towflight.results.layout import PAYOUT_SPEED
+
 #: the attitude outputs of a body or an aircraft (``{prefix}_{name}`` in timeseries.csv)
 ATTITUDE = ("roll_rad", "pitch_rad", "yaw_rad")
 
@@ -52,6 +54,14 @@ class StepRecord:
         up by its timeseries.csv column (``{prefix}_{name}``) or by ``name``; NaN if absent."""
         outputs = self.body_outputs if prefix == "body" else self.aircraft_outputs
         return float(outputs.get(f"{prefix}_{name}", outputs.get(name, math.nan)))
+
+    def column(self, name: str) -> float:
+        """The value of the optional timeseries.csv column ``name`` (an output of the body or
+        the tow point, e.g. a winch's, or the payout speed); NaN if absent."""
+        if name == PAYOUT_SPEED:
+            return float(self.payout_speed)
+        value = self.body_outputs.get(name, self.aircraft_outputs.get(name, math.nan))
+        return float(value)
 
     def attitude(self, prefix: str) -> tuple[float, float, float] | None:
         """Roll, pitch, yaw (rad) of the body or the aircraft; None when not recorded."""
@@ -153,6 +163,11 @@ class RunData:
             values = np.array([[r.output(prefix, n) for n in names] for r in records])
             return None if np.isnan(values).any() else values
 
+        # The optional columns, as the results writer lays them out: the first level's outputs
+        # (NaN where a later level lacks one) and the payout speed.
+        first = records[0]
+        names = dict.fromkeys((PAYOUT_SPEED, *first.body_outputs, *first.aircraft_outputs))
+        extra = {name: np.array([r.column(name) for r in records], dtype=float) for name in names}
         airspeed = series("aircraft", ("airspeed_m_s",))
         throttle = series("aircraft", ("throttle",))
         return cls(
@@ -171,4 +186,5 @@ class RunData:
             aircraft_airspeed=None if airspeed is None else airspeed[:, 0],
             aircraft_throttle=None if throttle is None else throttle[:, 0],
             scenario_name=scenario_name,
+            extra=extra,
         )
