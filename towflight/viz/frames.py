@@ -134,18 +134,6 @@ def nice_ceil(value: float) -> float:
     return 10.0 ** (exponent + 1)
 
 
-def nice_floor(value: float) -> float:
-    """The largest of 1, 2, 2.5, 5 times a power of ten that is <= value; 0 for value <= 0."""
-    if not math.isfinite(value) or value <= 0.0:
-        return 0.0
-    exponent = math.floor(math.log10(value))
-    for mantissa in (10.0, 5.0, 2.5, 2.0, 1.0):
-        candidate = mantissa * 10.0**exponent
-        if candidate <= value * (1.0 + 1e-12):
-            return candidate
-    return 0.0
-
-
 def tension_range_for(tension: np.ndarray) -> tuple[float, float]:
     """A colour scale (N) covering every finite tension given, rounded to readable numbers.
 

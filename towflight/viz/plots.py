@@ -15,13 +15,19 @@ import math
 from pathlib import Path
 
 import numpy as np
-from matplotlib.figure import Figure
 from matplotlib.ticker import FuncFormatter, MaxNLocator
-from matplotlib.transforms import ScaledTranslation
 
 from towflight.results import RunData, load_run
 from towflight.viz.frames import aircraft_attitude
-from towflight.viz.style import AIRCRAFT_COLOR, BODY_COLOR, THIRD_COLOR, new_figure, save
+from towflight.viz.series_figures import write_group_figures
+from towflight.viz.style import (
+    AIRCRAFT_COLOR,
+    BODY_COLOR,
+    THIRD_COLOR,
+    run_title,
+    save,
+    stacked_figure,
+)
 
 #: File names of the figures, in the order they are written (optional ones only when present).
 PATH_FIGURE = "path_xy.png"
@@ -33,31 +39,6 @@ ATTITUDE_FIGURE = "body_attitude.png"
 AIRCRAFT_FIGURE = "aircraft_state.png"
 
 _THOUSANDS = FuncFormatter(lambda value, _pos: f"{value:,.0f}")
-
-
-def _figure(width: float, height: float, rows: int = 1, sharex: bool = True):
-    """A new figure in the one style (viz/style.py) and its ``rows`` stacked axes."""
-    figure, axes = new_figure(width, height, rows, 1, sharex=sharex)
-    return figure, list(axes[:, 0])
-
-
-def _title(figure: Figure, title: str, data: RunData, note: str | None = None) -> None:
-    """Bold title naming the scenario; an optional grey subtitle explaining the axes."""
-    figure.suptitle(f"{title}\n", fontsize=13, fontweight="bold")
-    subtitle = data.scenario_name if note is None else f"{data.scenario_name}  ·  {note}"
-    # Placed a fixed distance below the top edge (in inches), on the title's empty second line,
-    # so it sits right whatever the figure's height.
-    below_top = ScaledTranslation(0.0, -0.30, figure.dpi_scale_trans)
-    figure.text(
-        0.5,
-        1.0,
-        subtitle,
-        ha="center",
-        va="top",
-        color="#555555",
-        fontsize=9.5,
-        transform=figure.transFigure + below_top,
-    )
 
 
 def _time_marks(duration: float) -> float:
@@ -88,7 +69,7 @@ def _mark_times(axis, data: RunData, x: np.ndarray, y: np.ndarray, color: str) -
 
 
 def _path_figure(data: RunData, path: Path) -> Path:
-    figure, (axis,) = _figure(8.0, 7.0)
+    figure, (axis,) = stacked_figure(8.0, 7.0)
     ax, ay = data.aircraft_position[:, 0], data.aircraft_position[:, 1]
     bx, by = data.body_position[:, 0], data.body_position[:, 1]
     axis.plot(ax, ay, "-", color=AIRCRAFT_COLOR, lw=2.0, label="aircraft (tow point)")
@@ -105,12 +86,12 @@ def _path_figure(data: RunData, path: Path) -> Path:
     axis.xaxis.set_major_formatter(_THOUSANDS)
     axis.yaxis.set_major_formatter(_THOUSANDS)
     axis.legend(loc="best")
-    _title(figure, "Aircraft and body paths", data, "seen from above, y pointing down the page")
+    run_title(figure, "Aircraft and body paths", data, "seen from above, y pointing down the page")
     return save(figure, path)
 
 
 def _tension_figure(data: RunData, path: Path) -> Path:
-    figure, (axis,) = _figure(9.0, 4.8)
+    figure, (axis,) = stacked_figure(9.0, 4.8)
     axis.plot(data.time, data.tension_aircraft_end, "-", color=AIRCRAFT_COLOR, lw=1.8)
     axis.plot(data.time, data.tension_body_end, ":", color=BODY_COLOR, lw=2.2)
     axis.lines[0].set_label("at the aircraft end (s = L)")
@@ -120,7 +101,7 @@ def _tension_figure(data: RunData, path: Path) -> Path:
     axis.yaxis.set_major_formatter(_THOUSANDS)
     axis.set_xlim(data.time[0], data.time[-1])
     axis.legend(loc="best")
-    _title(figure, "Tension at both ends of the cable", data)
+    run_title(figure, "Tension at both ends of the cable", data)
     return save(figure, path)
 
 
@@ -183,7 +164,7 @@ def _grouped_formatter(values: np.ndarray) -> FuncFormatter:
 
 def _detail_figure(data: RunData, path: Path) -> Path:
     window = _detail_window(data)
-    figure, (top, bottom) = _figure(9.0, 8.0, rows=2, sharex=False)
+    figure, (top, bottom) = stacked_figure(9.0, 8.0, rows=2, sharex=False)
     ax, ay = data.aircraft_position[window, 0], data.aircraft_position[window, 1]
     bx, by = data.body_position[window, 0], data.body_position[window, 1]
     top.plot(ax, ay, "-", color=AIRCRAFT_COLOR, lw=2.0, label="aircraft")
@@ -208,12 +189,12 @@ def _detail_figure(data: RunData, path: Path) -> Path:
     bottom.set_ylabel("body offset from the aircraft's path (m)\n← left   |   right →")
     bottom.set_xlim(data.time[window][0], data.time[-1])
     bottom.legend(loc="best")
-    _title(figure, "The body swinging about the aircraft's path (end of the run)", data)
+    run_title(figure, "The body swinging about the aircraft's path (end of the run)", data)
     return save(figure, path)
 
 
 def _cable_figure(data: RunData, path: Path) -> Path:
-    figure, (top, bottom) = _figure(9.0, 5.6, rows=2)
+    figure, (top, bottom) = stacked_figure(9.0, 5.6, rows=2)
     top.plot(data.time, data.cable_length, "-", color=THIRD_COLOR, lw=2.0)
     top.set_ylabel("unstretched length L (m)")
     top.yaxis.set_major_formatter(_THOUSANDS)
@@ -222,12 +203,12 @@ def _cable_figure(data: RunData, path: Path) -> Path:
     bottom.yaxis.set_major_locator(MaxNLocator(integer=True))
     bottom.set_xlabel("time (s)")
     bottom.set_xlim(data.time[0], data.time[-1])
-    _title(figure, "Cable length and node count", data)
+    run_title(figure, "Cable length and node count", data)
     return save(figure, path)
 
 
 def _altitude_figure(data: RunData, path: Path) -> Path:
-    figure, (axis,) = _figure(9.0, 4.6)
+    figure, (axis,) = stacked_figure(9.0, 4.6)
     axis.plot(data.time, -data.aircraft_position[:, 2], "-", color=AIRCRAFT_COLOR, lw=2.0)
     axis.plot(data.time, -data.body_position[:, 2], ":", color=BODY_COLOR, lw=2.4)
     axis.lines[0].set_label("aircraft")
@@ -236,20 +217,20 @@ def _altitude_figure(data: RunData, path: Path) -> Path:
     axis.set_ylabel("height above the start (m), -z")
     axis.set_xlim(data.time[0], data.time[-1])
     axis.legend(loc="best")
-    _title(figure, "Height of the aircraft and the body", data)
+    run_title(figure, "Height of the aircraft and the body", data)
     return save(figure, path)
 
 
 def _angle_panels(
     data: RunData, path: Path, title: str, panels: list[tuple[str, np.ndarray, str]]
 ) -> Path:
-    figure, axes = _figure(9.0, 2.2 * len(panels) + 1.0, rows=len(panels))
+    figure, axes = stacked_figure(9.0, 2.2 * len(panels) + 1.0, rows=len(panels))
     for axis, (label, values, color) in zip(axes, panels, strict=True):
         axis.plot(data.time, values, "-", color=color, lw=1.8)
         axis.set_ylabel(label)
     axes[-1].set_xlabel("time (s)")
     axes[-1].set_xlim(data.time[0], data.time[-1])
-    _title(figure, title, data)
+    run_title(figure, title, data)
     return save(figure, path)
 
 
@@ -258,7 +239,8 @@ def write_figures(results_dir: Path, out_dir: Path | None = None) -> list[Path]:
 
     ``out_dir`` defaults to ``results_dir / "figures"``. Always written: path_xy.png,
     tension.png, path_detail.png, cable_length.png, altitude.png; when the run has them,
-    body_attitude.png (6-DOF module) and aircraft_state.png (coupled aircraft).
+    body_attitude.png (6-DOF module), aircraft_state.png (coupled aircraft), winch.png (a winch
+    model) and wind.png (a wind field) (series_figures.py).
     """
     results_dir = Path(results_dir)
     data = load_run(results_dir)
@@ -303,4 +285,5 @@ def write_figures_for(data: RunData, out_dir: Path) -> list[Path]:
                 ],
             )
         )
+    written += write_group_figures(data, out_dir)
     return written

@@ -32,7 +32,7 @@ from towflight.viz.rerun_entities import (
     group_plot,
     group_states,
 )
-from towflight.viz.series import Group, groups_in, rgb255
+from towflight.viz.series import Group, Line, groups_in, rgb255
 
 Values = Callable[[RunData], np.ndarray]
 
@@ -124,6 +124,11 @@ _AIRCRAFT = Plot(
 )
 
 
+def _line_entity(origin: str, line: Line, count: int) -> str:
+    """A line's entity: the chart's own path when it is the chart's only line."""
+    return origin if count == 1 else f"{origin}/{line.key}"
+
+
 def _group_plots(group: Group, data: RunData) -> list[Plot]:
     """An optional group's charts, then its states (1 = on), as far as the run has them."""
     plots = [
@@ -133,7 +138,7 @@ def _group_plots(group: Group, data: RunData) -> list[Plot]:
             1.5,
             tuple(
                 Scalar(
-                    f"{group_plot(group.key, chart.key)}/{line.key}",
+                    _line_entity(group_plot(group.key, chart.key), line, len(chart.lines)),
                     line.label,
                     rgb255(line.color),
                     _extra(line.column),

@@ -62,7 +62,8 @@ class Group:
     """The charts of one optional part of a run, and its on/off states."""
 
     key: str
-    title: str
+    title: str  # short, e.g. "Winch"
+    description: str  # a figure's title
     triggers: tuple[str, ...]  # the group is present when any of these columns is
     charts: tuple[Chart, ...]
     states: tuple[Line, ...] = ()  # 0/1 columns, shaded where 1
@@ -91,35 +92,20 @@ class Group:
         ]
 
 
+def _one_line(key: str, quantity: str, unit: str, column: str, color: str, label: str) -> Chart:
+    return Chart(key, quantity, unit, (Line(key, column, label, color),))
+
+
 WINCH = Group(
     key="winch",
     title="Winch",
+    description="The winch: payout and drum speed, tension and torque",
     triggers=(WINCH_DRUM_SPEED, WINCH_TENSION),
     charts=(
-        Chart(
-            "payout",
-            "payout speed u_c",
-            "m/s",
-            (Line("payout_speed", PAYOUT_SPEED, "cable speed at the drum", THIRD_COLOR),),
-        ),
-        Chart(
-            "drum_speed",
-            "drum speed",
-            "rad/s",
-            (Line("drum_speed", WINCH_DRUM_SPEED, "drum speed", "#6a4c9c"),),
-        ),
-        Chart(
-            "tension",
-            "tension at the winch",
-            "N",
-            (Line("tension", WINCH_TENSION, "tension at the winch", AIRCRAFT_COLOR),),
-        ),
-        Chart(
-            "torque",
-            "motor torque",
-            "N m",
-            (Line("torque", WINCH_MOTOR_TORQUE, "holding torque", "#8e6c1f"),),
-        ),
+        _one_line("payout", "payout speed u_c", "m/s", PAYOUT_SPEED, THIRD_COLOR, "at the drum"),
+        _one_line("drum_speed", "drum speed", "rad/s", WINCH_DRUM_SPEED, "#6a4c9c", "drum"),
+        _one_line("tension", "tension at the winch", "N", WINCH_TENSION, AIRCRAFT_COLOR, "tension"),
+        _one_line("torque", "motor torque", "N m", WINCH_MOTOR_TORQUE, "#8e6c1f", "holding torque"),
     ),
     states=(
         Line("slipping", WINCH_SLIPPING, "slip clutch slipping", "#c0392b"),
@@ -133,6 +119,7 @@ _AXES = (("x", "x, forward"), ("y", "y, right"), ("z", "z, down"))
 WIND = Group(
     key="wind",
     title="Wind",
+    description="The wind at the aircraft and at the body",
     triggers=(*WIND_AIRCRAFT_COLUMNS, *WIND_BODY_COLUMNS),
     charts=tuple(
         Chart(
@@ -157,6 +144,16 @@ GROUPS = (WINCH, WIND)
 def groups_in(data: RunData) -> list[Group]:
     """The optional groups ``data`` has."""
     return [group for group in GROUPS if group.present_in(data.extra)]
+
+
+def group_columns(groups: list[Group], data: RunData) -> list[str]:
+    """The columns of ``groups`` (their lines and states) that ``data`` has."""
+    names = [
+        line.column
+        for group in groups
+        for line in (*(line for chart in group.charts for line in chart.lines), *group.states)
+    ]
+    return [name for name in dict.fromkeys(names) if name in data.extra]
 
 
 def rgb255(color: str) -> tuple[int, int, int]:

@@ -3,6 +3,8 @@
 A replay fills the history once from a ``RunData`` (``extend``); a live run appends one
 ``StepRecord`` per level (``append_record``, the fast path the loop waits for). The playback
 thread reads it under the lock, one level at a time (``level``), as a ``Level`` snapshot.
+Besides the contract's series it keeps the columns of the run's optional groups (viz/series.py:
+the winch, the wind) for the panel's plots.
 """
 
 from __future__ import annotations
@@ -20,6 +22,7 @@ from towflight.viz.frames import (
     attitude_to_display_wxyz,
     to_display,
 )
+from towflight.viz.series import Group, group_columns, groups_in
 
 
 @dataclass(frozen=True)
@@ -40,6 +43,7 @@ class Level:
     tension_ends: tuple[float, float]  # aircraft end, body end
     cable_length: float
     coupled: tuple[float, float, float] | None  # bank (deg), airspeed, throttle (0..1)
+    optional: dict[str, float]  # the optional columns (History.series) at this level
 
 
 class History:
@@ -63,6 +67,10 @@ class History:
         self.throttle: list[float] = []
         self.coupled = False
         self.module = False
+        #: the optional groups of the run (viz/series.py), set by its first level
+        self.groups: list[Group] = []
+        #: their columns, by timeseries.csv name
+        self.series: dict[str, list[float]] = {}
 
     def __len__(self) -> int:
         return len(self.time)
@@ -98,6 +106,8 @@ class History:
                 self.coupled = data.is_coupled
                 if self.module:
                     self.body_wxyz = np.empty((0, 4))
+                self.groups = groups_in(data)
+                self.series = {name: [] for name in group_columns(self.groups, data)}
             self._grow(start + data.steps)
             stop = start + data.steps
             self.aircraft[start:stop] = to_display(data.aircraft_position)
@@ -116,6 +126,8 @@ class History:
                 self.bank_deg.extend(np.degrees(data.aircraft_attitude[:, 0]).tolist())
                 self.airspeed.extend(data.aircraft_airspeed.tolist())
                 self.throttle.extend(data.aircraft_throttle.tolist())
+            for name, values in self.series.items():
+                values.extend(np.asarray(data.extra[name], dtype=float).tolist())
             # Times last: a reader that sees the new length finds everything else in place.
             self.time.extend(data.time.tolist())
 
@@ -155,6 +167,8 @@ class History:
                 self.bank_deg.append(math.degrees(aircraft_angles[0]))
                 self.airspeed.append(record.output("aircraft", "airspeed_m_s"))
                 self.throttle.append(record.output("aircraft", "throttle"))
+            for name, values in self.series.items():
+                values.append(record.column(name))
             self.time.append(float(record.time))
 
     def level(self, k: int) -> Level:
@@ -177,4 +191,5 @@ class History:
                 coupled=(
                     (self.bank_deg[k], self.airspeed[k], self.throttle[k]) if self.coupled else None
                 ),
+                optional={name: values[k] for name, values in self.series.items()},
             )

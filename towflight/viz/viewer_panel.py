@@ -3,7 +3,9 @@
 The panel only builds the widgets and shows values; what the controls do is bound by the
 viewer's app (viewer_app.py). Its folders: Playback (play/pause, speed, time slider, the time
 readout), Camera (follow, view, marker size, reset), Cable tension (the colour scale and a plot
-of the tension at both ends) and, for a flown aircraft, Aircraft (bank, airspeed, throttle).
+of the tension at both ends), for a flown aircraft Aircraft (bank, airspeed, throttle), and one
+folder per optional group the run has (viz/series.py: Winch, Wind) with a plot per chart and
+the group's on/off states at the cursor.
 """
 
 from __future__ import annotations
@@ -13,6 +15,7 @@ import viser
 import viser.uplot
 
 from towflight.viz.frames import TENSION_COLORMAP
+from towflight.viz.series import Chart, Group, Line
 from towflight.viz.viewer_history import History, Level
 
 SPEEDS = ("0.25", "0.5", "1", "2", "5", "10", "20", "50", "100")
@@ -39,6 +42,15 @@ def colour_bar_html(low: float, high: float) -> str:
         '</div><div style="display:flex;justify-content:space-between">'
         f"<span>{low:,.0f} N</span><span>cable colour</span><span>{high:,.0f} N</span>"
         "</div></div>"
+    )
+
+
+def states_text(group: Group, values: dict[str, float]) -> str:
+    """A group's on/off states at one level, e.g. "slip clutch slipping: **on**  \n..."."""
+    return "  \n".join(
+        f"{line.label}: {'**on**' if values[line.column] > 0.5 else 'off'}"
+        for line in group.states
+        if line.column in values
     )
 
 
@@ -114,14 +126,17 @@ class Panel:
             with gui.add_folder("Aircraft"):
                 self.bank = gui.add_number("Bank (deg)", 0.0, disabled=True)
                 self.airspeed = gui.add_number("Airspeed (m/s)", 0.0, disabled=True)
-                self.throttle = gui.add_slider(
-                    "Throttle (%)",
-                    min=0.0,
-                    max=100.0,
-                    step=0.1,
-                    initial_value=0.0,
-                    disabled=True,
-                )
+                self.throttle = gui.add_slider("Throttle (%)", 0.0, 100.0, 0.1, 0.0, disabled=True)
+        #: per optional group (the winch, the wind): its charts' plots and its states' readout
+        self.group_plots: dict[str, list[tuple[Chart, viser.GuiUplotHandle]]] = {}
+        self.group_states: dict[str, viser.GuiMarkdownHandle] = {}
+        for group in history.groups:
+            with gui.add_folder(group.title):
+                if group.states:
+                    self.group_states[group.key] = gui.add_markdown("")
+                self.group_plots[group.key] = [
+                    (chart, self._add_chart(gui, chart)) for chart in self._charts(group)
+                ]
 
     def plot_data(self) -> tuple[np.ndarray, ...]:
         """The tension plot's columns (time, aircraft end, body end), decimated."""
@@ -137,9 +152,43 @@ class Panel:
         self.plot_length = n
         return data
 
+    def _charts(self, group: Group) -> list[Chart]:
+        """The group's charts with at least one line in the history."""
+        return [c for c in group.charts if any(x.column in self.history.series for x in c.lines)]
+
+    def _chart_lines(self, chart: Chart) -> list[Line]:
+        return [line for line in chart.lines if line.column in self.history.series]
+
+    def _add_chart(self, gui: viser.GuiApi, chart: Chart) -> viser.GuiUplotHandle:
+        series = [viser.uplot.Series(label="t (s)")] + [
+            viser.uplot.Series(label=f"{line.label} ({chart.unit})", stroke=line.color, width=2)
+            for line in self._chart_lines(chart)
+        ]
+        return gui.add_uplot(
+            data=self.chart_data(chart),
+            series=tuple(series),
+            title=chart.label[0].upper() + chart.label[1:],
+            scales={"x": viser.uplot.Scale(time=False)},
+            aspect=2.0,
+        )
+
+    def chart_data(self, chart: Chart) -> tuple[np.ndarray, ...]:
+        """An optional chart's columns (time, then its lines), decimated."""
+        h = self.history
+        with h.lock:
+            n = len(h.time)
+            stride = max(1, int(np.ceil(n / MAX_PLOT_POINTS)))
+            return (
+                np.array(h.time[:n:stride]),
+                *(np.array(h.series[x.column][:n:stride]) for x in self._chart_lines(chart)),
+            )
+
     def refresh_plots(self) -> None:
         """Send the plots the levels added since the last refresh."""
         self.plot.data = self.plot_data()
+        for plots in self.group_plots.values():
+            for chart, handle in plots:
+                handle.data = self.chart_data(chart)
 
     def show(self, level: Level) -> None:
         """The readouts at ``level``."""
@@ -153,3 +202,6 @@ class Panel:
             self.bank.value = round(level.coupled[0], 2)
             self.airspeed.value = round(level.coupled[1], 2)
             self.throttle.value = float(np.clip(100.0 * level.coupled[2], 0.0, 100.0))
+        for group in self.history.groups:
+            if group.key in self.group_states:
+                self.group_states[group.key].content = states_text(group, level.optional)
