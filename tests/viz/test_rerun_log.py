@@ -2,12 +2,11 @@
 
 from __future__ import annotations
 
-from collections import defaultdict
 from pathlib import Path
 
 import numpy as np
 import pytest
-import rerun.chunk
+from rrd_content import read_recording
 
 from towflight.results import load_run
 from towflight.viz import rerun_entities as ent
@@ -37,26 +36,6 @@ TEMPORAL_ENTITIES = [
     ent.CABLE_LENGTH,
     ent.NODE_COUNT,
 ]
-
-
-def read_recording(path: Path) -> dict[str, dict[str, dict[int, object]]]:
-    """entity -> component -> {time in ns (or -1 for static): value of that row}."""
-    store = rerun.chunk.RrdReader(path).stream().collect()
-    content: dict[str, dict[str, dict[int, object]]] = defaultdict(lambda: defaultdict(dict))
-    for chunk in store.stream():
-        batch = chunk.to_record_batch()
-        names = batch.schema.names
-        if chunk.is_static:
-            times = [-1] * batch.num_rows
-        else:
-            times = [int(v.value) for v in batch.column(names.index(ent.TIMELINE))]
-        for name in names:
-            if name in (ent.TIMELINE, "rerun.controls.RowId"):
-                continue
-            values = batch.column(names.index(name)).to_pylist()
-            for t, value in zip(times, values, strict=True):
-                content[chunk.entity_path.lstrip("/")][name][t] = value
-    return content
 
 
 def _ns(seconds: np.ndarray) -> list[int]:

@@ -10,6 +10,7 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
+from matplotlib.figure import Figure
 from matplotlib.patches import Patch
 
 from towflight.results import RunData
@@ -39,7 +40,12 @@ def state_intervals(time: np.ndarray, on: np.ndarray) -> list[tuple[float, float
 
 
 def group_figure(data: RunData, group: Group, path: Path) -> Path:
-    """The figure of one optional group the run has."""
+    """Write the figure of one optional group the run has to ``path``."""
+    return save(draw_group(data, group), path)
+
+
+def draw_group(data: RunData, group: Group) -> Figure:
+    """The figure of one optional group the run has (not saved)."""
     charts = group.charts_in(data)
     states = [(line, state_intervals(data.time, on)) for line, on in group.states_in(data)]
     figure, axes = stacked_figure(9.0, 1.9 * len(charts) + 1.4, rows=len(charts))
@@ -64,7 +70,7 @@ def group_figure(data: RunData, group: Group, path: Path) -> Path:
     axes[-1].set_xlabel("time (s)")
     axes[-1].set_xlim(data.time[0], data.time[-1])
     run_title(figure, group.description, data, note)
-    return save(figure, path)
+    return figure
 
 
 def write_group_figures(data: RunData, out_dir: Path) -> list[Path]:
