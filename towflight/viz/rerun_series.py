@@ -133,7 +133,7 @@ def _group_plots(group: Group, data: RunData) -> list[Plot]:
     """An optional group's charts, then its states (1 = on), as far as the run has them."""
     plots = [
         Plot(
-            chart.label[0].upper() + chart.label[1:],
+            chart.heading,
             group_plot(group.key, chart.key),
             1.5,
             tuple(

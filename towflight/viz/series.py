@@ -56,6 +56,11 @@ class Chart:
         """Axis label: the quantity and its unit."""
         return f"{self.title} ({self.unit})"
 
+    @property
+    def heading(self) -> str:
+        """A plot's title: the axis label, capitalised."""
+        return self.label[0].upper() + self.label[1:]
+
 
 @dataclass(frozen=True)
 class Group:

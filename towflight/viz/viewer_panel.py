@@ -138,18 +138,19 @@ class Panel:
                     (chart, self._add_chart(gui, chart)) for chart in self._charts(group)
                 ]
 
-    def plot_data(self) -> tuple[np.ndarray, ...]:
-        """The tension plot's columns (time, aircraft end, body end), decimated."""
+    def _decimated(self, columns: list[list[float]]) -> tuple[int, tuple[np.ndarray, ...]]:
+        """The level count, and time and ``columns`` of the history so far at every
+        stride-th level (the plots')."""
         h = self.history
         with h.lock:
             n = len(h.time)
             stride = max(1, int(np.ceil(n / MAX_PLOT_POINTS)))
-            data = (
-                np.array(h.time[:n:stride]),
-                np.array(h.tension_aircraft_end[:n:stride]),
-                np.array(h.tension_body_end[:n:stride]),
-            )
-        self.plot_length = n
+            return n, tuple(np.array(column[:n:stride]) for column in (h.time, *columns))
+
+    def plot_data(self) -> tuple[np.ndarray, ...]:
+        """The tension plot's columns (time, aircraft end, body end), decimated."""
+        h = self.history
+        self.plot_length, data = self._decimated([h.tension_aircraft_end, h.tension_body_end])
         return data
 
     def _charts(self, group: Group) -> list[Chart]:
@@ -167,21 +168,15 @@ class Panel:
         return gui.add_uplot(
             data=self.chart_data(chart),
             series=tuple(series),
-            title=chart.label[0].upper() + chart.label[1:],
+            title=chart.heading,
             scales={"x": viser.uplot.Scale(time=False)},
             aspect=2.0,
         )
 
     def chart_data(self, chart: Chart) -> tuple[np.ndarray, ...]:
         """An optional chart's columns (time, then its lines), decimated."""
-        h = self.history
-        with h.lock:
-            n = len(h.time)
-            stride = max(1, int(np.ceil(n / MAX_PLOT_POINTS)))
-            return (
-                np.array(h.time[:n:stride]),
-                *(np.array(h.series[x.column][:n:stride]) for x in self._chart_lines(chart)),
-            )
+        series = self.history.series
+        return self._decimated([series[line.column] for line in self._chart_lines(chart)])[1]
 
     def refresh_plots(self) -> None:
         """Send the plots the levels added since the last refresh."""
