@@ -13,10 +13,9 @@ gives the paper's retrieval profile u_c(t) exactly with breakpoints [10, 20, 30,
 
 from __future__ import annotations
 
+import bisect
 import math
 from dataclasses import dataclass
-
-import numpy as np
 
 INTERPOLATIONS = ("linear", "cosine")
 
@@ -65,7 +64,7 @@ class Schedule:
         if t >= times[-1]:
             return values[-1]
         # last breakpoint at or before t: right-continuous at jumps
-        k = int(np.searchsorted(times, t, side="right")) - 1
+        k = bisect.bisect_right(times, t) - 1  # numpy's searchsorted costs ~5 us on a tuple
         t0, t1 = times[k], times[k + 1]
         v0, v1 = values[k], values[k + 1]
         w = (t - t0) / (t1 - t0)
@@ -79,7 +78,11 @@ class Schedule:
 
     def antiderivative(self, t: float) -> float:
         """Exact integral of the schedule from 0 to t (negative for t < 0)."""
-        return self._from_first_breakpoint(t) - self._from_first_breakpoint(0.0)
+        at_zero = self.__dict__.get("_at_zero_cache")
+        if at_zero is None:  # the tow point asks every step: computed once
+            at_zero = self._from_first_breakpoint(0.0)
+            object.__setattr__(self, "_at_zero_cache", at_zero)
+        return self._from_first_breakpoint(t) - at_zero
 
     def _from_first_breakpoint(self, t: float) -> float:
         times, values = self.times, self.values
@@ -88,7 +91,7 @@ class Schedule:
             return values[0] * (t - times[0])
         if t >= times[-1]:
             return at_breaks[-1] + values[-1] * (t - times[-1])
-        k = int(np.searchsorted(times, t, side="right")) - 1
+        k = bisect.bisect_right(times, t) - 1  # numpy's searchsorted costs ~5 us on a tuple
         return at_breaks[k] + self._piece_integral(k, t)
 
     def _piece_integral(self, k: int, t: float) -> float:

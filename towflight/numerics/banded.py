@@ -15,6 +15,8 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.linalg import lapack
 
+from towflight.numerics.banded_kernels import band_solve, band_solve_transposed
+
 
 @dataclass(frozen=True)
 class BandedPattern:
@@ -42,17 +44,25 @@ class BandedPattern:
         their derivatives).
         """
         size = len(column_rows)
-        kl = max(int(np.max(r)) - j for j, r in enumerate(column_rows))
-        ku = max(j - int(np.min(r)) for j, r in enumerate(column_rows))
+        colour = np.asarray(colour)
+        # every (row, column) entry at once: no Python loop over the columns (a 1000-node
+        # cable has 6000 of them, and this runs at every start and remesh)
+        entry_rows = np.concatenate([np.asarray(r) for r in column_rows])
+        entry_cols = np.repeat(np.arange(size), [len(r) for r in column_rows])
+        kl = int(np.max(entry_rows - entry_cols))
+        ku = int(np.max(entry_cols - entry_rows))
+        entry_colour = colour[entry_cols]
         colours, rows, cols = [], [], []
         for c in np.unique(colour):
             members = np.flatnonzero(colour == c)
-            r = np.concatenate([column_rows[j] for j in members])
+            # column order, and each column's rows in their given order (as concatenated)
+            in_colour = entry_colour == c
+            r = entry_rows[in_colour]
             if np.unique(r).size != r.size:
                 raise ValueError(f"colour {c} has columns sharing a row")
             colours.append(members)
             rows.append(r)
-            cols.append(np.concatenate([np.full(len(column_rows[j]), j) for j in members]))
+            cols.append(entry_cols[in_colour])
         return cls(size, max(kl, 0), max(ku, 0), tuple(colours), tuple(rows), tuple(cols))
 
     def to_dense(self, ab: np.ndarray) -> np.ndarray:
@@ -109,7 +119,9 @@ class BandedLU:
         return self
 
     def solve(self, rhs: np.ndarray, transposed: bool = False) -> np.ndarray:
-        x, info = lapack.dgbtrs(self.lu, self.kl, self.ku, rhs, self.piv, trans=int(transposed))
-        if info != 0:
-            raise np.linalg.LinAlgError(f"dgbtrs failed (info {info})")
-        return x
+        """x with A x = rhs (or A^T x = rhs): dgbtrs's substitutions, compiled
+        (numerics/banded_kernels.py; LAPACK's own makes a BLAS call per column)."""
+        rhs = np.ascontiguousarray(rhs, dtype=float)
+        if transposed:
+            return band_solve_transposed(self.lu, self.piv, self.kl, self.ku, rhs)
+        return band_solve(self.lu, self.piv, self.kl, self.ku, rhs)

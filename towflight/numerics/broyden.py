@@ -30,8 +30,14 @@ import numpy as np
 
 from towflight.numerics.banded import BandedLU, BandedPattern, finite_difference_jacobian
 from towflight.numerics.line_search import backtrack
+from towflight.numerics.vector_kernels import add_scaled, dot, scaled_norms
 
 METHODS = ("broyden", "newton")
+
+
+def _floats(v: np.ndarray) -> np.ndarray:
+    """v as a contiguous float64 array for the compiled kernels (no copy when it is one)."""
+    return np.ascontiguousarray(v, dtype=np.float64)
 
 
 class ConvergenceError(Exception):
@@ -154,12 +160,11 @@ class QuasiNewtonSolver:
 
     def _norm(self, f: np.ndarray) -> float:
         """The convergence measure: the largest scaled residual."""
-        return float(np.max(np.abs(f) / self.row_scales))
+        return scaled_norms(_floats(f), _floats(self.row_scales))[0]
 
     def _merit(self, f: np.ndarray) -> float:
         """The line search's measure: the 2-norm of the scaled residual (smooth in x)."""
-        g = f / self.row_scales
-        return math.sqrt(float(g @ g))
+        return scaled_norms(_floats(f), _floats(self.row_scales))[1]
 
     def solve(
         self,
@@ -264,25 +269,25 @@ class QuasiNewtonSolver:
         |s^T H y| < update_safeguard |s| |H y|, where the term would blow up the inverse."""
         z_new = self._apply(f_new, p_list, q_list)  # H F_new
         hy = z_new - z_old
-        denom = float(s @ hy)
+        denom = dot(s, hy)
         # |s^T H y| > c |s| |H y|, squared (dot products: this runs every iteration)
-        limit = self.options.update_safeguard**2 * float(s @ s) * float(hy @ hy)
+        limit = self.options.update_safeguard**2 * dot(s, s) * dot(hy, hy)
         if not (math.isfinite(denom) and denom * denom > limit):
             return z_new, True
         q = self._apply_transposed(s, p_list, q_list)  # H^T s
         p = (s - hy) / denom
         p_list.append(p)
         q_list.append(q)
-        return z_new + p * float(q @ f_new), False
+        return z_new + p * dot(q, f_new), False
 
     def _apply(self, v: np.ndarray, p_list: list, q_list: list) -> np.ndarray:
         out = self._lu.solve(v)
         for p, q in zip(p_list, q_list, strict=True):
-            out += p * float(q @ v)
+            add_scaled(out, p, dot(q, v))
         return out
 
     def _apply_transposed(self, v: np.ndarray, p_list: list, q_list: list) -> np.ndarray:
         out = self._lu.solve(v, transposed=True)
         for p, q in zip(p_list, q_list, strict=True):
-            out += q * float(p @ v)
+            add_scaled(out, q, dot(p, v))
         return out
