@@ -16,9 +16,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from towflight.cable import kernels
+from towflight.cable import kernels, shape_kernels
 from towflight.cable.damping import strain_coefficients
-from towflight.cable.equations import from_triad, kernel_params, triad
+from towflight.cable.equations import kernel_params
 from towflight.cable.history import CableHistory
 from towflight.cable.properties import CableProperties
 from towflight.environment import Environment
@@ -154,18 +154,15 @@ def node_positions(
     Integrated from the aircraft end with the trapezoidal rule (second order, like the
     scheme).
     """
-    t, _, _ = triad(y[1], y[2])
     strain = compliance * y[0] if strain is None else strain
-    stretched_tangent = (1.0 + strain) * t  # (3, N)
-    increments = 0.5 * ds * (stretched_tangent[:, 1:] + stretched_tangent[:, :-1])  # (3, N-1)
-    # R_j = R_{j+1} + ds_j <(1 + eT) t>: accumulate from the aircraft end back to the body
-    offsets = np.cumsum(increments[:, ::-1], axis=1)[:, ::-1]
-    positions = np.empty((y.shape[1], 3))
-    positions[-1] = aircraft_position
-    positions[:-1] = aircraft_position + offsets.T
-    return positions
+    return shape_kernels.node_positions(
+        np.asarray(y, dtype=float),
+        np.asarray(ds, dtype=float),
+        np.ascontiguousarray(np.broadcast_to(np.asarray(strain, dtype=float), y.shape[1:])),
+        np.asarray(aircraft_position, dtype=float),
+    )
 
 
 def node_velocities(y: np.ndarray) -> np.ndarray:
     """Node velocities (N, 3) in the fixed frame, V = u_t t + u_n n + u_b b."""
-    return from_triad(y[3:6], y[1], y[2]).T
+    return shape_kernels.node_velocities(np.asarray(y, dtype=float))

@@ -22,6 +22,7 @@ the system's ``history`` (cable/history.py) and ``body_rates``, advanced by ``ac
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
 
@@ -31,7 +32,6 @@ from towflight.body.base import TowedBody
 from towflight.cable import kernels
 from towflight.cable.box_scheme import node_positions, prepare_cells
 from towflight.cable.damping import strain_update
-from towflight.cable.equations import triad
 from towflight.cable.history import CableHistory
 from towflight.cable.properties import CableProperties
 from towflight.environment import Environment
@@ -322,5 +322,8 @@ class StepSystem:
     def tension_on_aircraft(self, x: np.ndarray) -> np.ndarray:
         """The cable's pull on the tow point, T t at s = L (towards the body), N."""
         _, y = self.split(x)
-        t, _, _ = triad(y[1, -1], y[2, -1])
-        return y[0, -1] * t
+        tension, azimuth, depression = float(y[0, -1]), float(y[1, -1]), float(y[2, -1])
+        # t of cable/equations.py's triad, on floats (every step asks for it)
+        cp = math.cos(depression)
+        t = (-math.cos(azimuth) * cp, -math.sin(azimuth) * cp, math.sin(depression))
+        return np.array([tension * t[0], tension * t[1], tension * t[2]])

@@ -23,6 +23,8 @@ from towflight.towpoint.base import TowPointState
 from towflight.winch.schedule import PayoutSchedule
 
 _GAUSS_NODES, _GAUSS_WEIGHTS = np.polynomial.legendre.leggauss(5)
+#: the same rule as Python floats (bitwise: float64 either way), for the per-step sums
+_GAUSS_RULE = tuple((float(n), float(w)) for n, w in zip(_GAUSS_NODES, _GAUSS_WEIGHTS, strict=True))
 
 #: samples per piece (between consecutive breakpoints) at which the path's schedules are
 #: checked against each other; a piece's ends are included (approached from inside)
@@ -95,21 +97,27 @@ class PrescribedPath:
             )
 
     def velocity(self, time: float) -> np.ndarray:
+        return np.array(self._velocity(time))
+
+    def _velocity(self, time: float) -> tuple[float, float, float]:
+        """The velocity's components as floats (the Gauss sums below need no arrays)."""
         speed, climb = self.speed(time), self.climb_rate(time)
         self._check_speeds(speed, climb, time)  # two comparisons; the path was checked whole
         horizontal = math.sqrt(speed * speed - climb * climb)
         psi = self.heading(time)
         # 0.0 - climb, not -climb: level flight gives +0.0, not -0.0, in the results
-        return np.array([horizontal * math.cos(psi), horizontal * math.sin(psi), 0.0 - climb])
+        return horizontal * math.cos(psi), horizontal * math.sin(psi), 0.0 - climb
 
     def _displacement(self, t0: float, t1: float) -> np.ndarray:
         edges = [t0, *[b for b in self._breaks if t0 < b < t1], t1]
-        total = np.zeros(3)
+        x = y = z = 0.0
         for a, b in zip(edges, edges[1:], strict=False):
             half = 0.5 * (b - a)
-            for node, weight in zip(_GAUSS_NODES, _GAUSS_WEIGHTS, strict=True):
-                total += weight * half * self.velocity(a + half * (node + 1.0))
-        return total
+            for node, weight in _GAUSS_RULE:
+                u, v, w = self._velocity(a + half * (node + 1.0))
+                factor = weight * half
+                x, y, z = x + factor * u, y + factor * v, z + factor * w
+        return np.array([x, y, z])
 
     def state(self) -> TowPointState:
         return self._state(self._time, self._position.copy())

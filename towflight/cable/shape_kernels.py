@@ -1,0 +1,55 @@
+"""The cable's shape and node velocities from the states, compiled (what every record needs).
+
+The same arithmetic, in the same order, as the numpy forms they replaced (so the records are
+bitwise those of before): the triad of cable/equations.py, t = (-cos th cos ph, -sin th cos ph,
+sin ph), n = (cos th sin ph, sin th sin ph, cos ph), b = (-sin th, cos th, 0); positions by
+dR/ds = -(1 + strain) t integrated from the aircraft end with the trapezoidal rule; velocities
+V = u_t t + u_n n + u_b b. One call per record instead of some twenty numpy calls on arrays of
+a few tens of nodes.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+
+@njit(cache=True)
+def node_positions(y, ds, strain, aircraft_position):  # noqa: ANN001, ANN201
+    """Node positions (N, 3): R(L) = aircraft_position, R_j = R_{j+1} + ds_j <(1 + e) t>_j."""
+    nodes = y.shape[1]
+    stretched = np.empty((3, nodes))
+    for j in range(nodes):
+        ct, st = math.cos(y[1, j]), math.sin(y[1, j])
+        cp, sp = math.cos(y[2, j]), math.sin(y[2, j])
+        stretch = 1.0 + strain[j]
+        stretched[0, j] = stretch * (-ct * cp)
+        stretched[1, j] = stretch * (-st * cp)
+        stretched[2, j] = stretch * sp
+    positions = np.empty((nodes, 3))
+    for k in range(3):
+        positions[nodes - 1, k] = aircraft_position[k]
+        offset = 0.0
+        for j in range(nodes - 2, -1, -1):
+            increment = 0.5 * ds[j] * (stretched[k, j + 1] + stretched[k, j])
+            # the first term as it is (0.0 + -0.0 would be +0.0): a running sum from the end
+            offset = increment if j == nodes - 2 else offset + increment
+            positions[j, k] = aircraft_position[k] + offset
+    return positions
+
+
+@njit(cache=True)
+def node_velocities(y):  # noqa: ANN001, ANN201
+    """Node velocities (N, 3) in the fixed frame."""
+    nodes = y.shape[1]
+    velocities = np.empty((nodes, 3))
+    for j in range(nodes):
+        ct, st = math.cos(y[1, j]), math.sin(y[1, j])
+        cp, sp = math.cos(y[2, j]), math.sin(y[2, j])
+        ut, un, ub = y[3, j], y[4, j], y[5, j]
+        velocities[j, 0] = ut * (-ct * cp) + un * (ct * sp) + ub * (-st)
+        velocities[j, 1] = ut * (-st * cp) + un * (st * sp) + ub * ct
+        velocities[j, 2] = ut * sp + un * cp + ub * 0.0
+    return velocities
