@@ -6,7 +6,7 @@ import pytest
 from scipy.linalg import lapack
 
 from towflight.numerics.banded import BandedLU, BandedPattern
-from towflight.numerics.banded_kernels import band_factor, band_solve, band_solve_transposed
+from towflight.numerics.banded_kernels import band_solve, band_solve_transposed
 
 
 def _band_matrix(size: int, kl: int, ku: int, seed: int) -> tuple[np.ndarray, np.ndarray]:
@@ -64,38 +64,3 @@ def test_pattern_fields_follow_their_definition() -> None:
     clash = [np.array([0, 1]), np.array([1, 2])]
     with pytest.raises(ValueError, match="sharing a row"):
         BandedPattern.from_columns(clash, np.array([0, 0]))
-
-
-@pytest.mark.parametrize(
-    ("size", "kl", "ku"), [(1, 0, 0), (7, 0, 2), (9, 2, 0), (40, 3, 1), (195, 11, 11)]
-)
-def test_band_factor_matches_dgbtrf(size: int, kl: int, ku: int) -> None:
-    """The compiled factorisation against LAPACK's: same pivots, same factors to rounding,
-    and P L U = A rebuilt densely."""
-    ab, dense = _band_matrix(size, kl, ku, seed=size + 1)
-    lu_ref, piv_ref, info_ref = lapack.dgbtrf(ab, kl, ku)
-    lu, piv, info = band_factor(ab, kl, ku)
-    assert info == info_ref == 0
-    assert np.array_equal(piv, piv_ref)
-    assert np.max(np.abs(lu - lu_ref)) <= 1e-12 * np.max(np.abs(lu_ref))
-    # rebuild A from the factors: L unit-lower with the interchanges, U upper with kl + ku
-    kv = kl + ku
-    upper = np.zeros((size, size))
-    for j in range(size):
-        for i in range(max(0, j - kv), j + 1):
-            upper[i, j] = lu[kv + i - j, j]
-    rebuilt = upper.copy()
-    for j in range(size - 2, -1, -1):  # A = P_0 L_0 P_1 L_1 ... U, applied from the last
-        for i in range(1, min(kl, size - 1 - j) + 1):
-            rebuilt[j + i] += lu[kv + i, j] * rebuilt[j]
-        rebuilt[[j, piv[j]]] = rebuilt[[piv[j], j]]
-    assert np.allclose(rebuilt, dense, rtol=0.0, atol=1e-12 * np.max(np.abs(dense)))
-
-
-def test_band_factor_reports_a_zero_pivot() -> None:
-    ab = np.zeros((4, 3))
-    ab[2] = [1.0, 0.0, 2.0]  # the diagonal of a tridiagonal matrix with a zero in the middle
-    lu, _, info = band_factor(ab, 1, 1)
-    assert info == 2
-    with pytest.raises(np.linalg.LinAlgError, match="zero pivot at unknown 1"):
-        BandedLU(ab, 1, 1)

@@ -1,5 +1,4 @@
-"""Banded Jacobians by coloured finite differences, and their LU factors (LAPACK's dgbtrf
-storage and algorithm, compiled: numerics/banded_kernels.py).
+"""Banded Jacobians by coloured finite differences, and their LU factors (LAPACK gbtrf).
 
 Nothing here knows about cables: a ``BandedPattern`` says which rows each unknown enters, the
 columns are grouped into colours that share no row, and one residual evaluation per colour
@@ -14,8 +13,9 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 import numpy as np
+from scipy.linalg import lapack
 
-from towflight.numerics.banded_kernels import band_factor, band_solve, band_solve_transposed
+from towflight.numerics.banded_kernels import band_solve, band_solve_transposed
 
 
 @dataclass(frozen=True)
@@ -101,13 +101,13 @@ def finite_difference_jacobian(
 
 
 class BandedLU:
-    """LU factors of a band matrix (dgbtrf's, compiled), reusable for many right-hand sides."""
+    """LU factors of a band matrix (LAPACK dgbtrf), reusable for many right-hand sides."""
 
     def __init__(self, ab: np.ndarray, kl: int, ku: int) -> None:
         if not np.all(np.isfinite(ab)):
             raise FloatingPointError("the Jacobian has non-finite entries")
         self.kl, self.ku = kl, ku
-        self.lu, self.piv, info = band_factor(np.asarray(ab, dtype=float), kl, ku)
+        self.lu, self.piv, info = lapack.dgbtrf(ab, kl, ku)
         if info > 0:
             raise np.linalg.LinAlgError(f"singular Jacobian (zero pivot at unknown {info - 1})")
 

@@ -1,5 +1,4 @@
-"""LAPACK's banded LU (dgbtf2) and substitutions (dgbtrs), compiled: one call each, no
-per-column BLAS call, and no scipy.linalg import (~0.4 s of every process's start).
+"""The banded substitutions of LAPACK's dgbtrs, compiled: one call, no per-column BLAS call.
 
 The factors are dgbtrf's, in its band storage (``ab`` of 2 kl + ku + 1 rows, the diagonal of
 U in row kl + ku, U's ku + kl superdiagonals above it, L's multipliers below it) with its
@@ -18,57 +17,6 @@ from __future__ import annotations
 
 import numpy as np
 from numba import njit
-
-
-@njit(cache=True)
-def band_factor(ab, kl, ku):  # noqa: ANN001, ANN201
-    """(LU factors in band storage, 0-based pivots, info) of the band matrix ``ab`` (LAPACK
-    storage for dgbtrf: 2 kl + ku + 1 rows, A[i, j] at ab[kl + ku + i - j, j]).
-
-    dgbtf2's algorithm (Gaussian elimination with partial pivoting, the row interchanges
-    applied to U's columns only as far as the fill reaches); info = k + 1 > 0 if U[k, k] is
-    exactly zero (the factorisation is then completed, as LAPACK does).
-    """
-    n = ab.shape[1]
-    lu = np.asfortranarray(ab.copy())
-    piv = np.empty(n, dtype=np.int32)
-    kv = ku + kl
-    info = 0
-    # the fill-in rows above the original band of the first columns start at zero
-    for j in range(ku + 1, min(kv, n)):
-        for i in range(kv - j, kl):
-            lu[i, j] = 0.0
-    ju = 0  # the last column the interchanges and updates so far have reached
-    for j in range(n):
-        if j + kv < n:
-            for i in range(kl):
-                lu[i, j + kv] = 0.0
-        km = min(kl, n - 1 - j)
-        p = 0
-        largest = abs(lu[kv, j])
-        for i in range(1, km + 1):
-            if abs(lu[kv + i, j]) > largest:
-                largest = abs(lu[kv + i, j])
-                p = i
-        piv[j] = j + p
-        if lu[kv + p, j] != 0.0:
-            ju = max(ju, min(j + ku + p, n - 1))
-            if p != 0:
-                for c in range(j, ju + 1):
-                    a, b = kv + j + p - c, kv + j - c
-                    lu[a, c], lu[b, c] = lu[b, c], lu[a, c]
-            if km > 0:
-                reciprocal = 1.0 / lu[kv, j]
-                for i in range(1, km + 1):
-                    lu[kv + i, j] *= reciprocal
-                for c in range(j + 1, ju + 1):
-                    pivot_row = lu[kv + j - c, c]
-                    if pivot_row != 0.0:
-                        for i in range(1, km + 1):
-                            lu[kv + j + i - c, c] -= lu[kv + i, j] * pivot_row
-        elif info == 0:
-            info = j + 1
-    return lu, piv, info
 
 
 @njit(cache=True)
@@ -120,3 +68,11 @@ def band_solve_transposed(lu, piv, kl, ku, rhs):  # noqa: ANN001, ANN201
             if p != j:
                 b[p], b[j] = b[j], b[p]
     return b
+
+
+def warm_up() -> None:
+    """Load (or compile) both kernels on a tiny system."""
+    lu = np.ones((4, 2))
+    piv = np.zeros(2, dtype=np.int32)
+    band_solve(lu, piv, 1, 1, np.ones(2))
+    band_solve_transposed(lu, piv, 1, 1, np.ones(2))
