@@ -3,6 +3,7 @@
     pip install -e '.[bench]'
     python benchmarks/vs_moordyn.py                 # 40/80/160 segments, 3 repeats each
     python benchmarks/vs_moordyn.py --repeats 5 --segments 40 80
+    python benchmarks/vs_moordyn.py --draw-from a.json b.json --figure f.png  # saved rows
 
 The case (benchmarks/vs_moordyn.toml): 500 m of the paper's cable, a 31 kg drogue with
 C_D S = 0.05 m^2, 150 m/s, a right turn of 0.0748 rad/s entered with a 5 s half-cosine at
@@ -246,11 +247,21 @@ def main() -> None:
         "--figure", type=Path, help="also draw the loop cost per simulated second (PNG)"
     )
     parser.add_argument("--json", type=Path, help="also write the rows as JSON")
+    parser.add_argument(
+        "--draw-from",
+        type=Path,
+        nargs="+",
+        help="draw --figure from rows saved by --json (e.g. a 160-segment row run on its own)",
+    )
     parser.add_argument("--moordyn-process", nargs=3, help=argparse.SUPPRESS)
     args = parser.parse_args()
     if args.moordyn_process:
         segments, dtm, out = args.moordyn_process
         moordyn_process(int(segments), float(dtm), Path(out))
+        return
+    if args.draw_from:
+        saved = [row for f in args.draw_from for row in json.loads(f.read_text())["rows"]]
+        draw(sorted(saved, key=lambda row: row["segments"]), args.figure or Path("vs_moordyn.png"))
         return
 
     print(
