@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
 from typing import Any
 
 import numpy as np
@@ -25,6 +26,7 @@ from towflight.towpoint.base import TowPoint
 from towflight.towpoint.prescribed import PrescribedPath
 from towflight.towpoint.replay import ReplayPath
 from towflight.towpoint.winched import WinchedTowPoint
+from towflight.weather import TurbulenceConfig, WeatherConfigError, WindField, build_wind_field
 from towflight.winch.base import Winch
 from towflight.winch.constant_tension import ConstantTensionWinch, TensionLoop
 from towflight.winch.drum import DrumParameters
@@ -32,14 +34,41 @@ from towflight.winch.motor import MotorWinch
 from towflight.winch.schedule import PayoutSchedule
 
 
+def wind_field(sc: dict[str, Any]) -> WindField | None:
+    """The wind field of the [environment] weather tables (docs/weather.md), or None when
+    the wind is today's uniform ``wind_m_s`` alone (no profile, gust or turbulence). The
+    fixed frame's origin (the tow point at t = 0) is at ``tow.altitude_m`` over sea-level
+    ground."""
+    config = scenario_io.weather(sc["environment"])
+    if config.profile is None and not config.gusts and config.turbulence.model == "none":
+        return None
+    try:
+        return build_wind_field(config, origin_altitude_m=sc["tow"]["altitude_m"])
+    except WeatherConfigError as exc:
+        raise ScenarioError(str(exc)) from None
+
+
 def environment(sc: dict[str, Any]) -> Environment:
     """The air: uniform, or the standard atmosphere with the fixed frame's origin (the tow
-    point at t = 0) at ``tow.altitude_m``."""
+    point at t = 0) at ``tow.altitude_m``; with a wind field its uniform wind is the
+    field's mean (profile) wind at the origin."""
     env = sc["environment"]
+    field = wind_field(sc)
     wind = np.array(env["wind_m_s"], dtype=float)
+    if field is not None:
+        config = scenario_io.weather(env)
+        if config.profile is not None:
+            wind = build_wind_field(
+                replace(config, gusts=(), turbulence=TurbulenceConfig()),
+                origin_altitude_m=sc["tow"]["altitude_m"],
+            ).velocity(np.zeros((1, 3)), 0.0)[0]
     if env["atmosphere"] == "isa":
-        return Environment.standard(sc["tow"]["altitude_m"], env["gravity_m_s2"], wind)
-    return Environment(air_density=env["air_density_kg_m3"], gravity=env["gravity_m_s2"], wind=wind)
+        air = Environment.standard(sc["tow"]["altitude_m"], env["gravity_m_s2"], wind)
+    else:
+        air = Environment(
+            air_density=env["air_density_kg_m3"], gravity=env["gravity_m_s2"], wind=wind
+        )
+    return air if field is None else replace(air, wind_field=field)
 
 
 def cable(sc: dict[str, Any]) -> CableProperties:
@@ -164,8 +193,9 @@ def tow_point_driver(sc: dict[str, Any]) -> TowPoint:
             climb_rate_m_s=scenario_io.schedule(tow["climb_rate_m_s"]),
             payout_speed_m_s=payout,
             dt=tow["jsbsim_dt_s"],
-            wind_m_s=sc["environment"]["wind_m_s"],
+            wind_m_s=environment(sc).wind,
             tow_point=tow["tow_point"],
+            wind_field=wind_field(sc),
         )
     raise ScenarioError(f"[tow] mode: {tow['mode']!r} has no builder")
 

@@ -5,6 +5,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from towflight.atmosphere import isa_density
+from towflight.weather.field import WindField
 
 
 @dataclass(frozen=True)
@@ -20,12 +21,17 @@ class Environment:
             level of the fixed frame's origin (the tow point at t = 0), and a point at depth z
             feels the standard atmosphere's density at ``isa_origin_altitude_m - z``
             (``density_at``).
+        wind_field: None for the uniform ``wind`` alone; else the wind that varies in space
+            and time (``towflight.weather``: profile, gusts, turbulence), evaluated at every
+            node, the body and the aircraft (``towflight.node_wind``); ``wind`` is then its
+            value at the origin at t = 0 (the start's, and the steady solves').
     """
 
     air_density: float = 1.22
     gravity: float = 9.81
     wind: np.ndarray = field(default_factory=lambda: np.zeros(3))
     isa_origin_altitude_m: float | None = None
+    wind_field: WindField | None = None
 
     @classmethod
     def standard(

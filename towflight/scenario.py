@@ -14,6 +14,7 @@ from __future__ import annotations
 import copy
 import difflib
 import math
+import re
 import tomllib
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
@@ -26,6 +27,8 @@ from towflight.errors import ModelError, ScenarioError
 from towflight.limits import check_sizes
 from towflight.package_data import DEFAULT_SCENARIO, scenario_file
 from towflight.schedule import INTERPOLATIONS, Schedule
+from towflight.weather import WeatherConfig, WeatherConfigError
+from towflight.weather import from_mapping as weather_from_mapping
 from towflight.winch.constant_tension import TensionLoop
 from towflight.winch.drum import DrumParameters
 
@@ -34,8 +37,9 @@ from towflight.winch.drum import DrumParameters
 class Field:
     """One scenario key.
 
-    kind: "number", "integer", "string", "schedule" (a number or a breakpoint table) or
-    "vector" (three numbers). ``check`` returns an error text for a bad value, or "".
+    kind: "number", "integer", "string", "schedule" (a number or a breakpoint table),
+    "vector" (three numbers), "numbers" (a list of numbers) or "vectors" (a list of three
+    numbers each). ``check`` returns an error text for a bad value, or "".
     """
 
     kind: str
@@ -304,6 +308,90 @@ SECTIONS: dict[str, dict[str, Field]] = {
     },
 }
 
+
+def positive_components(value: list[float]) -> str:
+    return "" if all(v > 0 for v in value) else "must have positive components"
+
+
+#: the weather's tables inside [environment] (docs/weather.md, towflight/weather/): named
+#: "environment.<table>", each key set as ``--set environment.<table>.<key>=...``. The gust
+#: is an array of tables ([[environment.gust]], or one [environment.gust] table); its keys
+#: without a default are left out when not given.
+WEATHER_SECTIONS: dict[str, dict[str, Field]] = {
+    "environment.wind_profile": {
+        "altitude_m": Field(
+            "numbers",
+            [],
+            "wind profile: altitudes above sea level, m, strictly increasing ([]: no profile, "
+            "the uniform wind_m_s); replaces wind_m_s",
+        ),
+        "wind_m_s": Field(
+            "vectors",
+            [],
+            "wind profile: the wind (x, y, z), m/s, fixed frame, at each altitude_m (linear "
+            "between rows, held beyond the ends)",
+        ),
+    },
+    "environment.gust": {
+        "amplitude_m_s": Field("number", None, "1 - cosine gust: its peak V_m, m/s (required)"),
+        "direction": Field(
+            "vector", [0.0, 0.0, -1.0], "the gust velocity's direction, fixed frame (up-gust)"
+        ),
+        "start_m": Field(
+            "number",
+            None,
+            "gust in space: its front's distance along front_normal at t = 0, m (the front "
+            "drifts with the mean wind)",
+        ),
+        "length_m": Field("number", None, "gust in space: its whole length 2 d_m, m", positive),
+        "front_normal": Field(
+            "vector", [1.0, 0.0, 0.0], "gust in space: the normal of its front (the heading)"
+        ),
+        "start_s": Field("number", None, "gust in time (everywhere at once): its start, s"),
+        "duration_s": Field("number", None, "gust in time: its duration, s", positive),
+    },
+    "environment.turbulence": {
+        "model": Field(
+            "string",
+            "none",
+            "continuous turbulence, frozen in the air and carried by the mean wind: none, "
+            "dryden or von_karman (MIL-F-8785C / MIL-HDBK-1797 spectra)",
+            choices=("none", "dryden", "von_karman"),
+        ),
+        "intensity": Field(
+            "string",
+            "",
+            "the specification's level, sigma by height (at 3000 m: light 1.84, moderate "
+            '2.88, severe 7.05 m/s); "" when sigma_m_s is given',
+            choices=("", "light", "moderate", "severe"),
+        ),
+        "sigma_m_s": Field(
+            "vector",
+            [],
+            "explicit intensities [sigma_u, sigma_v, sigma_w], m/s, instead of intensity",
+            positive_components,
+        ),
+        "length_scale_m": Field(
+            "vector",
+            [],
+            "scale lengths [L_u, L_v, L_w], m ([]: the specification's at tow.altitude_m)",
+            positive_components,
+        ),
+        "seed": Field("integer", 0, "random seed: same seed, same air", non_negative),
+        "modes": Field(
+            "integer",
+            510,
+            "random Fourier modes (cost ~ points x modes; the variance is exact for any)",
+            at_least(3),
+        ),
+        "shortest_wavelength_m": Field(
+            "number", 1.0, "the finest scale the field represents, m", positive
+        ),
+    },
+}
+
+SECTIONS.update(WEATHER_SECTIONS)
+
 #: body keys depend on the body model
 BODY_MODELS: dict[str, dict[str, Field]] = {
     "drogue": {
@@ -355,6 +443,8 @@ def _describe(kind: str) -> str:
         "string": "a string",
         "schedule": "a number or a table {times_s = [...], values = [...], interp = ...}",
         "vector": "a list of three numbers",
+        "numbers": "a list of numbers",
+        "vectors": "a list of [x, y, z] lists",
     }[kind]
 
 
@@ -437,7 +527,8 @@ def _validate_value(label: str, spec: Field, value: Any) -> Any:
             raise ScenarioError(f"{label}: must be {_describe(kind)}, not {value!r}")
         if spec.choices and value not in spec.choices:
             raise ScenarioError(
-                f"{label}: {value!r} is not allowed; use one of {', '.join(spec.choices)}"
+                f"{label}: {value!r} is not allowed; use one of "
+                f"{', '.join(c or chr(34) * 2 for c in spec.choices)}"
             )
     elif kind == "vector":
         empty_allowed = spec.default == [] and value == []
@@ -446,11 +537,90 @@ def _validate_value(label: str, spec: Field, value: Any) -> Any:
         ):
             raise ScenarioError(f"{label}: must be {_describe(kind)}, not {value!r}")
         value = [float(v) for v in value]
+    elif kind == "numbers":
+        if not isinstance(value, list) or not all(_is_number(v) for v in value):
+            raise ScenarioError(f"{label}: must be {_describe(kind)}, not {value!r}")
+        value = [float(v) for v in value]
+    elif kind == "vectors":
+        if not isinstance(value, list) or not all(
+            isinstance(v, list) and len(v) == 3 and all(_is_number(c) for c in v) for v in value
+        ):
+            raise ScenarioError(f"{label}: must be {_describe(kind)}, not {value!r}")
+        value = [[float(c) for c in v] for v in value]
     if spec.check:
         problem = spec.check(value)
         if problem:
             raise ScenarioError(f"{label}: {problem} (got {value})")
     return value
+
+
+def _subtables(section: str) -> dict[str, dict[str, Field]]:
+    """The tables declared inside ``section`` ("environment.turbulence" -> "turbulence")."""
+    prefix = f"{section}."
+    return {
+        name.removeprefix(prefix): fields
+        for name, fields in SECTIONS.items()
+        if name.startswith(prefix)
+    }
+
+
+def _fill_tables(label: str, fields: dict[str, Field], given: Any) -> list[dict[str, Any]]:
+    """An array of tables ([[environment.gust]]; one table is an array of one): each key
+    checked, the defaults filled in, and keys without a default left out unless given."""
+    entries = [given] if isinstance(given, dict) else given
+    if not isinstance(entries, list) or not all(isinstance(e, dict) for e in entries):
+        raise ScenarioError(f"[{label}]: must be an array of tables [[{label}]], not {given!r}")
+    resolved = []
+    for i, entry in enumerate(entries):
+        where = f"[{label}][{i}]" if len(entries) > 1 else f"[{label}]"
+        for key in entry:
+            if key not in fields:
+                raise _unknown_key(f"{where} ", key, fields)
+        table = {}
+        for key, spec in fields.items():
+            if key in entry:
+                table[key] = _validate_value(f"{where} {key}", spec, entry[key])
+            elif spec.default is not None:
+                table[key] = copy.deepcopy(spec.default)
+        resolved.append(table)
+    return resolved
+
+
+def _fill_with_subtables(section: str, given: Any) -> dict[str, Any]:
+    """A section with its declared tables (``_subtables``) filled in as well."""
+    subtables = _subtables(section)
+    fields = SECTIONS[section]
+    if not subtables or not isinstance(given, dict):
+        return _fill_section(section, fields, given)
+    for key in given:
+        if key not in fields and key not in subtables:
+            raise _unknown_key(f"[{section}] ", key, {**fields, **subtables})
+    resolved = _fill_section(
+        section, fields, {k: v for k, v in given.items() if k not in subtables}
+    )
+    for name, sub_fields in subtables.items():
+        label = f"{section}.{name}"
+        if name == "gust":
+            resolved[name] = _fill_tables(label, sub_fields, given.get(name, []))
+        else:
+            resolved[name] = _fill_section(label, sub_fields, given.get(name, {}))
+    return resolved
+
+
+def weather(environment: Mapping[str, Any]) -> WeatherConfig:
+    """The weather of a validated [environment] section (``towflight.weather``): the keys
+    left at their "none given" defaults ("" and []) are left out; a combination the weather
+    refuses raises ScenarioError naming the key."""
+    table: dict[str, Any] = {"wind_m_s": environment["wind_m_s"]}
+    profile = environment["wind_profile"]
+    if profile["altitude_m"] or profile["wind_m_s"]:
+        table["wind_profile"] = profile
+    table["gust"] = environment["gust"]
+    table["turbulence"] = {k: v for k, v in environment["turbulence"].items() if v not in ("", [])}
+    try:
+        return weather_from_mapping(table)
+    except WeatherConfigError as exc:
+        raise ScenarioError(str(exc)) from None
 
 
 def _fill_section(label: str, fields: dict[str, Field], given: Any) -> dict[str, Any]:
@@ -467,7 +637,7 @@ def _fill_section(label: str, fields: dict[str, Field], given: Any) -> dict[str,
 
 def validate(raw: Mapping[str, Any]) -> dict[str, Any]:
     """Check every key of a parsed scenario and fill in the defaults."""
-    allowed = {**TOP_LEVEL, **SECTIONS, "body": None}
+    allowed = {**TOP_LEVEL, **{k: v for k, v in SECTIONS.items() if "." not in k}, "body": None}
     for key in raw:
         if key not in allowed:
             raise _unknown_key("", key, allowed)
@@ -478,8 +648,9 @@ def validate(raw: Mapping[str, Any]) -> dict[str, Any]:
         if isinstance(default, str):
             default = resolved.get(default, default)
         resolved[key] = _validate_value(key, spec, raw.get(key, default))
-    for section, fields in SECTIONS.items():
-        resolved[section] = _fill_section(section, fields, raw.get(section, {}))
+    for section in SECTIONS:
+        if "." not in section:  # a table inside a section is filled with its section
+            resolved[section] = _fill_with_subtables(section, raw.get(section, {}))
     body = raw.get("body", {})
     if not isinstance(body, dict):
         raise ScenarioError(f"[body]: must be a table of keys, not {body!r}")
@@ -509,6 +680,7 @@ def validate(raw: Mapping[str, Any]) -> dict[str, Any]:
     if check is not None:
         check({k: v for k, v in resolved["body"].items() if k in BODY_MODELS[model]})
     tow = resolved["tow"]
+    weather(resolved["environment"])  # the weather's own checks, naming the key
     check_coupling(resolved)
     if tow["mode"] == "replay" and not tow["replay_file"]:
         raise ScenarioError('[tow] replay_file: mode = "replay" needs the recorded timeseries.csv')
@@ -546,6 +718,12 @@ def check_coupling(resolved: dict[str, Any]) -> None:
             "JSBSim's initial condition takes no vertical wind, so the aircraft could not fly "
             "in the air the cable sees; give a horizontal wind (z = 0)"
         )
+    if any(row[2] != 0.0 for row in env["wind_profile"]["wind_m_s"]):
+        raise ScenarioError(
+            "[environment.wind_profile] wind_m_s has a vertical component with [tow] mode = "
+            '"jsbsim": JSBSim\'s initial condition takes no vertical wind; give horizontal rows '
+            "(z = 0); gusts and turbulence may blow vertically"
+        )
     if tow["tow_point"] != "tail" and tow["tow_point_m"]:
         raise ScenarioError(
             f'[tow] tow_point = "{tow["tow_point"]}" and [tow] tow_point_m = '
@@ -580,6 +758,9 @@ def parse_override(text: str) -> tuple[list[str], Any]:
     return keys, value
 
 
+_INDEXED = re.compile(r"^(\w+)\[(\d+)\]$")
+
+
 def apply_overrides(raw: dict[str, Any], overrides: list[str]) -> dict[str, Any]:
     """Apply ``--set`` overrides to a parsed (not yet validated) scenario."""
     raw = copy.deepcopy(raw)
@@ -587,7 +768,18 @@ def apply_overrides(raw: dict[str, Any], overrides: list[str]) -> dict[str, Any]
         keys, value = parse_override(text)
         node = raw
         for key in keys[:-1]:
-            child = node.setdefault(key, {})
+            indexed = _INDEXED.match(key)
+            if indexed:  # an entry of an array of tables: environment.gust[0].start_m
+                name, index = indexed.group(1), int(indexed.group(2))
+                entries = node.setdefault(name, [])
+                if isinstance(entries, dict):
+                    entries = node[name] = [entries]
+                if not isinstance(entries, list):
+                    raise ScenarioError(f"--set {text!r}: {name} is not an array of tables")
+                entries.extend({} for _ in range(index + 1 - len(entries)))
+                child = entries[index]
+            else:
+                child = node.setdefault(key, {})
             if not isinstance(child, dict):
                 raise ScenarioError(f"--set {text!r}: {key} is not a section")
             node = child

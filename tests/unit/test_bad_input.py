@@ -44,6 +44,8 @@ WRONG: dict[str, list[Any]] = {
         {"times_s": [0.0], "values": [1.0], "extra": 1},
     ],
     "vector": ["text", 1.0, [1.0, 2.0], [NAN, 0.0, 0.0], [INF, 0.0, 0.0], [1.0, 2.0, 3.0, 4.0]],
+    "numbers": ["text", 1.0, [NAN], [INF], ["a"], {"a": 1.0}],
+    "vectors": ["text", 1.0, [1.0, 2.0, 3.0], [[1.0, 2.0]], [[NAN, 0.0, 0.0]], [["a", 0, 0]]],
 }
 #: probes of each range check; the ones a check refuses must be refused by validate
 PROBES: dict[str, list[Any]] = {
@@ -58,7 +60,7 @@ def fields() -> Iterator[tuple[str, tuple[str, ...], str, Field]]:
         yield "drogue", (), key, spec
     for section, section_fields in SECTIONS.items():
         for key, spec in section_fields.items():
-            yield "drogue", (section,), key, spec
+            yield "drogue", tuple(section.split(".")), key, spec
     for model, model_fields in BODY_MODELS.items():
         for key, spec in model_fields.items():
             yield model, ("body",), key, spec

@@ -44,6 +44,9 @@ class TowedBody(Protocol):
         """The same body in ``environment`` (the simulation's one air, gravity and wind)."""
         ...
 
+    # optional: ``with_wind(wind) -> TowedBody``, the same body in the wind ``wind`` (m/s,
+    # fixed frame) for one step, needed only with a wind field (``StepSystem.body_in_air``)
+
     def state_scales(self) -> np.ndarray:
         """Typical magnitude of each body unknown, shape (n_states,), for convergence tests."""
         ...

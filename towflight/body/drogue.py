@@ -43,6 +43,10 @@ class Drogue:
         """The same drogue in air of density ``density`` (kg/m^3), for a layered atmosphere."""
         return replace(self, env=replace(self.env, air_density=density))
 
+    def with_wind(self, wind: np.ndarray) -> Drogue:
+        """The same drogue in the wind ``wind`` (m/s, fixed frame), for a wind field."""
+        return replace(self, env=replace(self.env, wind=np.asarray(wind, dtype=float)))
+
     def state_scales(self) -> np.ndarray:
         return np.zeros(0)
 

@@ -108,6 +108,14 @@ class ModuleBody:
         environment = replace(self.environment, air_density=density)
         return ModuleBody(self.parameters, environment)
 
+    def with_wind(self, wind: np.ndarray) -> "ModuleBody":
+        """The same module in the wind ``wind`` (m/s, fixed frame) for one step of a wind
+        field. The air-relative acceleration keeps the constant-wind form (the wind's own
+        rate dW/dt is left out of the added-mass terms: it is frozen over the step)."""
+        environment = replace(self.environment, wind=np.asarray(wind, dtype=float))
+        given = self.aerodynamics
+        return ModuleBody(self.parameters, environment, given)
+
     # ----------------------------------------------------------------------------------
     # equations of motion
     def _air_velocity(self, x: list[float], rot: tuple[float, ...]) -> tuple[float, float, float]:

@@ -36,6 +36,7 @@ def prepare_cells(
     levels: TimeLevels | None = None,
     history: CableHistory | None = None,
     cell_density: np.ndarray | None = None,
+    cell_wind: np.ndarray | None = None,
 ) -> CellEquations:
     """The box-scheme residuals of every cell as a function of the new node states.
 
@@ -58,6 +59,8 @@ def prepare_cells(
 
     ``cell_density`` is the air density at each cell's centre (shape (N-1,)), fixed for the
     step so that the Jacobian stays banded; None: the environment's uniform density.
+    ``cell_wind`` (N-1, 3) likewise the wind at each cell (a wind field); None: the
+    environment's uniform wind.
     """
     levels = TimeLevels.centred() if levels is None else levels
     if history is None:
@@ -74,6 +77,8 @@ def prepare_cells(
         strain_old = cable.compliance * np.array([y_old[0], history.node_rates[0]])
     cells_count = y_old.shape[1] - 1
     density = np.full(cells_count, env.air_density) if cell_density is None else cell_density
+    if cell_wind is None:
+        cell_wind = np.broadcast_to(np.asarray(env.wind, dtype=float), (cells_count, 3))
     return CellEquations(
         old=np.ascontiguousarray(np.array([y_old.T, history.node_rates.T])),
         levels=np.array(
@@ -85,6 +90,7 @@ def prepare_cells(
         ),
         ds=ds_a,
         density=np.ascontiguousarray(density, dtype=float),
+        wind=np.ascontiguousarray(cell_wind, dtype=float),
         params=kernel_params(cable, env),
     )
 
@@ -101,6 +107,7 @@ class CellEquations:
     strain_intercept: np.ndarray
     ds: np.ndarray
     density: np.ndarray
+    wind: np.ndarray
     params: np.ndarray
 
     def _arguments(self, nodes: np.ndarray) -> tuple:
@@ -112,6 +119,7 @@ class CellEquations:
             self.strain_intercept,
             self.ds,
             self.density,
+            self.wind,
             self.params,
         )
 

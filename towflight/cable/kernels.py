@@ -9,6 +9,10 @@ are those of cable/equations.py (docs/derivation.md, tests/unit/test_derivation.
 ``params`` packs the constants of a cable in the air, in this order:
 
     mass_per_length mu, gravity g, diameter d_0, c_t, c_n, extra_inertia k, wind (3, fixed frame)
+
+The wind in ``params`` is the uniform one (the steady solves, ``loads_many``, ``slope_many``);
+the box cells take a wind per cell instead (``cell_wind``, (N-1, 3), fixed frame: a wind field
+evaluated where the cells are, ``towflight.node_wind``).
 """
 
 from __future__ import annotations
@@ -22,11 +26,12 @@ MU, GRAVITY, DIAMETER, CT, CN, EXTRA, WX, WY, WZ = range(9)
 
 
 @njit(cache=True)
-def point_loads(theta, phi, ut, un, ub, strain, rho, params):  # noqa: ANN001, ANN201
+def point_loads(theta, phi, ut, un, ub, strain, rho, wind, params):  # noqa: ANN001, ANN201
     """(f_t, f_n, f_b) of section 2 at one point: gravity plus tangential and normal drag on
-    the velocity relative to the air, drag diameter d_0 sqrt(1 + strain) (constant volume)."""
+    the velocity relative to the air ``wind`` (3, fixed frame), drag diameter
+    d_0 sqrt(1 + strain) (constant volume)."""
     cp, sp = math.cos(phi), math.sin(phi)
-    wx, wy, wz = params[WX], params[WY], params[WZ]
+    wx, wy, wz = wind[0], wind[1], wind[2]
     if wx != 0.0 or wy != 0.0 or wz != 0.0:
         ct, st = math.cos(theta), math.sin(theta)
         # components of the wind on t, n, b (cable/equations.py's triad)
@@ -43,9 +48,9 @@ def point_loads(theta, phi, ut, un, ub, strain, rho, params):  # noqa: ANN001, A
 
 
 @njit(cache=True)
-def point_slope(y, y_t, strain, strain_rate, rho, params):  # noqa: ANN001, ANN201
-    """y_s of (1)-(6) at one point, as a 6-tuple, from y, y_t (6-tuples or (6,) arrays) and
-    the strain and its rate.
+def point_slope(y, y_t, strain, strain_rate, rho, wind, params):  # noqa: ANN001, ANN201
+    """y_s of (1)-(6) at one point, as a 6-tuple, from y, y_t (6-tuples or (6,) arrays), the
+    strain and its rate, and the wind there (3, fixed frame).
 
     The terms multiplied by k = params[EXTRA] are the printed form's mu strain_t / (1 + strain)
     terms (zero in the material form); see cable/equations.py.
@@ -54,7 +59,7 @@ def point_slope(y, y_t, strain, strain_rate, rho, params):  # noqa: ANN001, ANN2
     # the tension rate enters through strain_rate only
     theta_t, phi_t, ut_t, un_t, ub_t = y_t[1], y_t[2], y_t[3], y_t[4], y_t[5]
     mu, k = params[MU], params[EXTRA]
-    f_t, f_n, f_b = point_loads(theta, phi, ut, un, ub, strain, rho, params)
+    f_t, f_n, f_b = point_loads(theta, phi, ut, un, ub, strain, rho, wind, params)
     cp, sp = math.cos(phi), math.sin(phi)
     tp = sp / cp
     stretch = 1.0 + strain
@@ -102,8 +107,11 @@ def loads_many(y, strain, rho, params):  # noqa: ANN001, ANN201
     """point_loads at every column of y (6, M): returns (3, M)."""
     m = y.shape[1]
     out = np.empty((3, m))
+    wind = params[WX : WZ + 1]
     for i in range(m):
-        f = point_loads(y[1, i], y[2, i], y[3, i], y[4, i], y[5, i], strain[i], rho[i], params)
+        f = point_loads(
+            y[1, i], y[2, i], y[3, i], y[4, i], y[5, i], strain[i], rho[i], wind, params
+        )
         out[0, i], out[1, i], out[2, i] = f
     return out
 
@@ -113,15 +121,16 @@ def slope_many(y, y_t, strain, strain_rate, rho, params):  # noqa: ANN001, ANN20
     """point_slope at every column of y, y_t (6, M): returns (6, M)."""
     m = y.shape[1]
     out = np.empty((6, m))
+    wind = params[WX : WZ + 1]
     for i in range(m):
-        column = point_slope(y[:, i], y_t[:, i], strain[i], strain_rate[i], rho[i], params)
+        column = point_slope(y[:, i], y_t[:, i], strain[i], strain_rate[i], rho[i], wind, params)
         for r in range(6):
             out[r, i] = column[r]
     return out
 
 
 @njit(cache=True)
-def _cell(j, nodes, old, levels, strain_old, strain_intercept, ds, rho, params, work):  # noqa: ANN001, ANN201, PLR0913
+def _cell(j, nodes, old, levels, strain_old, strain_intercept, ds, rho, wind, params, work):  # noqa: ANN001, ANN201, PLR0913
     """The six residuals of cell j (nodes j, j+1) as a tuple:
 
         y_{j+1} - y_j - ds_j [A(ybar) ybar_t + b(ybar)]
@@ -158,7 +167,7 @@ def _cell(j, nodes, old, levels, strain_old, strain_intercept, ds, rho, params, 
     erb = ratio * deb * inv_dt + (1.0 - ratio) * strain_old[1, b]
     e = 0.5 * (ea + eb)
     e_t = 0.5 * (era + erb) - speed * (eb - ea)
-    slope = point_slope(centre, centre_rate, e, e_t, rho[j], params)
+    slope = point_slope(centre, centre_rate, e, e_t, rho[j], wind[j], params)
     h = ds[j]
     return (
         difference[0] - h * slope[0],
@@ -171,13 +180,14 @@ def _cell(j, nodes, old, levels, strain_old, strain_intercept, ds, rho, params, 
 
 
 @njit(cache=True)
-def cell_residuals(nodes, old, levels, strain_old, strain_intercept, ds, rho, params, out):  # noqa: ANN001, ANN201, PLR0913
+def cell_residuals(nodes, old, levels, strain_old, strain_intercept, ds, rho, wind, params, out):  # noqa: ANN001, ANN201, PLR0913, E501
     """The residuals of every cell into out (6 (N-1),), cell-major (``_cell``'s arguments);
     ``strain_old`` (2, N): old strain and strain rate, ``ds``, ``rho`` (N-1,): the cell
-    lengths at the equations' level and the air density at the cells."""
+    lengths at the equations' level and the air density at the cells; ``wind`` (N-1, 3):
+    the wind at the cells."""
     work = np.empty((3, 6))
     for j in range(nodes.shape[0] - 1):
-        r = _cell(j, nodes, old, levels, strain_old, strain_intercept, ds, rho, params, work)
+        r = _cell(j, nodes, old, levels, strain_old, strain_intercept, ds, rho, wind, params, work)
         for i in range(6):
             out[6 * j + i] = r[i]
 
@@ -191,6 +201,7 @@ def cell_jacobian(  # noqa: ANN201, PLR0913
     strain_intercept,
     ds,
     rho,
+    wind,
     params,
     steps,
     ab,
@@ -205,14 +216,26 @@ def cell_jacobian(  # noqa: ANN201, PLR0913
     coloured difference of the whole residual, without the calls between."""
     work = np.empty((3, 6))
     for j in range(nodes.shape[0] - 1):
-        base = _cell(j, nodes, old, levels, strain_old, strain_intercept, ds, rho, params, work)
+        base = _cell(
+            j, nodes, old, levels, strain_old, strain_intercept, ds, rho, wind, params, work
+        )
         for n in range(j, j + 2):
             for k in range(6):
                 value = nodes[n, k]
                 nodes[n, k] = value + steps[n, k]
                 h = nodes[n, k] - value  # the representable step
                 r = _cell(
-                    j, nodes, old, levels, strain_old, strain_intercept, ds, rho, params, work
+                    j,
+                    nodes,
+                    old,
+                    levels,
+                    strain_old,
+                    strain_intercept,
+                    ds,
+                    rho,
+                    wind,
+                    params,
+                    work,
                 )
                 nodes[n, k] = value
                 column = col0 + 6 * n + k
@@ -270,7 +293,7 @@ def _steady_shape_slope(shape, velocity, compliance, rho, params):  # noqa: ANN0
         -U * st + V * ct,
     )
     zero = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
-    s = point_slope(y, zero, compliance * shape[0], 0.0, rho, params)
+    s = point_slope(y, zero, compliance * shape[0], 0.0, rho, params[WX : WZ + 1], params)
     out = np.empty(3)
     out[0], out[1], out[2] = s[0], s[1], s[2]
     return out

@@ -42,6 +42,8 @@ class StepRecord:
     iterations: int  # nonlinear iterations of the step that produced this level
     body_outputs: dict[str, float] = field(default_factory=dict)
     aircraft_outputs: dict[str, float] = field(default_factory=dict)
+    #: the wind at the aircraft and at the body (a wind field only; towflight/node_wind.py)
+    air_outputs: dict[str, float] = field(default_factory=dict)
 
     @property
     def node_count(self) -> int:

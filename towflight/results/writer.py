@@ -94,7 +94,7 @@ def row_columns(record: StepRecord) -> list[str]:
     names = list(CONTRACT_COLUMNS)
     names += [f"aircraft_v{a}_m_s" for a in "xyz"] + [f"body_v{a}_m_s" for a in "xyz"]
     names += ["payout_speed_m_s", "solver_iterations"]
-    for key in (*record.body_outputs, *record.aircraft_outputs):
+    for key in (*record.body_outputs, *record.aircraft_outputs, *record.air_outputs):
         if key not in names:
             names.append(key)
     return names
@@ -115,10 +115,9 @@ def format_row(record: StepRecord, extra: list[str]) -> str:
         _exact(record.payout_speed),
         str(int(record.iterations)),
     ]
+    outputs = {**record.air_outputs, **record.aircraft_outputs, **record.body_outputs}
     for key in extra:
-        values.append(
-            _exact(record.body_outputs.get(key, record.aircraft_outputs.get(key, np.nan)))
-        )
+        values.append(_exact(outputs.get(key, np.nan)))
     return ",".join(values) + "\n"
 
 

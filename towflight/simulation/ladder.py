@@ -24,6 +24,7 @@ import numpy as np
 from towflight.air import prepare_node_density
 from towflight.cable.mesh import GradedMesh, PayoutTooFastError, remesh_end
 from towflight.errors import SolverError
+from towflight.node_wind import prepare_node_wind
 from towflight.numerics.broyden import ConvergenceError, QuasiNewtonSolver, SolveStats
 from towflight.simulation.diagnosis import (
     Attempt,
@@ -179,6 +180,7 @@ class StepLadder:
             guess = x_old + (dt / history[1]) * (x_old - history[0])
         system = self.system
         prepare_node_density(system, x_old, tow_start.position, dt)  # layered atmosphere
+        prepare_node_wind(system, x_old, tow_start.position, tow_start.time, dt)  # wind field
         residual = system.step_equations(
             x_old, tow_new.velocity, tow_new.payout_speed, dt, new_length
         )

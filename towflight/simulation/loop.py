@@ -33,6 +33,7 @@ from towflight.cable.mesh import GradedMesh
 from towflight.cable.properties import CableProperties
 from towflight.environment import Environment
 from towflight.errors import RunInterrupted, SolverError, TowflightError
+from towflight.node_wind import wind_outputs
 from towflight.numerics.broyden import QuasiNewtonSolver, SolverOptions
 from towflight.numerics.generalized_alpha import TimeLevels
 from towflight.results import StepObserver, StepRecord
@@ -217,6 +218,9 @@ class Run(StepLadder):
         system = self.system
         body_state, y = system.split(x)
         positions = system.node_positions(x, tow.position)
+        body_position = np.asarray(system.body.position(body_state, positions[0]), float)
+        field = system.env.wind_field
+        air = {} if field is None else wind_outputs(field, tow.position, body_position, tow.time)
         record = StepRecord(
             time=tow.time,
             arc_length=system.arc_length.copy(),
@@ -227,13 +231,14 @@ class Run(StepLadder):
             velocity_tnb=y[3:6].T.copy(),
             velocity=node_velocities(y),
             cable_length=float(system.arc_length[-1]),
-            body_position=np.asarray(system.body.position(body_state, positions[0]), float),
+            body_position=body_position,
             aircraft_position=np.asarray(tow.position, float),
             aircraft_velocity=np.asarray(tow.velocity, float),
             payout_speed=float(tow.payout_speed),
             iterations=iterations,
             body_outputs=dict(system.body.outputs(body_state)),
             aircraft_outputs=dict(tow.outputs),
+            air_outputs=air,
         )
         self.last = record
         if self.records is not None:

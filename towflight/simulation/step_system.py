@@ -71,6 +71,10 @@ class StepSystem:
         #: air density at each node for the coming step (a layered atmosphere), set by
         #: ``towflight.air``; None: the environment's uniform density
         self.node_density: np.ndarray | None = None
+        #: the wind at each node (N, 3) and at the body (3,) for the coming step (a wind
+        #: field), set by ``towflight.node_wind``; None: the environment's uniform wind
+        self.node_wind: np.ndarray | None = None
+        self.body_wind: np.ndarray | None = None
 
     # --- layout -------------------------------------------------------------------------
     def split(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -156,6 +160,8 @@ class StepSystem:
         levels = self.levels
         rho = self.node_density
         cell_density = None if rho is None else 0.5 * (rho[1:] + rho[:-1])
+        wind = self.node_wind
+        cell_wind = None if wind is None else 0.5 * (wind[1:] + wind[:-1])
         cells = prepare_cells(
             y_old,
             self.ds,
@@ -167,6 +173,7 @@ class StepSystem:
             levels,
             history,
             cell_density,
+            cell_wind,
         )
         end_strain = strain_update(
             self.cable, levels, dt, y_old[0, -1], history.strain[-1], history.strain_rate[-1]
@@ -299,11 +306,15 @@ class StepSystem:
         return node_positions(y, self.ds, self.cable.compliance, aircraft_position, self.strain(x))
 
     def body_in_air(self) -> TowedBody:
-        """The body at the air density of the cable's end node, if the body can take one."""
-        with_density = getattr(self.body, "with_air_density", None)
-        if self.node_density is None or with_density is None:
-            return self.body
-        return with_density(float(self.node_density[0]))
+        """The body at the air density of the cable's end node and in the wind at its own
+        centre, if the body can take them."""
+        body = self.body
+        with_density = getattr(body, "with_air_density", None)
+        if self.node_density is not None and with_density is not None:
+            body = with_density(float(self.node_density[0]))
+        if self.body_wind is not None:
+            body = body.with_wind(self.body_wind)
+        return body
 
     def set_length(self, length: float) -> None:
         """Move the aircraft-end node to the unstretched length ``length``."""

@@ -57,6 +57,7 @@ from towflight.towpoint.autopilot import (
     Saturation,
 )
 from towflight.towpoint.base import TowPointState
+from towflight.weather.field import WindField
 from towflight.winch.schedule import PayoutSchedule
 
 TOW_FORCE_NAME = "tow"
@@ -230,6 +231,12 @@ class JSBSimTowPoint:
             0.8 m below the CG), whose mass and drag the model then carries.
         wind_m_s: the uniform wind in the fixed frame (north, east, down at the start), m/s:
             JSBSim flies in it (its ``atmosphere/wind-*-fps``), as the cable and body do.
+        wind_field: a wind that varies in space and time (``towflight.weather``), or None:
+            before every JSBSim step the wind at the aircraft (at that step's middle, the
+            position extrapolated from the last cable level) is set in JSBSim's
+            ``atmosphere/wind-{north,east,down}-fps`` and JSBSim's own turbulence is
+            switched off, so the aircraft flies in the air the cable and body see;
+            ``wind_m_s`` is then the field's horizontal wind at the start (the trim's).
     """
 
     def __init__(
@@ -248,6 +255,7 @@ class JSBSimTowPoint:
         gains: AutopilotGains | None = None,
         wind_m_s: Sequence[float] = (0.0, 0.0, 0.0),
         tow_point: str = "tail",
+        wind_field: WindField | None = None,
     ) -> None:
         self.aircraft = aircraft
         self.altitude_m = float(altitude_m)
@@ -293,6 +301,9 @@ class JSBSimTowPoint:
         self._steps = 0
         self._force_fixed = np.zeros(3)
         self._origin_altitude_m = 0.0
+        self.wind_field = wind_field
+        #: the last state's (time, position, velocity), for the wind within a cable step
+        self._last_fix: tuple[float, np.ndarray, np.ndarray] | None = None
 
     # ----------------------------------------------------------------- loading
     def _find_model(self) -> str:
@@ -416,6 +427,8 @@ class JSBSimTowPoint:
         wind_fps = units.metres_to_feet(self.wind_m_s)
         f["ic/vw-mag-fps"] = float(math.hypot(wind_fps[0], wind_fps[1]))
         f["ic/vw-dir-deg"] = math.degrees(math.atan2(wind_fps[1], wind_fps[0]))
+        if self.wind_field is not None:
+            f["atmosphere/turb-type"] = 0  # none: the aircraft flies in the field's gusts only
         f["ic/psi-true-deg"] = 0.0  # north: the fixed frame is the start's local NED
         f["ic/phi-deg"] = 0.0
         ground_fps = units.metres_to_feet(self.initial_velocity())
@@ -504,6 +517,8 @@ class JSBSimTowPoint:
         engines = range(self.engine_count)
         throttle_names = [f"fcs/throttle-cmd-norm[{i}]" for i in engines]
         while self._steps < target_steps:
+            if self.wind_field is not None:
+                self._set_wind((self._steps + 0.5) * self.dt)
             commands = autopilot.update(self._measure(self._steps * self.dt))
             for name in throttle_names:
                 f[name] = commands.throttle
@@ -515,6 +530,17 @@ class JSBSimTowPoint:
         return self._state(time)
 
     # ---------------------------------------------------------------- helpers
+    def _set_wind(self, time: float) -> None:
+        """JSBSim's wind for its next step: the field's at the aircraft at ``time``."""
+        assert self.wind_field is not None and self._last_fix is not None
+        fix_time, position, velocity = self._last_fix
+        where = position + (time - fix_time) * velocity
+        wind_fps = units.metres_to_feet(self.wind_field.velocity(where.reshape(1, 3), time)[0])
+        f = self.fdm
+        f["atmosphere/wind-north-fps"] = float(wind_fps[0])
+        f["atmosphere/wind-east-fps"] = float(wind_fps[1])
+        f["atmosphere/wind-down-fps"] = float(wind_fps[2])
+
     def _write_force(self, force_fixed_n: np.ndarray, force_local_n: np.ndarray) -> None:
         """The cable force: magnitude 1 and the components in lbf (JSBSim scales by both)."""
         self._force_fixed = force_fixed_n.copy()
@@ -586,6 +612,7 @@ class JSBSimTowPoint:
             [f["velocities/p-rad_sec"], f["velocities/q-rad_sec"], f["velocities/r-rad_sec"]]
         )
         velocity = v_cg + body_to_ned @ np.cross(omega, r_body)
+        self._last_fix = (float(time), position.copy(), velocity.copy())
         force = self._force_fixed
         outputs = {
             "aircraft_roll_rad": f["attitude/phi-rad"],
