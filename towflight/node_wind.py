@@ -28,7 +28,7 @@ if TYPE_CHECKING:
     from towflight.simulation.step_system import StepSystem
 
 
-def _points(system: StepSystem, x: np.ndarray, aircraft_position: np.ndarray) -> np.ndarray:
+def wind_points(system: StepSystem, x: np.ndarray, aircraft_position: np.ndarray) -> np.ndarray:
     """The nodes' positions (body end first) and the body's centre, (N + 1, 3)."""
     body_state, _ = system.split(x)
     positions = system.node_positions(x, aircraft_position)
@@ -51,7 +51,7 @@ def prepare_node_wind(
         return
     _, y = system.split(x_old)
     velocities = node_velocities(y)
-    points = _points(system, x_old, aircraft_position_old)
+    points = wind_points(system, x_old, aircraft_position_old)
     points[:-1] += 0.5 * dt * velocities
     points[-1] += 0.5 * dt * velocities[0]  # the body moves with the cable's end
     wind = field.velocity(points, time_old + 0.5 * dt)
@@ -73,8 +73,8 @@ def set_node_wind_between(
     field = system.env.wind_field
     assert field is not None
     points = 0.5 * (
-        _points(system, x_old, aircraft_position_old)
-        + _points(system, x_new, aircraft_position_new)
+        wind_points(system, x_old, aircraft_position_old)
+        + wind_points(system, x_new, aircraft_position_new)
     )
     wind = field.velocity(points, time_old + 0.5 * dt)
     previous = system.node_wind

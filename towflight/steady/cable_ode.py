@@ -27,6 +27,7 @@ from towflight.environment import Environment
 from towflight.errors import CableStateError
 
 if TYPE_CHECKING:
+    from towflight.body.base import TowedBody
     from towflight.simulation.step_system import StepSystem
 
 SLACK = (
@@ -130,3 +131,78 @@ def _checked(full_state: Callable[[np.ndarray], np.ndarray], shape: np.ndarray) 
             "and (6) are singular; the tow speed is too low for this body and cable"
         )
     return full_state(shape)
+
+
+def steady_profile_in_shear(
+    cable: CableProperties,
+    env: Environment,
+    body: TowedBody,
+    arc_length: np.ndarray,
+    velocity: np.ndarray,
+    wind_at_depth: Callable[[float], np.ndarray],
+    tolerance: float = 1e-7,
+    max_passes: int = 60,
+    rtol: float = 1e-10,
+) -> tuple[np.ndarray, np.ndarray]:
+    """(node states (6, N), node depths z (N,)) of the steady straight tow in a wind that
+    varies with depth (a wind profile), the tow point at z = 0.
+
+    The steady ODE of the module doc with the loads in the wind where each point is: the
+    depth is integrated with the shape, dz/ds = -(1 + eT) sin(phi) (dR/ds = -(1 + strain) t),
+    from the body, whose equilibrium is taken in the wind at its own depth z_b; z_b is
+    shot until the integration reaches the tow point (|z(L)| < ``tolerance``, m; DOP853 to
+    ``rtol``). Each point's air density is
+    ``env.density_at(z)``. An integration independent of the box scheme and of the wind
+    field's evaluation in the loop (``towflight.node_wind``): the reference for a profile's
+    shear. Requires a body with ``with_wind``.
+    """
+    from dataclasses import replace
+
+    from scipy.integrate import solve_ivp
+
+    velocity = np.asarray(velocity, dtype=float)
+    arc_length = np.asarray(arc_length, dtype=float)
+
+    def rhs(_s: float, state: np.ndarray) -> np.ndarray:
+        tension, azimuth, depression, depth = state
+        if tension <= 0.0:
+            raise CableStateError(SLACK)
+        u = to_triad(velocity.reshape(3, 1), np.array([azimuth]), np.array([depression]))
+        y = np.concatenate([state[:3].reshape(3, 1), u])
+        air = replace(
+            env,
+            wind=np.asarray(wind_at_depth(depth), dtype=float),
+            air_density=float(env.density_at(np.array(depth))),
+            isa_origin_altitude_m=None,
+        )
+        shape_slope = steady_slope(y, cable, air)[:3, 0]
+        depth_slope = -(1.0 + cable.compliance * tension) * np.sin(depression)
+        return np.append(shape_slope, depth_slope)
+
+    body_depth = 0.0
+    for _ in range(max_passes):
+        in_wind = body.with_wind(np.asarray(wind_at_depth(body_depth), dtype=float))
+        if env.layered:
+            in_wind = in_wind.with_air_density(float(env.density_at(np.array(body_depth))))
+        tension, azimuth, depression = cable_end_angles(in_wind.equilibrium(velocity).cable_force)
+        start = np.array([tension, azimuth, depression, body_depth])
+        solution = solve_ivp(
+            rhs,
+            (arc_length[0], arc_length[-1]),
+            start,
+            method="DOP853",
+            t_eval=arc_length,
+            rtol=rtol,
+            atol=rtol * np.array([max(tension, 1.0), 1.0, 1.0, 100.0]),
+        )
+        if not solution.success:
+            raise CableStateError(f"the steady cable integration failed: {solution.message}")
+        miss = float(solution.y[3, -1])
+        body_depth -= miss
+        if abs(miss) < tolerance:
+            shape = solution.y[:3]
+            u = to_triad(velocity.reshape(3, 1) * np.ones((1, arc_length.size)), shape[1], shape[2])
+            return np.concatenate([shape, u]), solution.y[3] - miss
+    raise CableStateError(
+        f"the shooting on the body's depth did not converge in {max_passes} passes"
+    )

@@ -8,7 +8,8 @@ the scheme's own steady state.
    profile, makes it the discrete steady state: a run started there in steady straight flight
    stays there to the solver's tolerance, instead of ringing with the O(ds^2) mismatch.
    Newton is globalised by a line search, and by a homotopy should that fail (issue 9).
-4. In a layered atmosphere, density and shape are iterated to a fixed point
+4. In a layered atmosphere, density and shape are iterated to a fixed point, and likewise
+   the wind of a wind field (a profile's shear) at the nodes and the body
    (``straight_equilibrium``, the entry point).
 
 The interface is the step system and the tow velocity in, the unknown vector out (body state,
@@ -23,6 +24,7 @@ import numpy as np
 
 from towflight.air import node_depths
 from towflight.errors import SolverError
+from towflight.node_wind import wind_points
 from towflight.numerics.broyden import ConvergenceError, QuasiNewtonSolver, SolverOptions
 from towflight.numerics.continuation import newton_homotopy
 from towflight.steady.cable_ode import continuous_equilibrium
@@ -97,21 +99,37 @@ def straight_equilibrium(
     tolerance: float = 1e-12,
     max_passes: int = 20,
 ) -> np.ndarray:
-    """The discrete straight-tow equilibrium with each node (and the body) at its own density.
+    """The discrete straight-tow equilibrium with each node (and the body) at its own density
+    and in the wind where it is (a wind field at t = 0).
 
     Uniform atmosphere: ``discrete_equilibrium`` itself. Layered: density and shape are
     iterated to a fixed point (the shape depends on the density only through the drag, so a
     few passes reach 1e-12: the depth changes by metres at most between passes).
     """
     x = discrete_equilibrium(system, velocity, tolerance)
-    if not system.env.layered:
+    field = system.env.wind_field
+    if not system.env.layered and field is None:
         return x
     position = np.zeros(3) if aircraft_position is None else np.asarray(aircraft_position)
     for _ in range(max_passes):
-        density = system.env.density_at(node_depths(system, x, position))
-        previous = system.node_density
-        system.node_density = density
-        if previous is not None and np.max(np.abs(density / previous - 1.0)) < tolerance:
+        change = 0.0
+        if system.env.layered:
+            density = system.env.density_at(node_depths(system, x, position))
+            previous = system.node_density
+            system.node_density = density
+            change = np.inf if previous is None else np.max(np.abs(density / previous - 1.0))
+        if field is not None:
+            # the wind at each node and the body where they are at t = 0 (a profile's shear;
+            # turbulence and gusts as they are at t = 0, frozen)
+            wind = field.velocity(wind_points(system, x, position), 0.0)
+            previous = system.node_wind
+            system.node_wind, system.body_wind = wind[:-1], wind[-1]
+            scale = max(float(np.linalg.norm(velocity)), 1.0)
+            change = max(
+                change,
+                np.inf if previous is None else np.max(np.abs(wind[:-1] - previous)) / scale,
+            )
+        if change < tolerance:
             return x
         x = discrete_equilibrium(system, velocity, tolerance, guess=x)
     return x
