@@ -51,7 +51,9 @@ def whole_process(nodes: int, out: Path) -> float:
 
 def imports() -> float:
     started = time.perf_counter()
-    subprocess.run([sys.executable, "-c", "import towflight.cli, towflight.analysis.steady_tow"], check=True)
+    subprocess.run(
+        [sys.executable, "-c", "import towflight.cli, towflight.analysis.steady_tow"], check=True
+    )
     return time.perf_counter() - started
 
 

@@ -1,7 +1,7 @@
 """Tension in continuous turbulence: the design-load statistics of issue 15.
 
     python benchmarks/turbulence_tension.py                       # the note's table
-    python benchmarks/turbulence_tension.py --short               # CI: 20 s, one case
+    python benchmarks/turbulence_tension.py --short               # CI: 10 s, one case
     python benchmarks/turbulence_tension.py --modes jsbsim --seeds 1 2 3
 
 A straight and level tow at 3000 m in the standard atmosphere: 500 m of the paper's cable,
@@ -58,7 +58,9 @@ def statistics(time_s: np.ndarray, tension: np.ndarray, settle: float) -> dict[s
 
 
 def run_case(mode: str, intensity: str, seed: int, args: argparse.Namespace) -> dict:
-    sc = scenario_io.load(SCENARIO, overrides(mode, intensity, seed, args.duration, args.model))
+    sc = scenario_io.load(
+        SCENARIO, overrides(mode, intensity, seed, args.duration, args.model) + args.set
+    )
     sim = assemble.simulation(sc)
     started = time.perf_counter()
     outcome = Run(sim).run()
@@ -69,6 +71,7 @@ def run_case(mode: str, intensity: str, seed: int, args: argparse.Namespace) -> 
     result = {
         "mode": mode,
         "intensity": intensity,
+        "overrides": args.set,
         "seed": seed,
         "status": outcome.status,
         "message": outcome.message,
@@ -109,14 +112,17 @@ def main() -> None:
     parser.add_argument("--seeds", nargs="+", type=int, default=[1])
     parser.add_argument("--model", default="von_karman", choices=("dryden", "von_karman"))
     parser.add_argument("--log", default="")
-    parser.add_argument("--short", action="store_true", help="20 s, moderate, prescribed")
+    parser.add_argument(
+        "--set", action="append", default=[], help="a further scenario override, e.g. dt_s=0.05"
+    )
+    parser.add_argument("--short", action="store_true", help="10 s, moderate, prescribed")
     args = parser.parse_args()
     if args.short:
-        args.duration, args.settle = 20.0, 5.0
+        args.duration, args.settle = 10.0, 2.0
         args.modes, args.intensities, args.seeds = ["prescribed"], ["moderate"], [1]
     print(
         f"{args.model} turbulence, 500 m drogue tow at 150 m/s, 3000 m, "
-        f"{args.duration - args.settle:g} s after {args.settle:g} s"
+        f"{args.duration - args.settle:g} s after {args.settle:g} s {' '.join(args.set)}"
     )
     print(
         "| tow point | intensity | seed | mean T, N | std, N | peak, N | peak / mean "

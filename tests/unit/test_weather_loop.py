@@ -11,6 +11,10 @@ box scheme and of the loop's wind evaluation); JSBSim's airspeed sees a gust of 
 
 from __future__ import annotations
 
+import subprocess
+import sys
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -237,3 +241,18 @@ def test_jsbsim_flies_in_the_field():
     drop = airspeed[0] - airspeed[np.argmin(np.abs(time - 1.0))]  # the gust's peak
     assert abs(drop - amplitude) < 0.15 * amplitude
     assert abs(airspeed[-1] - airspeed[0]) < 0.25 * amplitude
+
+
+def test_the_turbulence_benchmark_runs_its_short_version():
+    """CI's short version of benchmarks/turbulence_tension.py (the note's table is the
+    full one): 10 s of moderate turbulence, one row and the field's cost."""
+    script = Path(__file__).resolve().parents[2] / "benchmarks" / "turbulence_tension.py"
+    done = subprocess.run(
+        [sys.executable, str(script), "--short"], capture_output=True, text=True, check=True
+    )
+    rows = [line for line in done.stdout.splitlines() if line.startswith("| prescribed")]
+    assert len(rows) == 1 and "moderate" in rows[0]
+    cells = [c.strip() for c in rows[0].strip("|").split("|")]
+    mean, std = float(cells[3]), float(cells[4])
+    assert 500.0 < mean < 1500.0 and std > 0.0  # turbulence moves the tension
+    assert "field" in done.stdout.splitlines()[-1]
