@@ -128,26 +128,37 @@ def test_a_uniform_wind_is_a_galilean_change_of_frame():
     speed change, when the wind enters as a field evaluated at every node and the body
     (a constant profile) rather than as the uniform wind."""
     wind = 10.0
-    common = ["duration_s=4.0", "cable.nodes=11"]
     ramp = "{times_s = [0.0, 1.0, 2.0], values = [%g, %g, %g]}"
-    _, windy = _run(
-        [
-            *common,
-            "environment.wind_profile.altitude_m=[0.0, 10000.0]",
-            f"environment.wind_profile.wind_m_s=[[{wind}, 0, 0], [{wind}, 0, 0]]",
-            f"tow.speed_m_s={ramp % (150.0, 150.0, 165.0)}",
-        ]
-    )
-    _, still = _run([*common, f"tow.speed_m_s={ramp % (150.0 - wind, 150.0 - wind, 165.0 - wind)}"])
+
+    def pair(dt: float) -> tuple[list, list]:
+        common = ["duration_s=4.0", "cable.nodes=11", f"dt_s={dt}"]
+        _, windy = _run(
+            [
+                *common,
+                "environment.wind_profile.altitude_m=[0.0, 10000.0]",
+                f"environment.wind_profile.wind_m_s=[[{wind}, 0, 0], [{wind}, 0, 0]]",
+                f"tow.speed_m_s={ramp % (150.0, 150.0, 165.0)}",
+            ]
+        )
+        still_speeds = ramp % (150.0 - wind, 150.0 - wind, 165.0 - wind)
+        _, still = _run([*common, f"tow.speed_m_s={still_speeds}"])
+        return windy, still
+
+    windy, still = pair(0.1)
     for end in (0, -1):
         a, b = _series(windy, end), _series(still, end)
-        assert np.ptp(a) > 50.0  # the speed change moves the tension
+        assert np.ptp(a) > 50.0  # the speed change moves the tension (by 900-1250 N)
         # the equations are invariant; the box scheme only to its order: it differences
         # the velocity's components on the triad, which a change of frame changes (measured
-        # 4e-5 of the tension on 11 nodes, dt = 0.1 s; a wind left out of the loads would be
-        # 13 %, (150 / 140)^2 - 1)
+        # 5e-5 to 7e-5 of the tension on 11 nodes, dt = 0.1 s; a wind left out of the loads
+        # would be 13 %, (150 / 140)^2 - 1)
         assert np.max(np.abs(a - b)) < 1e-4 * np.max(b)
     assert windy[-1].air_outputs["body_wind_x_m_s"] == wind
+    # ... and the difference falls as dt^2 (measured 0.120 -> 0.035 N at the aircraft end)
+    windy_fine, still_fine = pair(0.05)
+    coarse = np.max(np.abs(_series(windy, -1) - _series(still, -1)))
+    fine = np.max(np.abs(_series(windy_fine, -1) - _series(still_fine, -1)))
+    assert fine < coarse / 2.5
 
 
 def test_a_gust_reaches_the_body_later_by_the_cable_extent_over_the_speed():
