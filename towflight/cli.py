@@ -214,7 +214,9 @@ def _print_keys() -> None:
         print(f"[{section}]" if section else "(top level)")
         for key, spec in fields.items():
             default = spec.default if spec.default != "" else '""'
-            choices = f" (one of: {', '.join(spec.choices)})" if spec.choices else ""
+            default = "(not set)" if spec.default is None else default
+            listed = ", ".join(c or '""' for c in spec.choices)
+            choices = f" (one of: {listed})" if spec.choices else ""
             print(f"  {key} = {default}")
             print(textwrap.indent(textwrap.fill(spec.doc + choices, 88), "      "))
 
