@@ -238,7 +238,7 @@ def test_turning_the_state_turns_the_triad_and_the_module():
     3-2-1 sequence turns the module's axes the same way."""
     import sympy as sp
 
-    from towflight.body.rigid_body import body_to_fixed
+    from towflight.rotation import body_to_fixed
 
     theta, phi, alpha = sp.symbols("theta phi alpha", real=True)
     turn = sp.Matrix(
