@@ -40,7 +40,7 @@ WINCH_COLUMNS = (
 
 #: the wind (fixed frame, m/s) where the aircraft and the body are, in runs with a wind field:
 #: the one spelling of those columns (``at`` is "aircraft" or "body", ``axis`` x, y or z)
-WIND_COLUMN = "wind_{at}_{axis}_m_s"
+WIND_COLUMN = "{at}_wind_{axis}_m_s"
 WIND_AIRCRAFT_COLUMNS = tuple(WIND_COLUMN.format(at="aircraft", axis=a) for a in "xyz")
 WIND_BODY_COLUMNS = tuple(WIND_COLUMN.format(at="body", axis=a) for a in "xyz")
 
