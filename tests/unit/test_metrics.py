@@ -172,37 +172,44 @@ def _steady_orbit(duration: float = 200.0, dt: float = 0.1) -> dict[str, np.ndar
 def test_run_summary_of_a_steady_orbit(as_frame):
     """The extremes over the whole run (the spike at 12 s included), the settled values over
     the last quarter (150-200 s: five whole periods plus one sample at the crest, so the
-    means are 100/501 N, -50/501 N and 5/501 m off the centre lines)."""
+    means are 100/501 N, -50/501 N and 5/501 m off the centre lines); the body 0.3 rad behind
+    on its concentric circle."""
     run = _steady_orbit()
     summary = run_summary(pd.DataFrame(run) if as_frame else run)
-    assert (summary.end, summary.tail_start) == pytest.approx((200.0, 150.0))
-    assert summary.aircraft_end_tension_max == 3500.0
-    assert summary.aircraft_end_tension_min == pytest.approx(2900.0, rel=1e-12)
-    assert summary.body_end_tension_max == pytest.approx(1050.0, rel=1e-12)
-    assert summary.body_end_tension_min == pytest.approx(950.0, rel=1e-12)
-    assert summary.tail_aircraft_end_tension_mean == pytest.approx(3000.0 + 100.0 / 501)
-    assert summary.tail_body_end_tension_mean == pytest.approx(1000.0 - 50.0 / 501)
-    assert summary.tail_body_depth_mean == pytest.approx(800.0 + 5.0 / 501)
-    assert summary.tail_body_depth_min == pytest.approx(795.0, rel=1e-12)
-    assert summary.tail_body_depth_max == pytest.approx(805.0, rel=1e-12)
-    assert summary.tail_aircraft_orbit_radius == pytest.approx(2005.0, rel=1e-9)
-    assert summary.tail_body_orbit_radius == pytest.approx(1800.0, rel=1e-9)
+    assert (summary.simulated_time, summary.tail_start) == pytest.approx((200.0, 150.0))
+    assert summary.tension_aircraft_end_max == 3500.0
+    assert summary.tension_aircraft_end_min == pytest.approx(2900.0, rel=1e-12)
+    assert summary.tension_body_end_max == pytest.approx(1050.0, rel=1e-12)
+    assert summary.tension_body_end_min == pytest.approx(950.0, rel=1e-12)
+    assert summary.tension_aircraft_end_tail_mean == pytest.approx(3000.0 + 100.0 / 501)
+    assert summary.tension_body_end_tail_mean == pytest.approx(1000.0 - 50.0 / 501)
+    assert summary.body_below_aircraft == pytest.approx(800.0 + 5.0 / 501)
+    assert summary.body_below_aircraft_min == pytest.approx(795.0, rel=1e-12)
+    assert summary.body_below_aircraft_max == pytest.approx(805.0, rel=1e-12)
+    assert summary.aircraft_orbit_radius == pytest.approx(2005.0, rel=1e-9)
+    assert summary.body_orbit_radius == pytest.approx(1800.0, rel=1e-9)
+    assert summary.body_inside == pytest.approx(205.0, rel=1e-7)
+    assert summary.body_lag_angle == pytest.approx(0.3, rel=1e-9)
+    assert summary.body_lag_distance == pytest.approx(540.0, rel=1e-9)
     row = summary.as_dict()
-    assert row["body_end_tension_min_N"] == summary.body_end_tension_min
-    assert row["tail_body_orbit_radius_m"] == summary.tail_body_orbit_radius
-    assert row["tail_start_s"] == summary.tail_start and len(row) == 13
+    assert row["tension_body_end_min_N"] == summary.tension_body_end_min
+    assert row["body_orbit_radius_m"] == summary.body_orbit_radius
+    assert row["body_lag_angle_rad"] == summary.body_lag_angle
+    assert row["tail_start_s"] == summary.tail_start and len(row) == 16
 
 
 def test_run_summary_of_a_straight_tow_and_bad_tails():
+    """A straight tail determines no circle: the orbit measures are NaN (steady.json's null),
+    the depth is still measured."""
     run = _steady_orbit()
     for point in ("aircraft", "body"):
         run[f"{point}_x_m"] = 150.0 * run["time_s"]
         run[f"{point}_y_m"] = np.zeros_like(run["time_s"])
     summary = run_summary(run, tail_fraction=1.0)
     assert summary.tail_start == 0.0
-    assert summary.tail_aircraft_orbit_radius == math.inf
-    assert summary.tail_body_orbit_radius == math.inf
-    assert summary.tail_body_depth_mean == pytest.approx(800.0 + 5.0 / 2001)
+    assert math.isnan(summary.aircraft_orbit_radius) and math.isnan(summary.body_orbit_radius)
+    assert math.isnan(summary.body_lag_distance)
+    assert summary.body_below_aircraft == pytest.approx(800.0 + 5.0 / 2001)
     for bad in (0.0, 1.5):
         with pytest.raises(ValueError, match="tail_fraction"):
             run_summary(run, tail_fraction=bad)

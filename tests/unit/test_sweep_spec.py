@@ -1,12 +1,11 @@
-"""The sweep file (towflight/analysis/sweep/spec.py) and the sweep's run metrics: fast, no
-cluster, no simulation."""
+"""The sweep file (towflight/analysis/sweep/spec.py), the run metrics of its rows and its
+steady cases (the real solver, 11 nodes): no cluster, no transient run."""
 
 from __future__ import annotations
 
 import json
 import math
 import sys
-import types
 from pathlib import Path
 
 import numpy as np
@@ -14,8 +13,8 @@ import pytest
 
 from towflight import cli
 from towflight import scenario as scenario_io
+from towflight.analysis.metrics import run_summary
 from towflight.analysis.sweep import execute
-from towflight.analysis.sweep.metrics_bridge import run_metrics
 from towflight.analysis.sweep.spec import load_sweep
 from towflight.errors import ScenarioError, TowflightError
 
@@ -186,66 +185,85 @@ def circle_timeseries(aircraft_radius: float, body_radius: float, depth: float) 
     }
 
 
-def test_run_metrics_of_a_steady_orbit():
-    metrics = run_metrics(circle_timeseries(2000.0, 1700.0, 120.0))
-    assert metrics["aircraft_orbit_radius_m"] == pytest.approx(2000.0, rel=1e-9)
-    assert metrics["body_orbit_radius_m"] == pytest.approx(1700.0, rel=1e-9)
-    assert metrics["body_inside_m"] == pytest.approx(300.0, rel=1e-6)
-    assert metrics["body_below_aircraft_m"] == pytest.approx(120.0)
-    assert metrics["tension_aircraft_end_max_N"] == pytest.approx(1600.0, abs=0.1)
-    assert metrics["tension_aircraft_end_min_N"] == pytest.approx(1400.0, abs=0.1)
-    assert metrics["tension_body_end_max_N"] == pytest.approx(810.0, abs=0.01)
-    assert metrics["final_window_s"] == pytest.approx(20.0)
+def test_run_summary_of_an_orbit_about_an_offset_centre():
+    """The sweep row's names (the issue's columns); the body's radius about the aircraft's
+    fitted centre, its lag on the orbit, over the last quarter (60-80 s)."""
+    row = run_summary(circle_timeseries(2000.0, 1700.0, 120.0)).as_dict()
+    assert row["aircraft_orbit_radius_m"] == pytest.approx(2000.0, rel=1e-9)
+    assert row["body_orbit_radius_m"] == pytest.approx(1700.0, rel=1e-9)
+    assert row["body_inside_m"] == pytest.approx(300.0, rel=1e-6)
+    assert row["body_lag_angle_rad"] == pytest.approx(0.3, rel=1e-9)
+    assert row["body_lag_distance_m"] == pytest.approx(0.3 * 1700.0, rel=1e-9)
+    assert row["body_below_aircraft_m"] == pytest.approx(120.0)
+    assert row["tension_aircraft_end_max_N"] == pytest.approx(1600.0, abs=0.1)
+    assert row["tension_aircraft_end_min_N"] == pytest.approx(1400.0, abs=0.1)
+    assert row["tension_body_end_max_N"] == pytest.approx(810.0, abs=0.01)
+    assert row["simulated_time_s"] - row["tail_start_s"] == pytest.approx(20.0)
 
 
-def test_run_metrics_straight_flight_has_no_orbit():
+def test_run_summary_of_a_left_turn_and_of_straight_flight():
+    """Mirrored (y -> -y: a left turn about (100, 50)) the body still lags +0.3 rad; straight,
+    the aircraft's tail does not turn: no orbit, but the depth is measured."""
+    data = circle_timeseries(2000.0, 1700.0, 120.0)
+    for point in ("aircraft", "body"):
+        data[f"{point}_y_m"] = -data[f"{point}_y_m"]
+    left = run_summary(data)
+    assert left.body_lag_angle == pytest.approx(0.3, rel=1e-9)
+    assert left.body_orbit_radius == pytest.approx(1700.0, rel=1e-9)
     data = circle_timeseries(2000.0, 1700.0, 50.0)
     data["aircraft_x_m"] = 150.0 * data["time_s"]
     data["aircraft_y_m"] = np.zeros_like(data["time_s"])
-    metrics = run_metrics(data)
-    assert math.isnan(metrics["aircraft_orbit_radius_m"]) and math.isnan(metrics["body_inside_m"])
-    assert metrics["body_below_aircraft_m"] == pytest.approx(50.0)
+    straight = run_summary(data)
+    assert math.isnan(straight.aircraft_orbit_radius) and math.isnan(straight.body_inside)
+    assert math.isnan(straight.body_lag_angle)
+    assert straight.body_below_aircraft == pytest.approx(50.0)
 
 
-def steady_case(tmp_path: Path) -> tuple[list, Path]:
+def steady_case(tmp_path: Path, rate: float = 0.3) -> tuple[list, Path]:
     spec = load_sweep(
         sweep_file(
             tmp_path,
-            'kind = "steady"\n[parameters]\n"steady.turn_rate_rad_s" = [0.05]\n'
-            '"cable.length_m" = [400.0]\n',
+            f'kind = "steady"\n[set]\n"cable.nodes" = 11\n[parameters]\n'
+            f'"steady.turn_rate_rad_s" = [{rate}]\n"cable.length_m" = [400.0]\n',
         )
     )
     _function, *arguments = execute._task(spec, tmp_path / "out", spec.cases[0])
     return arguments, tmp_path / "out" / "case-0000"
 
 
-def test_steady_case_without_the_solver_is_an_unavailable_row(tmp_path, monkeypatch):
-    monkeypatch.setitem(sys.modules, "towflight.steady.turn", None)  # import fails
+def test_steady_case_runs_the_real_solver(tmp_path):
+    """The row is steady.json's numbers (the case's own file), the parameters applied; the
+    same tow solved directly gives the same state."""
+    from towflight.analysis.steady_tow import steady
+
     arguments, case_dir = steady_case(tmp_path)
     row = execute.run_case(*arguments)
-    assert row["status"] == "unavailable" and "towflight.steady.turn" in row["message"]
-    assert row["steady.turn_rate_rad_s"] == 0.05 and row["worker"] == "in-process"
+    assert row["status"] == "completed", row["message"]
+    written = json.loads((case_dir / "steady.json").read_text())
+    assert (case_dir / "steady_cable.csv").is_file()
+    numbers = {k for k, v in written.items() if not isinstance(v, list | str)} - {"wall_time_s"}
+    assert numbers <= set(row) and all(row[k] == written[k] for k in numbers)
+    assert row["turn_rate_rad_s"] == 0.3 and row["steady.turn_rate_rad_s"] == 0.3
+    direct = steady(
+        scenario_io.load(SCENARIOS / "level-turn.toml", ["cable.nodes=11", "cable.length_m=400"]),
+        0.3,
+    ).summary
+    assert row["tension_aircraft_end_N"] == pytest.approx(direct["tension_aircraft_end_N"])
+    # V / W is the aircraft's radius; the body hangs below and trails it
+    assert row["aircraft_orbit_radius_m"] == pytest.approx(150.0 / 0.3)
+    assert row["body_below_aircraft_m"] > 0 and row["body_lag_angle_rad"] > 0
     assert json.loads((case_dir / "row.json").read_text()) == row
 
 
-def test_steady_case_calls_the_solver_with_the_case(tmp_path, monkeypatch):
-    calls = []
-
-    def steady(scenario, turn_rate_rad_s=0.0, climb_rate_m_s=0.0, out_dir=None):
-        calls.append((scenario["cable"]["length_m"], turn_rate_rad_s, climb_rate_m_s, out_dir))
-        return {"tension_aircraft_end_N": 1234.5, "body_orbit_radius_m": 1900.0, "wall_time_s": 0.1}
-
-    module = types.ModuleType("towflight.steady.turn")
-    module.steady = steady
-    monkeypatch.setitem(sys.modules, "towflight.steady.turn", module)
-    monkeypatch.setitem(sys.modules, "towflight.steady", types.ModuleType("towflight.steady"))
-    sys.modules["towflight.steady"].turn = module
-    arguments, case_dir = steady_case(tmp_path)
+def test_steady_case_without_a_steady_state_is_a_failed_row(tmp_path):
+    """At W = 1 rad/s (a 150 m circle for 400 m of cable) the continuation stalls: a failed
+    row carrying the solver's reason, and no steady.json."""
+    arguments, case_dir = steady_case(tmp_path, rate=1.0)
     row = execute.run_case(*arguments)
-    assert calls == [(400.0, 0.05, 0.0, case_dir)]
-    assert row["status"] == "completed", row["message"]
-    assert row["tension_aircraft_end_N"] == 1234.5 and row["body_orbit_radius_m"] == 1900.0
-    assert json.loads((case_dir / "steady.json").read_text())["tension_aircraft_end_N"] == 1234.5
+    assert row["status"] == "failed"
+    assert "did not converge" in row["message"] and "stalled at W" in row["message"]
+    assert not (case_dir / "steady.json").exists()
+    assert json.loads((case_dir / "row.json").read_text()) == row
 
 
 def test_missing_dask_is_a_clear_error(monkeypatch):

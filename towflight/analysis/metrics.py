@@ -371,50 +371,96 @@ def throttle_cost(
 
 
 # --------------------------------------------------------------------------- a run in numbers
+#: the last part of a run (fraction of its time) over which its settled state is measured
+TAIL_FRACTION = 0.25
+#: below this heading change over the tail (rad) the aircraft's arc does not determine a
+#: circle (a straight tow, or too short a piece of a wide turn): no orbit is measured
+MIN_TURN_RAD = 0.2
+
+
 @dataclass(frozen=True)
 class RunSummary:
-    """A run in a few numbers, for a table of many runs (a parameter sweep).
+    """A run in a few numbers, for a table of many runs (a parameter sweep's row).
 
     The tension extremes are over the whole run (a payout or a turn entry may set them); the
-    settled measures over its tail, ``tail_start_s <= t <= end_s``.
+    settled measures over its tail, ``tail_start <= t <= simulated_time``. The names are those
+    of the row (``as_dict``) without their unit, and match steady.json's where they measure
+    the same thing (analysis/steady_tow.py), so that a dynamic and a steady sweep compare.
 
     Attributes:
-        end_s, tail_start: the run's last time and where its tail starts, s.
-        aircraft_end_tension_max, aircraft_end_tension_min, body_end_tension_max,
-            body_end_tension_min: extremes of the tension at each end over the run, N.
-        tail_aircraft_end_tension_mean, tail_body_end_tension_mean: mean tensions, N.
-        tail_body_depth_mean, tail_body_depth_min, tail_body_depth_max: how far the body
-            hangs below the tow point, body z - aircraft z (z down), m.
-        tail_aircraft_orbit_radius, tail_body_orbit_radius: radius of the circle each
-            flies (``orbit_radius``; infinite on a straight tow), m.
+        simulated_time, tail_start: the run's last time and where its tail starts, s.
+        tension_aircraft_end_max, tension_aircraft_end_min, tension_body_end_max,
+            tension_body_end_min: extremes of the tension at each end over the run, N.
+        tension_aircraft_end_tail_mean, tension_body_end_tail_mean: mean tensions, N.
+        body_below_aircraft, body_below_aircraft_min, body_below_aircraft_max: how far the
+            body hangs below the tow point over the tail, body z - aircraft z (z down), m.
+        aircraft_orbit_radius: radius of the least-squares circle (``circle_fit``) through
+            the aircraft's tail path, m.
+        body_orbit_radius: the body's mean horizontal distance from that circle's centre, m
+            (in a steady turn both fly about one centre; measured from the aircraft's centre
+            it does not need the body's own, shorter and noisier, arc to fit a circle).
+        body_inside: how far inside the aircraft's circle the body flies, m.
+        body_lag_angle: the mean angle about the centre by which the body trails the
+            aircraft (positive behind), rad; body_lag_distance: that angle's arc on the
+            body's orbit, m.
+        The last five are NaN when the aircraft turns less than MIN_TURN_RAD over the tail
+        (as steady.json's radii are null in straight flight).
     """
 
-    end: float
+    simulated_time: float
     tail_start: float
-    aircraft_end_tension_max: float
-    aircraft_end_tension_min: float
-    body_end_tension_max: float
-    body_end_tension_min: float
-    tail_aircraft_end_tension_mean: float
-    tail_body_end_tension_mean: float
-    tail_body_depth_mean: float
-    tail_body_depth_min: float
-    tail_body_depth_max: float
-    tail_aircraft_orbit_radius: float
-    tail_body_orbit_radius: float
+    tension_aircraft_end_max: float
+    tension_aircraft_end_min: float
+    tension_body_end_max: float
+    tension_body_end_min: float
+    tension_aircraft_end_tail_mean: float
+    tension_body_end_tail_mean: float
+    body_below_aircraft: float
+    body_below_aircraft_min: float
+    body_below_aircraft_max: float
+    aircraft_orbit_radius: float
+    body_orbit_radius: float
+    body_inside: float
+    body_lag_angle: float
+    body_lag_distance: float
 
     def as_dict(self) -> dict[str, float]:
         """The fields by name with their unit, as timeseries.csv names its columns
-        (``aircraft_end_tension_max_N``, ``tail_body_depth_mean_m``): a row of a sweep's
-        table."""
+        (``tension_aircraft_end_max_N``, ``body_below_aircraft_m``): a sweep table's row."""
         return {f"{name}_{_unit(name)}": value for name, value in asdict(self).items()}
 
 
 def _unit(name: str) -> str:
-    return "N" if "tension" in name else "s" if name in ("end", "tail_start") else "m"
+    if name.startswith("tension"):
+        return "N"
+    if name in ("simulated_time", "tail_start"):
+        return "s"
+    return "rad" if name.endswith("angle") else "m"
 
 
-def run_summary(columns: Columns, tail_fraction: float = 0.25) -> RunSummary:
+def heading_change(x: np.ndarray, y: np.ndarray) -> float:
+    """The signed turn of a horizontal path (rad, positive to the right: x north, y east)
+    from its first chord to its last, unwrapped; 0 for fewer than three points."""
+    heading = np.unwrap(np.arctan2(np.diff(y), np.diff(x)))
+    return float(heading[-1] - heading[0]) if heading.size >= 2 else 0.0
+
+
+def orbit_about_centre(
+    aircraft_xy: tuple[np.ndarray, np.ndarray], body_xy: tuple[np.ndarray, np.ndarray]
+) -> tuple[float, float, float]:
+    """(aircraft radius m, body radius m, body lag rad) of a turning tail: the aircraft's
+    ``circle_fit``, the body's mean distance from its centre, and the mean angle about that
+    centre of aircraft minus body, signed by the turn's direction (positive: body behind)."""
+    (ax, ay), (bx, by) = aircraft_xy, body_xy
+    cx, cy, radius = circle_fit(ax, ay)
+    body_radius = float(np.mean(np.hypot(bx - cx, by - cy)))
+    lag = np.arctan2(ay - cy, ax - cx) - np.arctan2(by - cy, bx - cx)
+    lag = (lag + math.pi) % (2.0 * math.pi) - math.pi  # the same sample's two angles
+    turn = math.copysign(1.0, heading_change(ax, ay))
+    return radius, body_radius, float(turn * np.mean(lag))
+
+
+def run_summary(columns: Columns, tail_fraction: float = TAIL_FRACTION) -> RunSummary:
     """``RunSummary`` of a run's timeseries; the tail is its last ``tail_fraction`` of time
     (0 < tail_fraction <= 1)."""
     if not 0.0 < tail_fraction <= 1.0:
@@ -423,27 +469,30 @@ def run_summary(columns: Columns, tail_fraction: float = 0.25) -> RunSummary:
     if time.size == 0:
         raise ValueError("run_summary: the run recorded no time level")
     start, end = float(time[0]), float(time[-1])
-    tail_start = end - tail_fraction * (end - start)
-    tail = time >= tail_start - TIME_EPS
+    tail = time >= end - tail_fraction * (end - start) - TIME_EPS
     aircraft_end = _column(columns, "tension_aircraft_end_N")
     body_end = _column(columns, "tension_body_end_N")
     depth = (_column(columns, "body_z_m") - _column(columns, "aircraft_z_m"))[tail]
+    aircraft_xy = (_column(columns, "aircraft_x_m")[tail], _column(columns, "aircraft_y_m")[tail])
+    body_xy = (_column(columns, "body_x_m")[tail], _column(columns, "body_y_m")[tail])
+    radius = body_radius = lag = math.nan
+    if aircraft_xy[0].size >= 3 and abs(heading_change(*aircraft_xy)) >= MIN_TURN_RAD:
+        radius, body_radius, lag = orbit_about_centre(aircraft_xy, body_xy)
     return RunSummary(
-        end=end,
+        simulated_time=end,
         tail_start=float(time[tail][0]),
-        aircraft_end_tension_max=float(np.max(aircraft_end)),
-        aircraft_end_tension_min=float(np.min(aircraft_end)),
-        body_end_tension_max=float(np.max(body_end)),
-        body_end_tension_min=float(np.min(body_end)),
-        tail_aircraft_end_tension_mean=float(np.mean(aircraft_end[tail])),
-        tail_body_end_tension_mean=float(np.mean(body_end[tail])),
-        tail_body_depth_mean=float(np.mean(depth)),
-        tail_body_depth_min=float(np.min(depth)),
-        tail_body_depth_max=float(np.max(depth)),
-        tail_aircraft_orbit_radius=orbit_radius(
-            _column(columns, "aircraft_x_m")[tail], _column(columns, "aircraft_y_m")[tail]
-        ),
-        tail_body_orbit_radius=orbit_radius(
-            _column(columns, "body_x_m")[tail], _column(columns, "body_y_m")[tail]
-        ),
+        tension_aircraft_end_max=float(np.max(aircraft_end)),
+        tension_aircraft_end_min=float(np.min(aircraft_end)),
+        tension_body_end_max=float(np.max(body_end)),
+        tension_body_end_min=float(np.min(body_end)),
+        tension_aircraft_end_tail_mean=float(np.mean(aircraft_end[tail])),
+        tension_body_end_tail_mean=float(np.mean(body_end[tail])),
+        body_below_aircraft=float(np.mean(depth)),
+        body_below_aircraft_min=float(np.min(depth)),
+        body_below_aircraft_max=float(np.max(depth)),
+        aircraft_orbit_radius=radius,
+        body_orbit_radius=body_radius,
+        body_inside=radius - body_radius,
+        body_lag_angle=lag,
+        body_lag_distance=lag * body_radius,
     )

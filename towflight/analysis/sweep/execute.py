@@ -17,7 +17,6 @@ runs the rest.
 from __future__ import annotations
 
 import contextlib
-import inspect
 import json
 import os
 import shutil
@@ -103,7 +102,9 @@ def run_case(
 
 
 def _run(sc: dict[str, Any], out: Path, assemble: Any) -> tuple[str, str, dict[str, float]]:
-    from towflight.analysis.sweep.metrics_bridge import run_metrics
+    """A transient run, measured by ``analysis.metrics.run_summary`` (the measures that
+    ``compare`` takes too)."""
+    from towflight.analysis.metrics import run_summary
     from towflight.results import load_timeseries
     from towflight.runner import run_scenario
 
@@ -111,7 +112,7 @@ def _run(sc: dict[str, Any], out: Path, assemble: Any) -> tuple[str, str, dict[s
     outcome = run_scenario(sim, sc, out, quiet=True)
     # a run that failed part-way keeps its metrics over what it computed
     try:
-        metrics = run_metrics(load_timeseries(out))
+        metrics = run_summary(load_timeseries(out)).as_dict()
     except (OSError, ValueError, KeyError):
         metrics = {}
     return outcome.status, outcome.message, metrics
@@ -120,34 +121,26 @@ def _run(sc: dict[str, Any], out: Path, assemble: Any) -> tuple[str, str, dict[s
 def _steady(
     sc: dict[str, Any], out: Path, inputs: dict[str, float]
 ) -> tuple[str, str, dict[str, Any]]:
-    """The steady solver of issue 14 part 1 (towflight.steady.turn), when installed.
+    """The steady tow (``analysis.steady_tow.steady``, as ``towflight steady`` solves it) into
+    the case folder; the row holds steady.json's numbers (its lists and texts left out). No
+    steady state found (SolverError) is a failed row with the solver's reason."""
+    from towflight.analysis.steady_tow import steady
+    from towflight.errors import ScenarioError
 
-    MERGE NOTE: wired against the announced ``steady(scenario, turn_rate_rad_s=...,
-    climb_rate_m_s=...)``; an output-folder argument (out_dir / out) is passed if it has one, a
-    returned mapping is written as steady.json; the lead checks this against the real function.
-    """
     try:
-        from towflight.steady import turn
-    except ImportError:
-        return (
-            "unavailable",
-            "the steady-turn solver (towflight.steady.turn) is not in this installation",
-            {},
-        )
-    parameters = inspect.signature(turn.steady).parameters
-    folder = {name: out for name in ("out_dir", "out") if name in parameters}
-    result = turn.steady(sc, **inputs, **folder)
-    if isinstance(result, dict):
-        (out / "steady.json").write_text(json.dumps(result, indent=2) + "\n", encoding="utf-8")
-    try:
-        values = json.loads((out / "steady.json").read_text(encoding="utf-8"))
-    except (FileNotFoundError, json.JSONDecodeError) as exc:
-        return "error", f"the steady solver wrote no readable steady.json ({exc})", {}
-    metrics = {k: v for k, v in values.items() if isinstance(v, int | float | str | None)}
-    status = str(metrics.pop("status", "completed"))
-    message = str(metrics.pop("message", ""))
+        result = steady(sc, **inputs)
+    except ScenarioError:
+        raise  # bad input for this case: run_case's "bad input" row
+    except TowflightError as exc:
+        return "failed", str(exc), {}
+    result.write(out)
+    metrics = {
+        key: value
+        for key, value in result.summary.items()
+        if value is None or (isinstance(value, int | float) and not isinstance(value, bool))
+    }
     metrics.pop("wall_time_s", None)  # the row's own wall time covers the case
-    return status, message, metrics
+    return "completed", "", metrics
 
 
 def _worker_address() -> str:
