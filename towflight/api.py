@@ -6,6 +6,8 @@
     results.timeseries                                    # pandas DataFrame, timeseries.csv
     results.tension                                       # (levels, nodes) N, NaN-padded
     again = towflight.load_results("runs/turn600")        # the same Results, from the folder
+    tow = towflight.steady(sc, turn_rate_rad_s=0.0748)   # the steady turn, solved directly
+    table = towflight.sweep("sweeps/level-turn-grid.toml", out="runs/grid")  # a DataFrame
 
 A scenario mistake raises ``ScenarioError`` with the message the CLI prints (naming the key
 and what is allowed); an output that cannot be written raises ``TowflightError`` before any
@@ -39,6 +41,8 @@ from towflight.results import (
 if TYPE_CHECKING:  # pandas is imported when a timeseries is first asked for
     import pandas
 
+    from towflight.analysis.steady_tow import SteadyTow
+    from towflight.analysis.sweep.spec import SweepSpec
     from towflight.simulation import RunOutcome
 
 #: timeseries.csv columns that hold whole numbers (int64 in the DataFrame, as pandas reads them)
@@ -92,13 +96,7 @@ def run(
     progress bar on a terminal; ``observers`` see every output level (``StepRecord``);
     ``resume`` continues the interrupted run in ``out`` from its checkpoint.
     """
-    if not isinstance(scenario, Scenario):
-        if not isinstance(scenario, str | Path):
-            raise TypeError(
-                "towflight.run: pass a scenario from towflight.load_scenario(...) or the path "
-                f"of a scenario file, not {type(scenario).__name__}"
-            )
-        scenario = load_scenario(scenario)
+    scenario = _scenario(scenario, "run")
     if out is not None:
         return _run_into(scenario, Path(out), progress, observers, resume)
     if resume:
@@ -143,6 +141,85 @@ def load_results(folder: str | Path) -> Results:
     folder = Path(folder)
     require_results_folder(folder)
     return Results(folder)
+
+
+def steady(
+    scenario: Scenario | str | Path,
+    turn_rate_rad_s: float = 0.0,
+    climb_rate_m_s: float = 0.0,
+    out: str | Path | None = None,
+) -> SteadyTow:
+    """The steady tow of a scenario (or a scenario file), solved directly, as ``towflight
+    steady`` does: at the scenario's speed at t = 0, turning at ``turn_rate_rad_s`` (positive
+    right) and climbing at ``climb_rate_m_s`` (analysis/steady_tow.py).
+
+    Returns the ``SteadyTow``: ``.summary`` (the keys of steady.json: tensions, orbit radii,
+    depth, lag, iterations, times) and ``.cable`` (steady_cable.csv's columns as arrays). With
+    ``out``, writes out/steady.json and out/steady_cable.csv (the folder checked before the
+    solve). Raises ScenarioError for bad input and SolverError (a ``TowflightError``; the
+    CLI's exit 1) with the solver's reason when it finds no steady state.
+    """
+    from towflight.analysis.steady_tow import steady as solve
+    from towflight.outputs import check_results_folder
+
+    scenario = _scenario(scenario, "steady")
+    if out is not None:
+        check_results_folder(Path(out))
+    try:
+        result = solve(scenario, turn_rate_rad_s, climb_rate_m_s)
+    except ScenarioError as exc:
+        raise ScenarioError(f"{scenario.source}: {exc}") from None
+    if out is not None:
+        result.write(Path(out))
+    return result
+
+
+def sweep(
+    sweep_file_or_spec: str | Path | SweepSpec,
+    out: str | Path,
+    scheduler: str | None = None,
+    workers: int | None = None,
+    resume: bool = False,
+    *,
+    progress: bool = False,
+) -> pandas.DataFrame:
+    """Run a parameter sweep (a sweep file, docs/sweeps.md, or its ``load_sweep`` spec) into
+    the folder ``out`` on Dask, as ``towflight sweep`` does, and return its table.
+
+    ``scheduler`` ("tcp://host:port") runs it on an existing ``distributed`` cluster, else on
+    a local cluster of ``workers`` processes (default one per core); ``resume`` keeps the
+    cases already done in ``out``. The table is results.parquet as a DataFrame, one row per
+    case (failed cases included: their ``status`` and ``message`` say why); its ``attrs``
+    hold sweep.json (wall time, workers, counts). A bad sweep file raises ScenarioError.
+    """
+    import pandas as pd
+
+    from towflight.analysis.sweep.execute import SWEEP_SUMMARY, run_sweep
+    from towflight.analysis.sweep.spec import SweepSpec, load_sweep
+    from towflight.analysis.sweep.table import PARQUET_NAME
+
+    spec = (
+        sweep_file_or_spec
+        if isinstance(sweep_file_or_spec, SweepSpec)
+        else load_sweep(Path(sweep_file_or_spec))
+    )
+    out = Path(out)
+    run_sweep(spec, out, scheduler, workers, resume, quiet=not progress)
+    frame = pd.read_parquet(out / PARQUET_NAME)
+    frame.attrs.update(json.loads((out / SWEEP_SUMMARY).read_text(encoding="utf-8")))
+    return frame
+
+
+def _scenario(scenario: Scenario | str | Path, function: str) -> Scenario:
+    """A scenario as given, or read from its file."""
+    if isinstance(scenario, Scenario):
+        return scenario
+    if not isinstance(scenario, str | Path):
+        raise TypeError(
+            f"towflight.{function}: pass a scenario from towflight.load_scenario(...) or the "
+            f"path of a scenario file, not {type(scenario).__name__}"
+        )
+    return load_scenario(scenario)
 
 
 def require_results_folder(folder: Path) -> None:

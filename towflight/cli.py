@@ -375,19 +375,16 @@ def _compare(args: argparse.Namespace) -> int:
 
 
 def _steady(args: argparse.Namespace) -> int:
-    from towflight.analysis.steady_tow import steady
-    from towflight.outputs import check_results_folder
+    from towflight import api
 
-    sc = scenario_io.load(args.scenario, args.overrides)
-    check_results_folder(args.out)
+    sc = api.load_scenario(args.scenario, args.overrides)
     try:
-        result = steady(sc, args.turn_rate_rad_s, args.climb_rate_m_s)
-    except ScenarioError as exc:
-        raise ScenarioError(f"{args.scenario}: {exc}") from None
+        result = api.steady(sc, args.turn_rate_rad_s, args.climb_rate_m_s, out=args.out)
+    except ScenarioError:
+        raise
     except TowflightError as exc:  # no steady state found: the solver says where it stopped
         print(f"towflight: steady: {exc}", file=sys.stderr)
         return 1
-    result.write(args.out)
     s = result.summary
     print(
         f"towflight: {sc['name']}: steady tow in {s['solve_time_s']:.3f} s: tension "
@@ -401,11 +398,6 @@ def _sweep(args: argparse.Namespace) -> int:
     from towflight.analysis.sweep.execute import run_sweep
     from towflight.analysis.sweep.spec import load_sweep
 
-    if args.scheduler and args.workers:
-        raise TowflightError(
-            "--workers sizes the local cluster; with --scheduler the cluster's own workers run "
-            "the cases (leave out one of the two)"
-        )
     spec = load_sweep(args.sweep)
     outcome = run_sweep(spec, args.out, args.scheduler, args.workers, args.resume, args.quiet)
     where = args.scheduler or "a local cluster"

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import runpy
 import subprocess
 import sys
@@ -133,3 +134,25 @@ def test_the_example_runs(tmp_path: Path, capsys) -> None:
     results = example["main"](tmp_path / "example", duration_s=2.0)
     assert results.completed and results.scenario["cable"]["length_m"] == 600.0
     assert "levels to t = 2 s" in capsys.readouterr().out
+
+
+def test_steady_is_the_cli_steady(tmp_path: Path, capsys) -> None:
+    """towflight.steady (the package, called) solves what `towflight steady` solves and
+    writes the same files; its mistakes are the CLI's."""
+    import towflight.steady.turn  # binds the name towflight.steady to the package: still callable
+
+    sc = towflight.load_scenario(LEVEL_TURN, {"cable.nodes": 11})
+    tow = towflight.steady(sc, turn_rate_rad_s=0.3, out=tmp_path / "api")
+    argv = ["steady", str(LEVEL_TURN), "--set", "cable.nodes=11", "--turn-rate-rad-s", "0.3"]
+    assert cli_main([*argv, "--out", str(tmp_path / "cli")]) == 0
+    written = json.loads((tmp_path / "api" / "steady.json").read_text())
+    by_cli = json.loads((tmp_path / "cli" / "steady.json").read_text())
+    for key in ("tension_aircraft_end_N", "body_orbit_radius_m", "body_lag_angle_rad"):
+        assert written[key] == by_cli[key] == tow.summary[key]
+    assert tow.summary["aircraft_orbit_radius_m"] == pytest.approx(150.0 / 0.3)
+    assert len(tow.cable["tension_N"]) == 11
+    assert tow.cable["tension_N"][-1] == tow.summary["tension_aircraft_end_N"]
+    with pytest.raises(towflight.ScenarioError, match=r"level-turn.toml.*--climb-rate-m-s"):
+        towflight.steady(str(LEVEL_TURN), climb_rate_m_s=200.0)
+    with pytest.raises(towflight.SolverError, match="did not converge"):
+        towflight.steady(sc, turn_rate_rad_s=1.0)

@@ -205,3 +205,29 @@ def test_unreachable_scheduler_exits_2(tmp_path, capsys, monkeypatch):
     code = cli.main(["sweep", str(sweep), "--out", str(tmp_path / "out"), "--scheduler", address])
     assert code == 2
     assert "cannot connect" in capsys.readouterr().err
+
+
+def test_steady_sweep_through_the_api(tmp_path):
+    """towflight.sweep over the real steady solver on a local cluster of one worker: the
+    table is the rows (steady.json's keys), a turn with no steady state is a failed row with
+    the solver's reason, and a straight case has no orbit (null radii)."""
+    import towflight
+
+    sweep = tmp_path / "steady.toml"
+    sweep.write_text(
+        f'base = "{BASE}"\nkind = "steady"\n[set]\n"cable.nodes" = 11\n'
+        '[parameters]\n"steady.turn_rate_rad_s" = [0.0, 0.3, 1.0]\n',
+        encoding="utf-8",
+    )
+    frame = towflight.sweep(sweep, tmp_path / "out", workers=1)
+    assert list(frame["status"]) == ["completed", "completed", "failed"]
+    assert "did not converge" in frame["message"][2]
+    assert frame.attrs["cases"] == 3 and frame.attrs["failed"] == 1
+    for k in (0, 1):
+        written = json.loads((tmp_path / "out" / f"case-000{k}" / "steady.json").read_text())
+        assert frame["tension_aircraft_end_N"][k] == written["tension_aircraft_end_N"]
+        assert frame["turn_rate_rad_s"][k] == frame["steady.turn_rate_rad_s"][k]
+    assert frame["aircraft_orbit_radius_m"].isna()[0]
+    assert frame["aircraft_orbit_radius_m"][1] == pytest.approx(150.0 / 0.3)
+    # turning pulls harder than flying straight (the body's centripetal load)
+    assert frame["tension_aircraft_end_N"][1] > frame["tension_aircraft_end_N"][0]

@@ -163,6 +163,11 @@ def run_sweep(
 ) -> SweepOutcome:
     """Run every case of ``spec`` into ``out_dir`` and write results.csv/.parquet and
     sweep.json; returns the rows (all cases, resumed ones included)."""
+    if scheduler and workers:
+        raise TowflightError(
+            "--workers sizes the local cluster; with --scheduler the cluster's own workers run "
+            "the cases (leave out one of the two)"
+        )
     started = time.perf_counter()
     out_dir = Path(out_dir).resolve()
     _prepare_folder(spec, out_dir, resume)
