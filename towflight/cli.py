@@ -107,6 +107,12 @@ def _parser() -> argparse.ArgumentParser:
     plot.add_argument(
         "--out", type=Path, metavar="DIR", help="where the PNGs go (default: DIR/figures)"
     )
+    plot.add_argument(
+        "--breaking-strength-N",
+        type=float,
+        metavar="N",
+        help="a sweep's figures: draw the cable's breaking strength (N) on the tension ones",
+    )
 
     compare = commands.add_parser(
         "compare",
@@ -335,9 +341,15 @@ def _plot(args: argparse.Namespace) -> int:
     if (args.results / "sweep.toml").is_file():
         from towflight.viz.sweep_plots import write_sweep_figures
 
-        for path in write_sweep_figures(args.results, args.out or args.results / "figures"):
+        out = args.out or args.results / "figures"
+        for path in write_sweep_figures(args.results, out, args.breaking_strength_N):
             print(path)
         return 0
+    if args.breaking_strength_N is not None:
+        raise TowflightError(
+            f"--breaking-strength-N: {args.results} is a run, not a sweep folder; the option "
+            "draws the breaking strength on a sweep's tension figures"
+        )
     _check_results(args.results)
     out = args.out or args.results / "figures"
     for path in write_figures(args.results, out):

@@ -231,3 +231,15 @@ def test_steady_sweep_through_the_api(tmp_path):
     assert frame["aircraft_orbit_radius_m"][1] == pytest.approx(150.0 / 0.3)
     # turning pulls harder than flying straight (the body's centripetal load)
     assert frame["tension_aircraft_end_N"][1] > frame["tension_aircraft_end_N"][0]
+    # the breaking strength drawn on the tension figures (and on those only), refused if silly
+    out = tmp_path / "out"
+    assert cli.main(["plot", str(out), "--out", str(tmp_path / "plain")]) == 0
+    argv = ["plot", str(out), "--out", str(tmp_path / "limit"), "--breaking-strength-N"]
+    assert cli.main([*argv, "2000"]) == 0
+    for name, differs in (("tension_aircraft_end_N", True), ("body_below_aircraft_m", False)):
+        plain, limit = (
+            (tmp_path / folder / f"sweep_{name}.png").read_bytes() for folder in ("plain", "limit")
+        )
+        assert (plain != limit) is differs, name
+    assert not (tmp_path / "plain" / "sweep_dt_s.png").exists()  # solver inputs echoed: no figure
+    assert cli.main([*argv, "-5"]) == 2

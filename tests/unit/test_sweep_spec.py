@@ -251,6 +251,8 @@ def test_steady_case_runs_the_real_solver(tmp_path):
     assert row["tension_aircraft_end_N"] == pytest.approx(direct["tension_aircraft_end_N"])
     # V / W is the aircraft's radius; the body hangs below and trails it
     assert row["aircraft_orbit_radius_m"] == pytest.approx(150.0 / 0.3)
+    inside = row["aircraft_orbit_radius_m"] - row["body_orbit_radius_m"]
+    assert row["body_inside_m"] == pytest.approx(inside, rel=1e-12)
     assert row["body_below_aircraft_m"] > 0 and row["body_lag_angle_rad"] > 0
     assert json.loads((case_dir / "row.json").read_text()) == row
 

@@ -146,6 +146,8 @@ def describe(
         geometry = {
             "aircraft_orbit_radius_m": abs(flight.horizontal_speed / w),
             "body_orbit_radius_m": body_radius,
+            # how far inside the aircraft's circle the body flies (negative: outside)
+            "body_inside_m": abs(flight.horizontal_speed / w) - body_radius,
             "body_lag_angle_rad": lag,
             "body_lag_distance_m": lag * body_radius,
         }
@@ -154,6 +156,7 @@ def describe(
         geometry = {
             "aircraft_orbit_radius_m": None,
             "body_orbit_radius_m": None,
+            "body_inside_m": None,
             "body_lag_angle_rad": 0.0,
             "body_lag_distance_m": float(-body[0]),
         }

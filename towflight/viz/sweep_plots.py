@@ -4,7 +4,10 @@ For each metric of the results table, one figure with a panel per parameter (the
 every completed case against that parameter, coloured by the other parameter when there are
 two); with exactly two numeric parameters, also a map: the cases on the plane of the two
 parameters, coloured by the metric (filled contours underneath when the cases span the plane).
-Failed cases are left out and counted in the subtitle. matplotlib's object interface only.
+Failed cases are left out and counted in the subtitle. With three or more parameters each
+panel is coloured by the next parameter. Given a breaking strength (N), every tension metric's
+figure draws it as a horizontal line, and its map as a contour where the cases cross it.
+matplotlib's object interface only.
 """
 
 from __future__ import annotations
@@ -23,11 +26,31 @@ from towflight.errors import TowflightError
 from towflight.viz.style import STYLE
 
 #: columns of the table that are bookkeeping, not metrics
-NOT_METRICS = {"case", "index", *FIXED_COLUMNS, "final_window_s", "simulated_time_s"}
+NOT_METRICS = {"case", "index", *FIXED_COLUMNS, "tail_start_s", "simulated_time_s"}
+#: steady.json's echo of what was solved (the parameters themselves, or constants)
+STEADY_INPUT_ECHO = {"turn_rate_rad_s", "climb_rate_m_s", "speed_m_s", "dt_s", "nodes"}
 
 
-def write_sweep_figures(sweep_dir: Path, out_dir: Path | None = None) -> list[Path]:
-    """Write the sweep's figures (PNG) into ``out_dir`` (default sweep_dir/figures)."""
+#: the colour of the breaking-strength line (a limit, not a series)
+LIMIT_COLOUR = "#c0392b"
+
+
+def is_tension(metric: str) -> bool:
+    """A metric in newtons of cable tension (the ones a breaking strength bounds)."""
+    return metric.startswith("tension") and metric.endswith("_N")
+
+
+def write_sweep_figures(
+    sweep_dir: Path, out_dir: Path | None = None, breaking_strength_N: float | None = None
+) -> list[Path]:
+    """Write the sweep's figures (PNG) into ``out_dir`` (default sweep_dir/figures); with
+    ``breaking_strength_N``, the cable's breaking strength on every tension figure."""
+    if breaking_strength_N is not None and not (
+        math.isfinite(breaking_strength_N) and breaking_strength_N > 0
+    ):
+        raise TowflightError(
+            f"--breaking-strength-N {breaking_strength_N}: must be a positive number of newtons"
+        )
     sweep_dir = Path(sweep_dir)
     if not (sweep_dir / PARQUET_NAME).is_file():
         raise TowflightError(
@@ -48,7 +71,7 @@ def write_sweep_figures(sweep_dir: Path, out_dir: Path | None = None) -> list[Pa
     metrics = [
         name
         for name in columns
-        if name not in NOT_METRICS
+        if name not in NOT_METRICS | STEADY_INPUT_ECHO
         and name not in swept
         and numeric[name] is not None
         and np.isfinite(numeric[name][completed]).any()
@@ -59,11 +82,14 @@ def write_sweep_figures(sweep_dir: Path, out_dir: Path | None = None) -> list[Pa
     paths = []
     for metric in metrics:
         values = numeric[metric]
+        limit = breaking_strength_N if is_tension(metric) else None
         paths.append(
-            _against_parameters(metric, values, parameters, numeric, completed, note, out_dir)
+            _against_parameters(
+                metric, values, parameters, numeric, completed, note, out_dir, limit
+            )
         )
         if len(parameters) == 2:
-            paths.append(_map(metric, values, parameters, numeric, completed, note, out_dir))
+            paths.append(_map(metric, values, parameters, numeric, completed, note, out_dir, limit))
     return paths
 
 
@@ -104,16 +130,30 @@ def _against_parameters(
     completed: np.ndarray,
     note: str,
     out_dir: Path,
+    limit: float | None = None,
 ) -> Path:
     figure, axes = _new_figure(4.2 * max(len(parameters), 1) + 0.6, 3.8, max(len(parameters), 1))
     for k, (axis, parameter) in enumerate(zip(axes, parameters, strict=False)):
         x = numeric[parameter]
-        other = parameters[1 - k] if len(parameters) == 2 else None
+        other = parameters[(k + 1) % len(parameters)] if len(parameters) >= 2 else None
         colour = numeric[other][completed] if other else None
         style = {"c": colour, "cmap": "viridis"} if other else {"color": "#1f5fbf"}
         points = axis.scatter(x[completed], values[completed], s=28, zorder=3, **style)
         if other is not None:
             figure.colorbar(points, ax=axis, label=other)
+        if limit is not None:
+            axis.axhline(limit, color=LIMIT_COLOUR, linestyle="--", linewidth=1.4, zorder=2)
+            axis.annotate(
+                f"breaking strength {limit:g} N",
+                (0.02, limit),
+                xycoords=("axes fraction", "data"),
+                xytext=(0, 3),
+                textcoords="offset points",
+                color=LIMIT_COLOUR,
+                fontsize=8,
+            )
+            low, high = axis.get_ylim()
+            axis.set_ylim(min(low, limit), max(high, 1.05 * limit))
         axis.set_xlabel(parameter)
         axis.set_ylabel(metric)
     figure.suptitle(f"{metric} against each parameter\n{note}", fontsize=11)
@@ -128,6 +168,7 @@ def _map(
     completed: np.ndarray,
     note: str,
     out_dir: Path,
+    limit: float | None = None,
 ) -> Path:
     x, y = (numeric[p] for p in parameters)
     keep = completed & np.isfinite(values)
@@ -142,6 +183,17 @@ def _map(
         x[keep], y[keep], c=values[keep], cmap="viridis", s=40, edgecolors="white", zorder=3
     )
     figure.colorbar(levels if levels is not None else points, ax=axis, label=metric)
+    if levels is not None and limit is not None and levels.levels[0] < limit < levels.levels[-1]:
+        axis.tricontour(
+            x[keep],
+            y[keep],
+            values[keep],
+            levels=[limit],
+            colors=LIMIT_COLOUR,
+            linewidths=1.6,
+            linestyles="--",
+        )
+        axis.set_title(f"dashed red: breaking strength {limit:g} N", fontsize=9)
     axis.set_xlabel(parameters[0])
     axis.set_ylabel(parameters[1])
     figure.suptitle(f"{metric}\n{note}", fontsize=11)
