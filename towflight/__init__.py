@@ -5,9 +5,10 @@ the cable PDEs (1)-(6) on an implicit box scheme, a towed body at the lower end 
 point (prescribed path or a JSBSim aircraft) at the upper end.
 
 The Python API (towflight/api.py; README "Python API"): ``load_scenario``, ``run``,
-``load_results`` and ``Results``; the errors; and the model classes, for those who build a
-simulation in code. Each name is imported when first used, so that ``import towflight`` (and
-the CLI's ``--help``) stays instant.
+``load_results`` and ``Results``, ``solve_steady`` (the steady tow solved directly) and ``sweep`` (a
+parameter sweep on Dask, its table as a DataFrame); the errors; and the model classes, for
+those who build a simulation in code. Each name is imported when first used, so that
+``import towflight`` (and the CLI's ``--help``) stays instant.
 """
 
 from __future__ import annotations
@@ -25,6 +26,8 @@ _EXPORTS = {
     "load_results": "towflight.api",
     "Results": "towflight.api",
     "Scenario": "towflight.api",
+    "solve_steady": "towflight.api",
+    "sweep": "towflight.api",
     # errors
     "TowflightError": "towflight.errors",
     "ScenarioError": "towflight.errors",

@@ -107,6 +107,12 @@ def _parser() -> argparse.ArgumentParser:
     plot.add_argument(
         "--out", type=Path, metavar="DIR", help="where the PNGs go (default: DIR/figures)"
     )
+    plot.add_argument(
+        "--breaking-strength-N",
+        type=float,
+        metavar="N",
+        help="a sweep's figures: draw the cable's breaking strength (N) on the tension ones",
+    )
 
     compare = commands.add_parser(
         "compare",
@@ -345,9 +351,15 @@ def _plot(args: argparse.Namespace) -> int:
     if (args.results / "sweep.toml").is_file():
         from towflight.viz.sweep_plots import write_sweep_figures
 
-        for path in write_sweep_figures(args.results, args.out or args.results / "figures"):
+        out = args.out or args.results / "figures"
+        for path in write_sweep_figures(args.results, out, args.breaking_strength_N):
             print(path)
         return 0
+    if args.breaking_strength_N is not None:
+        raise TowflightError(
+            f"--breaking-strength-N: {args.results} is a run, not a sweep folder; the option "
+            "draws the breaking strength on a sweep's tension figures"
+        )
     _check_results(args.results)
     out = args.out or args.results / "figures"
     for path in write_figures(args.results, out):
@@ -411,19 +423,16 @@ def _compare_winches(args: argparse.Namespace, sc: dict) -> int:
 
 
 def _steady(args: argparse.Namespace) -> int:
-    from towflight.analysis.steady_tow import steady
-    from towflight.outputs import check_results_folder
+    from towflight import api
 
-    sc = scenario_io.load(args.scenario, args.overrides)
-    check_results_folder(args.out)
+    sc = api.load_scenario(args.scenario, args.overrides)
     try:
-        result = steady(sc, args.turn_rate_rad_s, args.climb_rate_m_s)
-    except ScenarioError as exc:
-        raise ScenarioError(f"{args.scenario}: {exc}") from None
+        result = api.solve_steady(sc, args.turn_rate_rad_s, args.climb_rate_m_s, out=args.out)
+    except ScenarioError:
+        raise
     except TowflightError as exc:  # no steady state found: the solver says where it stopped
         print(f"towflight: steady: {exc}", file=sys.stderr)
         return 1
-    result.write(args.out)
     s = result.summary
     print(
         f"towflight: {sc['name']}: steady tow in {s['solve_time_s']:.3f} s: tension "
@@ -437,11 +446,6 @@ def _sweep(args: argparse.Namespace) -> int:
     from towflight.analysis.sweep.execute import run_sweep
     from towflight.analysis.sweep.spec import load_sweep
 
-    if args.scheduler and args.workers:
-        raise TowflightError(
-            "--workers sizes the local cluster; with --scheduler the cluster's own workers run "
-            "the cases (leave out one of the two)"
-        )
     spec = load_sweep(args.sweep)
     outcome = run_sweep(spec, args.out, args.scheduler, args.workers, args.resume, args.quiet)
     where = args.scheduler or "a local cluster"
