@@ -138,8 +138,9 @@ def winch(sc: dict[str, Any]) -> Winch:
     loop = TensionLoop(
         tension_setpoint=w["tension_setpoint_N"],
         max_speed=w["max_speed_m_s"],
-        design_stiffness=w["tension_loop_stiffness_N_m"],
+        design_damper=w["tension_loop_damper_N_s_m"],
         frequency=w["tension_loop_frequency_rad_s"],
+        rolloff=w["tension_loop_rolloff_rad_s"],
         damping=w["tension_loop_damping"],
     )
     return ConstantTensionWinch(loop, drum)

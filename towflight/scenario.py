@@ -275,21 +275,31 @@ SECTIONS: dict[str, dict[str, Field]] = {
             "constant_tension: the largest payout or reel-in speed, m/s",
             positive,
         ),
-        "tension_loop_stiffness_N_m": Field(
+        "tension_loop_damper_N_s_m": Field(
             "number",
-            TENSION_LOOP.design_stiffness,
-            "constant_tension: the cable stiffness k the tension loop is designed for, N/m "
-            "(EA/L of the paper's 500 m steel cable)",
+            TENSION_LOOP.design_damper,
+            "constant_tension: the cable's damping of payout speed b the tension loop is "
+            "designed for, N s/m (measured on the 500 m drogue tow, docs/winch.md)",
             positive,
         ),
         "tension_loop_frequency_rad_s": Field(
             "number",
             TENSION_LOOP.frequency,
-            "constant_tension: the tension loop's natural frequency against that k, rad/s",
+            "constant_tension: the rate the tension error closes at against that b, rad/s",
+            positive,
+        ),
+        "tension_loop_rolloff_rad_s": Field(
+            "number",
+            TENSION_LOOP.rolloff,
+            "constant_tension: the low-pass on the tension error, rad/s (well below the "
+            "cable's stretching mode)",
             positive,
         ),
         "tension_loop_damping": Field(
-            "number", TENSION_LOOP.damping, "constant_tension: its damping ratio", positive
+            "number",
+            TENSION_LOOP.damping,
+            "constant_tension: the low-pass's damping ratio",
+            positive,
         ),
     },
     "solver": {

@@ -267,70 +267,130 @@ def test_a_tracking_drum_is_deaf_to_the_stale_tension():
     assert state.payout_speed == pytest.approx(2.0, abs=1e-6)
 
 
-def test_tension_loop_linearisation_against_a_spring_cable():
-    """T = k (D - L), L' = u, u = K_p e + K_i integral(e): s^2 + k K_p s + k K_i."""
-    s, k, Kp, Ki, v = sp.symbols("s k K_p K_i v", positive=True)
-    t = sp.symbols("t")
-    T, integral = sp.Function("T")(t), sp.Function("I")(t)
-    set_point = sp.symbols("T_set", positive=True)
-    e = T - set_point
-    u = Kp * e + Ki * integral
-    rhs = sp.Matrix([k * (v - u), e])  # dT/dt = k (dD/dt - u), I' = e
-    A = rhs.jacobian(sp.Matrix([T, integral]))
-    char = sp.expand((s * sp.eye(2) - A).det())
-    assert sp.simplify(char - (s**2 + k * Kp * s + k * Ki)) == 0
+def _tension_loop_polynomial():
+    """The closed loop against the damper cable, from the state equations: x = L - L_0,
+    x' = u (ideal drum), e = T - T_set = c + a x - b u, the low-pass
+    e_f'' + 2 zeta_f w_f e_f' + w_f^2 e_f = w_f^2 e, I' = e_f and u = K_i I."""
+    s, a, b, Ki, wf, zf, c = sp.symbols("s a b K_i omega_f zeta_f c", positive=True)
+    x, integral, ef, rate = sp.symbols("x I e_f r")
+    u = Ki * integral
+    e = c + a * x - b * u
+    rhs = sp.Matrix([u, ef, rate, wf**2 * (e - ef) - 2 * zf * wf * rate])
+    state = sp.Matrix([x, integral, ef, rate])
+    char = sp.expand((s * sp.eye(4) - rhs.jacobian(state)).det())
+    return char, (s, a, b, Ki, wf, zf, c), rhs, state
+
+
+def test_tension_loop_linearisation_against_a_damper_cable():
+    """T = T_s(L) - b u_c with T_s' = a: the tension error closes at about omega_T, stable
+    for omega_T < 2 zeta_f omega_f, and one real root in (0, a/b) is the length's drift (the
+    zero dynamics of holding T = T_set), which no gain removes."""
+    char, (s, a, b, Ki, wf, zf, c), rhs, state = _tension_loop_polynomial()
+    expected = s**2 * (s**2 + 2 * zf * wf * s + wf**2) + Ki * wf**2 * (b * s - a)
+    assert sp.simplify(char - sp.expand(expected)) == 0
+    # a = 0 (a pure damper): s times a cubic; Hurwitz: A B > C with omega_T = b K_i
+    wT = sp.symbols("omega_T", positive=True)
+    cubic = sp.Poly(sp.expand((char.subs(a, 0) / s).subs(Ki, wT / b)), s)
+    A3, A2, A1, A0 = cubic.all_coeffs()
+    assert A3 == 1 and sp.simplify(A2 * A1 - A3 * A0 - wf**2 * (2 * zf * wf - wT)) == 0
+    # a > 0: the polynomial is -K_i w_f^2 a < 0 at s = 0 and s^2 (s^2 + ...) > 0 at a/b
+    assert sp.simplify(char.subs(s, 0) + Ki * wf**2 * a) == 0
+    at_drift = sp.factor(char.subs(s, a / b))
+    assert sp.simplify(at_drift - (a / b) ** 2 * ((a / b) ** 2 + 2 * zf * wf * a / b + wf**2)) == 0
+    # on the drift mode the tension error is small: e = (a - b s) x at s -> a/b vanishes
+    # the defaults against the 500 m drogue tow at 150 m/s (a = 0.89 N/m, b = 15 N s/m)
     loop = TensionLoop()
-    wn2 = float((k * Ki).subs({k: loop.design_stiffness, Ki: loop.integral_gain}))
-    two_zeta_wn = float((k * Kp).subs({k: loop.design_stiffness, Kp: loop.proportional_gain}))
-    assert math.sqrt(wn2) == pytest.approx(loop.frequency, rel=1e-12)
-    assert two_zeta_wn / (2 * math.sqrt(wn2)) == pytest.approx(loop.damping, rel=1e-12)
-    # the steady state of a drift v: T = T_set, u = v (the integral's fixed point)
-    fixed = sp.solve(
-        list(rhs.subs({T: sp.Symbol("T0"), integral: sp.Symbol("I0")})),
-        [sp.Symbol("T0"), sp.Symbol("I0")],
-        dict=True,
-    )[0]
-    assert sp.simplify(fixed[sp.Symbol("T0")] - set_point) == 0
+    values = {
+        a: 0.89,
+        b: 15.0,
+        Ki: loop.integral_gain,
+        wf: loop.rolloff,
+        zf: loop.damping,
+    }
+    roots = np.roots([float(co) for co in sp.Poly(char.subs(values), s).all_coeffs()])
+    drift = roots[roots.real > 0]
+    others = roots[roots.real <= 0]
+    lam = 0.89 / 15.0
+    print(f"[measured] tension loop roots against the damper: {np.round(roots, 4)}; a/b = {lam}")
+    assert len(drift) == 1 and abs(drift[0].imag) < 1e-12 and 0.75 * lam < drift[0].real < lam
+    assert others.real.max() < -0.35  # the tension error: time constant under 3 s
+    assert loop.frequency < 2 * loop.damping * loop.rolloff
 
 
-def test_constant_tension_settles_on_a_spring_cable_as_the_loop_predicts():
-    """A spring cable whose span D grows at 3 m/s from 1192 N: the tension goes to the
-    set-point and the drum pays out 3 m/s; with a fast drum the tension follows the
-    analytic second-order response."""
-    loop = TensionLoop(tension_setpoint=1300.0, design_stiffness=1320.0)
-    drum = DrumParameters(speed_loop_frequency=100.0, max_acceleration=50.0)
-    winch = ConstantTensionWinch(loop, drum)
-    k, v, tension0 = 1320.0, 3.0, 1192.0
-    slack = tension0 / k  # D - L at t = 0
-    state = winch.start(tension0)
-    dt, n_steps = 0.005, 6000
-    tensions = []
-    for n in range(1, n_steps + 1):
-        tension = k * (slack + v * n * dt - state.paid_out)
+def _lumped_cable_roots(integral_gain, proportional_gain=0.0, rolloff=None, damping=0.7):
+    """The closed loop with the lumped cable of docs/winch.md, T/u_c = -k (m s + b) /
+    (m s^2 + b s + k) + a/s (k = EA/L = 1320 N/m on 500 m, m = 46 kg, b = 15 N s/m, a =
+    0.89 N/m: the stretching mode at 5.4 rad/s, damping ratio 0.03), and the drum's own speed
+    loop (10 rad/s, 0.7): the characteristic polynomial's roots."""
+    k, m, b, a = 1320.0, 46.0, 15.0, 0.89
+    plant_num = np.polysub(np.polymul([k * m, k * b], [1.0, 0.0]), a * np.array([m, b, k]))
+    plant_den = np.polymul([1.0, 0.0], [m, b, k])
+    drum_num, drum_den = [100.0], [1.0, 14.0, 100.0]
+    ctrl_num, ctrl_den = [proportional_gain, integral_gain], [1.0, 0.0]
+    if rolloff is not None:
+        ctrl_num = np.polymul(ctrl_num, [rolloff**2])
+        ctrl_den = np.polymul(ctrl_den, [1.0, 2 * damping * rolloff, rolloff**2])
+    num = np.polymul(np.polymul(ctrl_num, drum_num), plant_num)
+    den = np.polymul(np.polymul(ctrl_den, drum_den), plant_den)
+    return np.roots(np.polyadd(den, num))
+
+
+def test_the_roll_off_keeps_the_stretching_mode_damped():
+    """Against the lumped cable the defaults keep every root but the drift stable and damp
+    the stretching mode more than the cable does alone (Re <= -b/(2m)); the PI designed
+    against a spring (K_p = 2 zeta w/k, K_i = w^2/k, 1 and 3 rad/s) makes it grow, as the
+    loop runs of docs/winch.md showed, and so does the default integral without its roll-off."""
+    loop = TensionLoop()
+    roots = _lumped_cable_roots(loop.integral_gain, rolloff=loop.rolloff, damping=loop.damping)
+    unstable = roots[roots.real > 0]
+    assert len(unstable) == 1 and unstable[0].real < 0.89 / 15.0 and unstable[0].imag == 0
+    stretching = roots[np.abs(roots.imag) > 4.0]
+    stretching = stretching[np.abs(stretching.imag) < 6.0]
+    print(f"[measured] lumped cable, default loop: {np.round(roots, 3)}")
+    assert len(stretching) == 2 and stretching.real.max() < -15.0 / (2 * 46.0)
+    for w in (1.0, 3.0):
+        spring = _lumped_cable_roots(w**2 / 1320.0, 2 * 0.7 * w / 1320.0)
+        oscillating = spring[(spring.real > 0) & (np.abs(spring.imag) > 4.0)]
+        assert len(oscillating) == 2, spring
+    bare = _lumped_cable_roots(loop.integral_gain)
+    assert ((bare.real > 0) & (np.abs(bare.imag) > 4.0)).sum() == 2
+
+
+def _run_on_a_damper_cable(setpoint, steady, slope, damper, dt=0.1, duration=40.0):
+    """The winch (default drum) on T = T_s(500 m) + a (L - 500 m) - b u_c, advanced as the
+    loop advances it (with the last step's tension)."""
+    winch = ConstantTensionWinch(TensionLoop(tension_setpoint=setpoint), DrumParameters())
+    state = winch.start(steady)
+    times, tensions, limited = [], [], []
+    for n in range(1, int(round(duration / dt)) + 1):
+        tension = steady + slope * (state.paid_out - 0.0) - damper * state.payout_speed
         state = winch.advance(n * dt, tension, dt)
+        times.append(n * dt)
         tensions.append(tension)
-    # analytic: e'' + k Kp e' + k Ki e = 0 (D'' = 0) with e(0) = -108 N,
-    # e'(0) = k (v - u(0)) where u(0+) = Kp e(0)
-    ts = sp.symbols("t")
-    e = sp.Function("e")
-    e0 = tension0 - 1300.0
-    Kp, Ki = loop.proportional_gain, loop.integral_gain
-    sol = sp.dsolve(
-        e(ts).diff(ts, 2) + k * Kp * e(ts).diff(ts) + k * Ki * e(ts),
-        ics={e(0): e0, e(ts).diff(ts).subs(ts, 0): k * (v - Kp * e0)},
-    )
-    analytic = sp.lambdify(ts, sol.rhs + 1300.0, "numpy")
-    times = dt * np.arange(1, n_steps + 1)
-    error = np.abs(np.array(tensions) - np.real(analytic(times - dt)))
-    peak = abs(v * k / loop.frequency)
+        limited.append(state.speed_limited)
+    return np.array(times), np.array(tensions), np.array(limited), state
+
+
+def test_constant_tension_holds_until_the_speed_limit_as_the_formula_says():
+    """1300 N from T_s = 1192 N (a = 0.89 N/m, b = 15 N s/m): the tension comes within 2 % of
+    the set-point within a few seconds, holds it, and the speed limit is reached after
+    ln(u_max b / |T_s - T_set|) / (a/b) (a perfect controller's hold time) plus the loop's lag."""
+    a, b, u_max = 0.89, 15.0, 15.0
+    t, tension, limited, state = _run_on_a_damper_cable(1300.0, 1192.0, a, b)
+    inside = np.abs(tension - 1300.0) <= 0.02 * 1300.0
+    reached = t[inside][0]
+    stop = t[limited][0]
+    formula = math.log(u_max * b / 108.0) / (a / b)
     print(
-        f"[measured] constant tension on a spring: largest deviation from the analytic "
-        f"response {error.max():.1f} N (transient scale v k / omega_T = {peak:.0f} N); final T "
-        f"{tensions[-1]:.6f} N, u_c {state.payout_speed:.6f} m/s"
+        f"[measured] damper cable: within 2 % at t = {reached:.1f} s, speed limit at "
+        f"{stop:.1f} s (formula {formula:.1f} s), held within 2 % over "
+        f"{inside[(t >= reached) & (t < stop)].mean():.0%} of it, largest error "
+        f"{np.abs(tension[(t >= reached) & (t < stop)] - 1300.0).max():.1f} N"
     )
-    assert error.max() < 0.03 * peak
-    assert tensions[-1] == pytest.approx(1300.0, abs=1e-3)
-    assert state.payout_speed == pytest.approx(v, abs=1e-5)
+    assert reached < 8.0
+    assert inside[(t >= reached) & (t < stop)].all()
+    assert formula < stop < formula + reached + 2.0
+    assert state.payout_speed == pytest.approx(u_max, abs=1e-6)
 
 
 def test_constant_tension_stops_at_its_speed_limit():

@@ -1,24 +1,23 @@
 """The constant-tension winch: pays out or reels in to hold a tension (docs/winch.md).
 
-An outer PI loop on the tension error at the aircraft end sets the drum's speed command,
+Over times longer than its axial resonance a towed cable answers the payout speed u_c as a
+damper, T = T_s(L) - b u_c, with T_s the steady tension of the length L paid out
+(dT_s/dL = a > 0: a longer cable pulls harder) and b about 15 N s/m on a 500 m drogue tow
+(docs/winch.md, "Constant tension on a 500 m drogue tow"). The loop is designed against that
+damper: the tension error e = T - T_set goes through a second-order low-pass at omega_f
+(damping zeta_f), e_f'' + 2 zeta_f omega_f e_f' + omega_f^2 e_f = omega_f^2 e, and is
+integrated into the drum's speed command,
 
-    u_cmd = clip(K_p (T - T_set) + K_i integral(T - T_set), -u_max, u_max),
+    u_cmd = clip(K_i integral(e_f) dt, -u_max, u_max),   K_i = omega_T / b_d,
 
-and the drum (towflight/winch/drum.py) follows it within its own limits. The gains are
-designed against a spring-like cable, T = k (D - L) with D the distance the cable spans
-and L the length paid out (paying out slackens it): then dT/dt = k (dD/dt - u_c), and with a
-drum much faster than this loop the tension error obeys
-
-    e'' + k K_p e' + k K_i e = k d^2D/dt^2,
-
-so K_p = 2 zeta_T omega_T / k and K_i = omega_T^2 / k give the natural frequency omega_T and
-damping zeta_T, and a steady drift dD/dt is paid out with no tension error.
-
-A towed cable is such a spring only above its axial resonance (about 5 rad/s on 500 m);
-below it the cable answers the payout speed as a damper, and in steady flight a longer cable pulls
-harder (dT/dL > 0), and then holding a tension by paying out when it is high is unstable on
-the long time scale, and the gains (designed against the spring) are too slow against the
-cable's answer to the payout speed: docs/winch.md, "Constant tension on a 500 m drogue tow".
+so that against the damper (a = 0, ideal drum) the tension error closes at about omega_T
+(the loop s^3 + 2 zeta_f omega_f s^2 + omega_f^2 s + omega_T omega_f^2, stable for
+omega_T < 2 zeta_f omega_f). There is no proportional path: the integral and the two poles
+of the low-pass give the command a roll-off of 60 dB per decade, so that the cable's lightly
+damped stretching mode (about 5.4 rad/s on 500 m, where the cable is a spring, not a damper)
+sees a loop gain below one. With a > 0 the closed loop keeps one real root in (0, a/b): the
+length's drift, the zero dynamics of holding T = T_set (u_c = (T_s(L) - T_set)/b grows as
+e^(a t / b)), which no controller removes; the set-point is held until u_max is reached.
 """
 
 from __future__ import annotations
@@ -33,28 +32,31 @@ from towflight.winch.drum import Drum, DrumParameters
 
 @dataclass(frozen=True)
 class TensionLoop:
-    """The outer loop's set-point, speed limit and design.
+    """The outer loop's set-point, speed limit and design (module docstring).
 
     Attributes:
         tension_setpoint: T_set, the tension held at the aircraft end, N.
         max_speed: u_max, the largest payout or reel-in speed commanded, m/s.
-        design_stiffness: k, the cable stiffness the gains are designed for, N/m.
-        frequency: omega_T, the loop's natural frequency against that stiffness, rad/s.
-        damping: zeta_T, its damping ratio.
+        design_damper: b_d, the cable's damping of payout speed the loop is designed for, N s/m.
+        frequency: omega_T, the rate at which the tension error closes against b_d, rad/s.
+        rolloff: omega_f, the low-pass's natural frequency, rad/s.
+        damping: zeta_f, the low-pass's damping ratio.
     """
 
     tension_setpoint: float = 1300.0
     max_speed: float = 15.0
-    design_stiffness: float = 1320.0
-    frequency: float = 1.0
+    design_damper: float = 15.0
+    frequency: float = 0.3
+    rolloff: float = 1.0
     damping: float = 0.7
 
     def __post_init__(self) -> None:
         for name in (
             "tension_setpoint",
             "max_speed",
-            "design_stiffness",
+            "design_damper",
             "frequency",
+            "rolloff",
             "damping",
         ):
             value = getattr(self, name)
@@ -62,14 +64,9 @@ class TensionLoop:
                 raise ValueError(f"{name} must be a positive number, not {value}")
 
     @property
-    def proportional_gain(self) -> float:
-        """K_p = 2 zeta_T omega_T / k, (m/s)/N."""
-        return 2.0 * self.damping * self.frequency / self.design_stiffness
-
-    @property
     def integral_gain(self) -> float:
-        """K_i = omega_T^2 / k, (m/s)/(N s)."""
-        return self.frequency**2 / self.design_stiffness
+        """K_i = omega_T / b_d, (m/s)/(N s)."""
+        return self.frequency / self.design_damper
 
 
 class ConstantTensionWinch:
@@ -79,7 +76,9 @@ class ConstantTensionWinch:
         self.loop = loop or TensionLoop()
         self.params = params or DrumParameters()
         self.drum = Drum(self.params)
-        self.integral = 0.0  # of the tension error, N s
+        self.integral = 0.0  # of the filtered tension error, N s
+        self.filtered = 0.0  # e_f, N
+        self.filtered_rate = 0.0  # de_f/dt, N/s
         self.speed_limited = False
         self.current = self.start(0.0)
 
@@ -99,23 +98,37 @@ class ConstantTensionWinch:
         return self.current
 
     def start(self, tension: float) -> WinchState:
-        """At t = 0 the drum is at rest and holds the tension."""
+        """At t = 0 the drum is at rest and holds the tension; the low-pass starts on the
+        present error (no kick from a filter that starts at zero)."""
         self.drum = Drum(self.params)
         self.drum.last.torque = self.drum.hold(tension)
         self.integral = 0.0
+        self.filtered, self.filtered_rate = tension - self.loop.tension_setpoint, 0.0
         self.speed_limited = False
         return self._state(0.0, tension)
 
     def speed_command(self, tension: float, dt: float) -> float:
-        """The outer PI loop over one step with the tension held (anti-windup at u_max)."""
+        """The low-pass and the integral over one step with the tension held.
+
+        Substeps h <= 0.05 / omega_f (semi-implicit Euler on the low-pass); the integral is
+        clamped where the command is u_max (anti-windup: it leaves the limit as soon as the
+        filtered error changes sign).
+        """
         loop = self.loop
         error = tension - loop.tension_setpoint
-        trial = loop.proportional_gain * error + loop.integral_gain * (self.integral + error * dt)
-        self.speed_limited = abs(trial) > loop.max_speed
-        if not self.speed_limited:
-            self.integral += error * dt
-            return trial
-        return math.copysign(loop.max_speed, trial)
+        n = max(1, math.ceil(dt * loop.rolloff / 0.05))
+        h = dt / n
+        wf, zf = loop.rolloff, loop.damping
+        bound = loop.max_speed / loop.integral_gain  # the integral of u_cmd = u_max
+        filtered, rate, integral = self.filtered, self.filtered_rate, self.integral
+        for _ in range(n):
+            rate += h * (wf * wf * (error - filtered) - 2.0 * zf * wf * rate)
+            filtered += h * rate
+            integral = max(-bound, min(bound, integral + h * filtered))
+        self.filtered, self.filtered_rate, self.integral = filtered, rate, integral
+        command = loop.integral_gain * integral
+        self.speed_limited = abs(integral) >= bound
+        return max(-loop.max_speed, min(loop.max_speed, command))
 
     def advance(self, time: float, tension: float, dt: float) -> WinchState:
         self.drum.advance(self.speed_command(tension, dt), tension, dt)
@@ -125,6 +138,8 @@ class ConstantTensionWinch:
         return {
             "drum": self.drum.save_state(),
             "integral": self.integral,
+            "filtered": self.filtered,
+            "filtered_rate": self.filtered_rate,
             "speed_limited": self.speed_limited,
             "state": self.current.saved(),
         }
@@ -132,6 +147,8 @@ class ConstantTensionWinch:
     def restore_state(self, saved: dict[str, Any]) -> WinchState:
         self.drum.restore_state(saved["drum"])
         self.integral = float(saved["integral"])
+        self.filtered = float(saved["filtered"])
+        self.filtered_rate = float(saved["filtered_rate"])
         self.speed_limited = bool(saved["speed_limited"])
         self.current = WinchState.from_saved(saved["state"])
         return self.current
