@@ -46,8 +46,8 @@ class TensionLoop:
     tension_setpoint: float = 1300.0
     max_speed: float = 15.0
     design_damper: float = 15.0
-    frequency: float = 0.3
-    rolloff: float = 1.0
+    frequency: float = 0.6
+    rolloff: float = 1.5
     damping: float = 0.7
 
     def __post_init__(self) -> None:
