@@ -29,6 +29,7 @@ The controller has no dependence on JSBSim: it maps ``FlightMeasurement`` to
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 
 from towflight.schedule import Schedule
@@ -121,10 +122,6 @@ class ControlCommands:
     rudder: float
 
 
-def _clip(value: float, low: float, high: float) -> float:
-    return min(max(value, low), high)
-
-
 #: what each saturation means, by the name the log uses
 SATURATION_LIMITS = {
     "throttle_full": "throttle at full (1): the speed loop asks for more thrust than there is",
@@ -193,6 +190,13 @@ class Autopilot:
         self.turn_rate_rad_s = turn_rate_rad_s
         self.climb_rate_m_s = climb_rate_m_s
         self.gains = gains or AutopilotGains()
+        # evaluated once per flight-model step: the constant ones without a range test, the
+        # two integrals reusing the previous step's antiderivative
+        self._speed = _schedule_function(speed_m_s)
+        self._climb_rate = _schedule_function(climb_rate_m_s)
+        self._turn_rate = _schedule_function(turn_rate_rad_s)
+        self._climb_integral = _RunningIntegral(climb_rate_m_s)
+        self._track_integral = _RunningIntegral(turn_rate_rad_s)
         self._time = 0.0
         self.altitude_reference_m = 0.0
         self.bank_command_rad = 0.0
@@ -229,47 +233,98 @@ class Autopilot:
 
     def update(self, m: FlightMeasurement) -> ControlCommands:
         """The commands to hold until the next call (at ``m.time``)."""
+        return ControlCommands(
+            *self.update_values(
+                m.time,
+                m.airspeed_m_s,
+                m.altitude_m,
+                m.climb_rate_m_s,
+                m.roll_rad,
+                m.roll_rate_rad_s,
+                m.pitch_rate_rad_s,
+                m.yaw_rate_rad_s,
+                m.turn_rate_rad_s,
+                m.sideslip_rad,
+                m.track_rad,
+            )
+        )
+
+    def update_values(
+        self,
+        time: float,
+        airspeed_m_s: float,
+        altitude_m: float,
+        climb_rate_m_s: float,
+        roll_rad: float,
+        roll_rate_rad_s: float,
+        pitch_rate_rad_s: float,
+        yaw_rate_rad_s: float,
+        turn_rate_rad_s: float,
+        sideslip_rad: float,
+        track_rad: float | None = None,
+    ) -> tuple[float, float, float, float]:
+        """``update`` without the two dataclasses: the measurement as ``FlightMeasurement``'s
+        fields in order, the commands as (throttle, elevator, aileron, rudder).
+
+        The flight model calls this once per step (120 Hz), where building the dataclasses
+        and reading them back cost a fifth of the controller's time.
+        """
         g = self.gains
-        dt = m.time - self._time
-        self._time = m.time
-        self.altitude_reference_m += self.climb_rate_m_s.integral(m.time - dt, m.time)
-        self.track_reference_rad += self.turn_rate_rad_s.integral(m.time - dt, m.time)
+        dt = time - self._time
+        self._time = time
+        # the same floats as Schedule.integral(time - dt, time), the antiderivative at the
+        # start of the interval reused from the previous call (see _RunningIntegral)
+        self.altitude_reference_m += self._climb_integral.over(time - dt, time)
+        self.track_reference_rad += self._track_integral.over(time - dt, time)
 
-        throttle = self._speed_loop(m, dt, g)
-        elevator = self._climb_loop(m, dt, g)
-        aileron = self._roll_loop(m, dt, g)
-        rudder = self._sideslip_loop(m, dt, g)
+        throttle = self._speed_loop(time, airspeed_m_s, dt, g)
+        elevator = self._climb_loop(
+            time, altitude_m, climb_rate_m_s, roll_rad, pitch_rate_rad_s, yaw_rate_rad_s, dt, g
+        )
+        aileron = self._roll_loop(
+            time, airspeed_m_s, roll_rad, roll_rate_rad_s, turn_rate_rad_s, track_rad, dt, g
+        )
+        rudder = self._sideslip_loop(sideslip_rad, dt, g)
         log = self.saturation
-        log.note(m.time, "throttle_full", throttle >= 1.0)
-        log.note(m.time, "throttle_idle", throttle <= 0.0)
-        log.note(m.time, "elevator", abs(elevator) >= 1.0)
-        log.note(m.time, "aileron", abs(aileron) >= 1.0)
-        log.note(m.time, "rudder", abs(rudder) >= 1.0)
-        return ControlCommands(throttle, elevator, aileron, rudder)
+        log.note(time, "throttle_full", throttle >= 1.0)
+        log.note(time, "throttle_idle", throttle <= 0.0)
+        log.note(time, "elevator", abs(elevator) >= 1.0)
+        log.note(time, "aileron", abs(aileron) >= 1.0)
+        log.note(time, "rudder", abs(rudder) >= 1.0)
+        return throttle, elevator, aileron, rudder
 
-    def _speed_loop(self, m: FlightMeasurement, dt: float, g: AutopilotGains) -> float:
-        error = self.speed_m_s(m.time) - m.airspeed_m_s
+    def _speed_loop(self, time: float, airspeed: float, dt: float, g: AutopilotGains) -> float:
+        error = self._speed(time) - airspeed
         unclipped = self._throttle_integral + g.speed_p * error
         # conditional integration: stop winding up while the throttle is at a stop and the
         # error pushes further into it (anti-windup)
         if 0.0 < unclipped < 1.0 or (unclipped >= 1.0) != (error > 0.0):
             self._throttle_integral += g.speed_i * error * dt
-        return _clip(self._throttle_integral + g.speed_p * error, 0.0, 1.0)
+        return min(max(self._throttle_integral + g.speed_p * error, 0.0), 1.0)
 
-    def _climb_loop(self, m: FlightMeasurement, dt: float, g: AutopilotGains) -> float:
-        correction = g.altitude_p * (self.altitude_reference_m - m.altitude_m)
+    def _climb_loop(
+        self,
+        time: float,
+        altitude: float,
+        climb_rate: float,
+        roll: float,
+        pitch_rate: float,
+        yaw_rate: float,
+        dt: float,
+        g: AutopilotGains,
+    ) -> float:
+        correction = g.altitude_p * (self.altitude_reference_m - altitude)
         limit = g.climb_rate_correction_limit
-        self.saturation.note(m.time, "climb_rate_correction", abs(correction) > limit)
-        demand = self.climb_rate_m_s(m.time) + _clip(correction, -limit, limit)
-        error = demand - m.climb_rate_m_s
+        self.saturation.note(time, "climb_rate_correction", abs(correction) > limit)
+        demand = self._climb_rate(time) + min(max(correction, -limit), limit)
+        error = demand - climb_rate
         # damp the rate of the pitch attitude, q cos(phi) - r sin(phi), rather than the body rate
         # q: in a steady banked turn q = w sin(phi) is not zero, and damping it would bias the
         # elevator nose down just when the turn needs more lift
-        pitch_attitude_rate = m.pitch_rate_rad_s * math.cos(
-            m.roll_rad
-        ) - m.yaw_rate_rad_s * math.sin(m.roll_rad)
+        cos_roll = math.cos(roll)
+        pitch_attitude_rate = pitch_rate * cos_roll - yaw_rate * math.sin(roll)
         # more climb needs nose up, i.e. negative elevator
-        extra_load = 1.0 / max(math.cos(m.roll_rad), 0.5) - 1.0
+        extra_load = 1.0 / max(cos_roll, 0.5) - 1.0
         proportional = (
             -g.climb_p * error
             + g.pitch_rate_damping * pitch_attitude_rate
@@ -278,42 +333,79 @@ class Autopilot:
         unclipped = self._elevator_integral + proportional
         if -1.0 < unclipped < 1.0 or (unclipped >= 1.0) == (error > 0.0):
             self._elevator_integral -= g.climb_i * error * dt
-        return _clip(self._elevator_integral + proportional, -1.0, 1.0)
+        return min(max(self._elevator_integral + proportional, -1.0), 1.0)
 
-    def _roll_loop(self, m: FlightMeasurement, dt: float, g: AutopilotGains) -> float:
-        commanded_rate = self.turn_rate_rad_s(m.time)
-        if m.track_rad is not None and commanded_rate == 0.0:
+    def _roll_loop(
+        self,
+        time: float,
+        airspeed: float,
+        roll: float,
+        roll_rate: float,
+        turn_rate: float,
+        track: float | None,
+        dt: float,
+        g: AutopilotGains,
+    ) -> float:
+        commanded_rate = self._turn_rate(time)
+        if track is not None and commanded_rate == 0.0:
             # heading hold on the straight legs only: in a turn the commanded rate is flown
             # as such (its radius), and the lag of the roll-in is made up once straight again
-            track_error = math.remainder(self.track_reference_rad - m.track_rad, 2.0 * math.pi)
+            track_error = math.remainder(self.track_reference_rad - track, 2.0 * math.pi)
             limit = g.track_rate_limit_rad_s
-            commanded_rate += _clip(g.track_p * track_error, -limit, limit)
-        speed = max(m.airspeed_m_s, 1.0)
+            commanded_rate += min(max(g.track_p * track_error, -limit), limit)
+        speed = max(airspeed, 1.0)
         coordinated_bank = math.atan(commanded_rate * speed / STANDARD_GRAVITY)
         wanted = coordinated_bank + self._bank_correction
-        self.saturation.note(m.time, "bank", abs(wanted) > g.bank_limit_rad)
-        target = _clip(wanted, -g.bank_limit_rad, g.bank_limit_rad)
+        bank_limit = g.bank_limit_rad
+        self.saturation.note(time, "bank", abs(wanted) > bank_limit)
+        target = min(max(wanted, -bank_limit), bank_limit)
         step = g.roll_rate_limit_rad_s * dt
         rate_limited = abs(target - self.bank_command_rad) > step
-        self.bank_command_rad += _clip(target - self.bank_command_rad, -step, step)
+        self.bank_command_rad += min(max(target - self.bank_command_rad, -step), step)
         # the turn-rate integral trims out what the coordinated-turn formula misses (tow force,
         # sideslip, climb); it is held during the roll-in, when the turn rate lags by design
         if not rate_limited:
-            self._bank_correction += g.turn_rate_i * (commanded_rate - m.turn_rate_rad_s) * dt
-            self._bank_correction = _clip(self._bank_correction, -0.2, 0.2)
-        self.saturation.note(m.time, "bank_correction", abs(self._bank_correction) >= 0.2)
+            self._bank_correction += g.turn_rate_i * (commanded_rate - turn_rate) * dt
+            self._bank_correction = min(max(self._bank_correction, -0.2), 0.2)
+        self.saturation.note(time, "bank_correction", abs(self._bank_correction) >= 0.2)
 
-        error = self.bank_command_rad - m.roll_rad
-        proportional = g.bank_p * error - g.roll_rate_damping * m.roll_rate_rad_s
+        error = self.bank_command_rad - roll
+        proportional = g.bank_p * error - g.roll_rate_damping * roll_rate
         unclipped = self._aileron_integral + proportional
         if -1.0 < unclipped < 1.0 or (unclipped >= 1.0) != (error > 0.0):
             self._aileron_integral += g.bank_i * error * dt
-        return _clip(self._aileron_integral + proportional, -1.0, 1.0)
+        return min(max(self._aileron_integral + proportional, -1.0), 1.0)
 
-    def _sideslip_loop(self, m: FlightMeasurement, dt: float, g: AutopilotGains) -> float:
+    def _sideslip_loop(self, sideslip: float, dt: float, g: AutopilotGains) -> float:
         # positive sideslip (wind from the right) is cancelled by yawing right: negative rudder
-        error = -m.sideslip_rad
+        error = -sideslip
         unclipped = self._rudder_integral + g.sideslip_p * error
         if -1.0 < unclipped < 1.0 or (unclipped >= 1.0) != (error > 0.0):
             self._rudder_integral += g.sideslip_i * error * dt
-        return _clip(self._rudder_integral + g.sideslip_p * error, -1.0, 1.0)
+        return min(max(self._rudder_integral + g.sideslip_p * error, -1.0), 1.0)
+
+
+def _schedule_function(schedule: Schedule) -> Callable[[float], float]:
+    """The schedule as a function of time; a constant one (every value the same float, sign
+    of zero included) as a function returning it, without the schedule's range tests."""
+    value = schedule.values[0]
+    if len({v.hex() for v in map(float, schedule.values)}) == 1:
+        return lambda _time: value
+    return schedule
+
+
+class _RunningIntegral:
+    """The integral of a schedule over consecutive intervals, as ``Schedule.integral`` gives it
+    (the difference of two antiderivatives), the antiderivative at an interval's end kept for
+    the next interval's start: the same floats, one antiderivative a call instead of two."""
+
+    def __init__(self, schedule: Schedule) -> None:
+        self._antiderivative = schedule.antiderivative
+        self._end: float | None = None
+        self._at_end = 0.0
+
+    def over(self, start: float, end: float) -> float:
+        at_start = self._at_end if start == self._end else self._antiderivative(start)
+        at_end = self._antiderivative(end)
+        self._end, self._at_end = end, at_end
+        return at_end - at_start

@@ -53,7 +53,6 @@ from towflight.towpoint.autopilot import (
     Autopilot,
     AutopilotGains,
     ControlCommands,
-    FlightMeasurement,
     Saturation,
 )
 from towflight.towpoint.base import TowPointState
@@ -93,6 +92,43 @@ class AircraftModelError(TowflightError):
 
 class TrimError(TowflightError):
     """JSBSim could not trim the aircraft at the requested start conditions."""
+
+
+class _SubstepNodes:
+    """The properties the per-step loop reads (the autopilot's measurement, in
+    ``Autopilot.update_values``'s order) and writes (the controls), as bound methods of their
+    cached property nodes."""
+
+    _READ = (
+        "velocities/vt-fps",
+        "position/h-sl-meters",
+        "velocities/v-down-fps",
+        "attitude/phi-rad",
+        "velocities/p-rad_sec",
+        "velocities/q-rad_sec",
+        "velocities/r-rad_sec",
+        "velocities/psidot-rad_sec",
+        "aero/beta-rad",
+        "velocities/v-east-fps",
+        "velocities/v-north-fps",
+    )
+    _SURFACES = ("fcs/elevator-cmd-norm", "fcs/aileron-cmd-norm", "fcs/rudder-cmd-norm")
+
+    def __init__(self, fdm: jsbsim.FGFDMExec, engine_count: int) -> None:
+        self.fdm = fdm
+        manager = fdm.get_property_manager()
+
+        def node(name: str) -> jsbsim.FGPropertyNode:
+            found = manager.get_node(name)
+            if found is None:
+                raise AircraftModelError(f"the model has no property {name!r}")
+            return found
+
+        self.reads = tuple(node(name).get_double_value for name in self._READ)
+        self.throttles = tuple(
+            node(f"fcs/throttle-cmd-norm[{i}]").set_double_value for i in range(engine_count)
+        )
+        self.surfaces = tuple(node(name).set_double_value for name in self._SURFACES)
 
 
 class _QuietLogger(jsbsim.FGLogger):
@@ -484,7 +520,6 @@ class JSBSimTowPoint:
         """
         if self.autopilot is None or self.frame is None:
             raise RuntimeError("call start() before advance()")
-        f = self.fdm
         # flat earth, as the cable model assumes (gravity along +z everywhere): the fixed
         # frame's axes are the local NED axes wherever the aircraft is, so the force goes to
         # JSBSim's LOCAL frame unrotated
@@ -495,18 +530,7 @@ class JSBSimTowPoint:
             raise ValueError(
                 f"time {time} s is before the tow point's time {self._steps * self.dt} s"
             )
-        autopilot = self.autopilot
-        engines = range(self.engine_count)
-        throttle_names = [f"fcs/throttle-cmd-norm[{i}]" for i in engines]
-        while self._steps < target_steps:
-            commands = autopilot.update(self._measure(self._steps * self.dt))
-            for name in throttle_names:
-                f[name] = commands.throttle
-            f["fcs/elevator-cmd-norm"] = commands.elevator
-            f["fcs/aileron-cmd-norm"] = commands.aileron
-            f["fcs/rudder-cmd-norm"] = commands.rudder
-            f.run()
-            self._steps += 1
+        self._fly_to_step(target_steps)
         return self._state(time)
 
     # ---------------------------------------------------------------- helpers
@@ -520,22 +544,55 @@ class JSBSimTowPoint:
         f[f"{_TOW}/y"] = float(lbf[1])
         f[f"{_TOW}/z"] = float(lbf[2])
 
-    def _measure(self, time: float) -> FlightMeasurement:
-        f = self.fdm
-        return FlightMeasurement(
-            time=time,
-            airspeed_m_s=f["velocities/vt-fps"] * units.METRES_PER_FOOT,
-            altitude_m=f["position/h-sl-meters"],
-            climb_rate_m_s=-f["velocities/v-down-fps"] * units.METRES_PER_FOOT,
-            roll_rad=f["attitude/phi-rad"],
-            roll_rate_rad_s=f["velocities/p-rad_sec"],
-            pitch_rate_rad_s=f["velocities/q-rad_sec"],
-            yaw_rate_rad_s=f["velocities/r-rad_sec"],
-            turn_rate_rad_s=f["velocities/psidot-rad_sec"],
-            sideslip_rad=f["aero/beta-rad"],
-            # the start heads north: the track angle from north is the one from the start
-            track_rad=math.atan2(f["velocities/v-east-fps"], f["velocities/v-north-fps"]),
-        )
+    def _fly_to_step(self, target_steps: int) -> None:
+        """JSBSim's steps up to step number ``target_steps``, the autopilot before each one.
+
+        This runs at the flight model's rate (12 times a 0.1 s cable step), so the property
+        nodes are looked up once per model (``_substep_nodes``) and read and written directly
+        (0.46 us a read against 1.11 us by name), and the autopilot gets plain floats.
+        """
+        assert self.autopilot is not None
+        update = self.autopilot.update_values
+        run = self.fdm.run
+        nodes = self._substep_nodes()
+        vt, h_sl, v_down, phi, p, q, r, psidot, beta, v_east, v_north = nodes.reads
+        throttles, elevator, aileron, rudder = nodes.throttles, *nodes.surfaces
+        metres_per_foot = units.METRES_PER_FOOT
+        atan2 = math.atan2
+        dt = self.dt
+        steps = self._steps
+        while steps < target_steps:
+            throttle, elevator_cmd, aileron_cmd, rudder_cmd = update(
+                steps * dt,
+                vt() * metres_per_foot,
+                h_sl(),
+                -v_down() * metres_per_foot,
+                phi(),
+                p(),
+                q(),
+                r(),
+                psidot(),
+                beta(),
+                # the start heads north: the track angle from north is the one from the start
+                atan2(v_east(), v_north()),
+            )
+            for set_throttle in throttles:
+                set_throttle(throttle)
+            elevator(elevator_cmd)
+            aileron(aileron_cmd)
+            rudder(rudder_cmd)
+            run()
+            steps += 1
+            self._steps = steps
+
+    def _substep_nodes(self) -> _SubstepNodes:
+        """The property nodes of the per-step loop, for the current model (a second start
+        loads a fresh one)."""
+        nodes = self.__dict__.get("_substep_nodes_cache")
+        if nodes is None or nodes.fdm is not self.fdm:
+            nodes = _SubstepNodes(self.fdm, self.engine_count)
+            self.__dict__["_substep_nodes_cache"] = nodes
+        return nodes
 
     def _tow_offset_and_body_to_ecef(self, lat: float, lon: float) -> tuple[np.ndarray, np.ndarray]:
         """The tow point's offset from the CG (body axes, m) and the body-to-ECEF rotation."""
