@@ -122,6 +122,12 @@ class ControlCommands:
     rudder: float
 
 
+def _clip(value: float, low: float, high: float) -> float:
+    """min(max(value, low), high) for low <= high, the same float in every case (NaN and
+    signed zeros included); measured 0.3 us a call here against 1.8 us for the builtins."""
+    return low if low > value else (high if high < value else value)
+
+
 #: what each saturation means, by the name the log uses
 SATURATION_LIMITS = {
     "throttle_full": "throttle at full (1): the speed loop asks for more thrust than there is",
@@ -300,7 +306,7 @@ class Autopilot:
         # error pushes further into it (anti-windup)
         if 0.0 < unclipped < 1.0 or (unclipped >= 1.0) != (error > 0.0):
             self._throttle_integral += g.speed_i * error * dt
-        return min(max(self._throttle_integral + g.speed_p * error, 0.0), 1.0)
+        return _clip(self._throttle_integral + g.speed_p * error, 0.0, 1.0)
 
     def _climb_loop(
         self,
@@ -316,7 +322,7 @@ class Autopilot:
         correction = g.altitude_p * (self.altitude_reference_m - altitude)
         limit = g.climb_rate_correction_limit
         self.saturation.note(time, "climb_rate_correction", abs(correction) > limit)
-        demand = self._climb_rate(time) + min(max(correction, -limit), limit)
+        demand = self._climb_rate(time) + _clip(correction, -limit, limit)
         error = demand - climb_rate
         # damp the rate of the pitch attitude, q cos(phi) - r sin(phi), rather than the body rate
         # q: in a steady banked turn q = w sin(phi) is not zero, and damping it would bias the
@@ -324,7 +330,7 @@ class Autopilot:
         cos_roll = math.cos(roll)
         pitch_attitude_rate = pitch_rate * cos_roll - yaw_rate * math.sin(roll)
         # more climb needs nose up, i.e. negative elevator
-        extra_load = 1.0 / max(cos_roll, 0.5) - 1.0
+        extra_load = 1.0 / (0.5 if cos_roll < 0.5 else cos_roll) - 1.0  # max(cos, 0.5)
         proportional = (
             -g.climb_p * error
             + g.pitch_rate_damping * pitch_attitude_rate
@@ -333,7 +339,7 @@ class Autopilot:
         unclipped = self._elevator_integral + proportional
         if -1.0 < unclipped < 1.0 or (unclipped >= 1.0) == (error > 0.0):
             self._elevator_integral -= g.climb_i * error * dt
-        return min(max(self._elevator_integral + proportional, -1.0), 1.0)
+        return _clip(self._elevator_integral + proportional, -1.0, 1.0)
 
     def _roll_loop(
         self,
@@ -352,21 +358,21 @@ class Autopilot:
             # as such (its radius), and the lag of the roll-in is made up once straight again
             track_error = math.remainder(self.track_reference_rad - track, 2.0 * math.pi)
             limit = g.track_rate_limit_rad_s
-            commanded_rate += min(max(g.track_p * track_error, -limit), limit)
-        speed = max(airspeed, 1.0)
+            commanded_rate += _clip(g.track_p * track_error, -limit, limit)
+        speed = 1.0 if airspeed < 1.0 else airspeed  # max(airspeed, 1.0)
         coordinated_bank = math.atan(commanded_rate * speed / STANDARD_GRAVITY)
         wanted = coordinated_bank + self._bank_correction
         bank_limit = g.bank_limit_rad
         self.saturation.note(time, "bank", abs(wanted) > bank_limit)
-        target = min(max(wanted, -bank_limit), bank_limit)
+        target = _clip(wanted, -bank_limit, bank_limit)
         step = g.roll_rate_limit_rad_s * dt
         rate_limited = abs(target - self.bank_command_rad) > step
-        self.bank_command_rad += min(max(target - self.bank_command_rad, -step), step)
+        self.bank_command_rad += _clip(target - self.bank_command_rad, -step, step)
         # the turn-rate integral trims out what the coordinated-turn formula misses (tow force,
         # sideslip, climb); it is held during the roll-in, when the turn rate lags by design
         if not rate_limited:
             self._bank_correction += g.turn_rate_i * (commanded_rate - turn_rate) * dt
-            self._bank_correction = min(max(self._bank_correction, -0.2), 0.2)
+            self._bank_correction = _clip(self._bank_correction, -0.2, 0.2)
         self.saturation.note(time, "bank_correction", abs(self._bank_correction) >= 0.2)
 
         error = self.bank_command_rad - roll
@@ -374,7 +380,7 @@ class Autopilot:
         unclipped = self._aileron_integral + proportional
         if -1.0 < unclipped < 1.0 or (unclipped >= 1.0) != (error > 0.0):
             self._aileron_integral += g.bank_i * error * dt
-        return min(max(self._aileron_integral + proportional, -1.0), 1.0)
+        return _clip(self._aileron_integral + proportional, -1.0, 1.0)
 
     def _sideslip_loop(self, sideslip: float, dt: float, g: AutopilotGains) -> float:
         # positive sideslip (wind from the right) is cancelled by yawing right: negative rudder
@@ -382,7 +388,7 @@ class Autopilot:
         unclipped = self._rudder_integral + g.sideslip_p * error
         if -1.0 < unclipped < 1.0 or (unclipped >= 1.0) != (error > 0.0):
             self._rudder_integral += g.sideslip_i * error * dt
-        return min(max(self._rudder_integral + g.sideslip_p * error, -1.0), 1.0)
+        return _clip(self._rudder_integral + g.sideslip_p * error, -1.0, 1.0)
 
 
 def _schedule_function(schedule: Schedule) -> Callable[[float], float]:
@@ -400,12 +406,18 @@ class _RunningIntegral:
     the next interval's start: the same floats, one antiderivative a call instead of two."""
 
     def __init__(self, schedule: Schedule) -> None:
-        self._antiderivative = schedule.antiderivative
+        # Schedule.antiderivative(t) is _from_first_breakpoint(t) - _from_first_breakpoint(0),
+        # the second one looked up in the schedule's cache each call: here it is kept
+        self._from_first_breakpoint = schedule._from_first_breakpoint
+        self._at_zero = schedule._from_first_breakpoint(0.0)
         self._end: float | None = None
         self._at_end = 0.0
 
     def over(self, start: float, end: float) -> float:
-        at_start = self._at_end if start == self._end else self._antiderivative(start)
-        at_end = self._antiderivative(end)
+        if start == self._end:
+            at_start = self._at_end
+        else:
+            at_start = self._from_first_breakpoint(start) - self._at_zero
+        at_end = self._from_first_breakpoint(end) - self._at_zero
         self._end, self._at_end = end, at_end
         return at_end - at_start
