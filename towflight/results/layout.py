@@ -71,3 +71,24 @@ def chunk_path(results_dir: Path | str, index: int) -> Path:
 def chunk_paths(results_dir: Path | str) -> list[Path]:
     """The chunk files of a results folder, in time order."""
     return sorted((Path(results_dir) / CABLE_DIR).glob("chunk-[0-9]*.npz"))
+
+
+#: the folder (inside cable/) of the open chunk's parts: each flush adds the levels new since
+#: the last as one part, so a flush's cost does not grow with the chunk's levels
+OPEN_DIR = "open"
+
+
+def part_path(results_dir: Path | str, index: int, start: int) -> Path:
+    """The part of chunk ``index`` that starts at the chunk's level ``start``."""
+    return Path(results_dir) / CABLE_DIR / OPEN_DIR / f"chunk-{index:06d}-{start:06d}.npz"
+
+
+def part_paths(results_dir: Path | str) -> list[Path]:
+    """The open chunks' parts of a results folder, in time order."""
+    return sorted((Path(results_dir) / CABLE_DIR / OPEN_DIR).glob("chunk-[0-9]*-[0-9]*.npz"))
+
+
+def part_position(path: Path) -> tuple[int, int]:
+    """(chunk index, start level within the chunk) of a part, from its name."""
+    _, index, start = path.stem.split("-")
+    return int(index), int(start)

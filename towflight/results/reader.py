@@ -1,9 +1,9 @@
 """The one reader of a results folder (docs/results-format.md).
 
 ``load_timeseries`` (timeseries.csv as columns), ``load_cable`` (the per-node chunks of
-cable/, concatenated), ``load_run`` (both, as a ``RunData``) and ``iter_run`` (the same one
-chunk at a time, in bounded memory). Each reads a folder at any moment of a run, up to its
-last flush, and after a kill.
+cable/, concatenated; the open chunk from its parts in cable/open/), ``load_run`` (both, as a
+``RunData``) and ``iter_run`` (the same one chunk at a time, in bounded memory). Each
+reads a folder at any moment of a run, up to its last flush, and after a kill.
 """
 
 from __future__ import annotations
@@ -17,26 +17,25 @@ from typing import Any
 import numpy as np
 
 from towflight.errors import TowflightError
-from towflight.results.layout import CABLE_ARRAYS, CABLE_DIR, VECTOR_ARRAYS, chunk_paths
+from towflight.results.layout import (
+    CABLE_ARRAYS,
+    CABLE_DIR,
+    VECTOR_ARRAYS,
+    chunk_path,
+    part_paths,
+    part_position,
+)
 from towflight.results.records import ATTITUDE, RunData
 
 
 def read_chunk(path: Path) -> dict[str, np.ndarray]:
-    """One chunk file: time_s, node_count and the per-node arrays of its levels."""
+    """One chunk file (or part): time_s, node_count and the per-node arrays of its levels."""
     with np.load(path, allow_pickle=False) as chunk:
         return {name: chunk[name] for name in chunk.files}
 
 
-def load_cable(results_dir: Path | str, max_levels: int | None = None) -> dict[str, np.ndarray]:
-    """The per-node arrays of a results folder (cable/ chunks, concatenated), NaN-padded to
-    the largest node count: shapes (S,), (S, N) or (S, N, 3), S levels. Readable at any
-    moment of a run (up to its last flush) and after a kill.
-
-    ``max_levels`` keeps the first levels only (to match a timeseries.csv read earlier).
-    """
-    chunks = [read_chunk(path) for path in chunk_paths(results_dir)]
-    if not chunks and not (Path(results_dir) / CABLE_DIR).is_dir():
-        raise FileNotFoundError(f"{results_dir}: no {CABLE_DIR}/ folder of per-node chunks")
+def concatenate_levels(chunks: list[dict[str, np.ndarray]]) -> dict[str, np.ndarray]:
+    """Chunks' (or parts') levels one after the other, NaN-padded to the largest node count."""
     width = max((c["tension_N"].shape[1] for c in chunks), default=0)
     out: dict[str, np.ndarray] = {
         "time_s": np.concatenate([c["time_s"] for c in chunks] or [np.zeros(0)]),
@@ -52,6 +51,62 @@ def load_cable(results_dir: Path | str, max_levels: int | None = None) -> dict[s
             block[:, : c[name].shape[1]] = c[name]
             blocks.append(block)
         out[name] = np.concatenate(blocks) if blocks else np.zeros((0, width, *trailing))
+    return out
+
+
+def join_parts(parts: list[tuple[int, dict[str, np.ndarray]]]) -> dict[str, np.ndarray]:
+    """The open chunk from its parts, ``(start level, part)`` in order of start. Parts may
+    overlap (a resume after a kill keeps a part that runs past the checkpoint and writes the
+    levels after it again, identical): each level is taken once, from the first part holding
+    it; a gap ends the chunk."""
+    pieces, covered = [], 0
+    for start, part in parts:
+        if start > covered:
+            break
+        if part["time_s"].size > covered - start:
+            pieces.append({name: values[covered - start :] for name, values in part.items()})
+            covered = start + part["time_s"].size
+    return concatenate_levels(pieces)
+
+
+def read_chunk_levels(results_dir: Path | str, index: int) -> dict[str, np.ndarray] | None:
+    """Chunk ``index``: its file once whole, else its parts (the open chunk) joined; None if
+    the run has not reached it."""
+    whole = chunk_path(results_dir, index)
+    if whole.is_file():
+        return read_chunk(whole)
+    try:
+        parts = [
+            (part_position(path)[1], read_chunk(path))
+            for path in part_paths(results_dir)
+            if part_position(path)[0] == index
+        ]
+    except FileNotFoundError:
+        parts = []  # the writer closed the chunk meanwhile: its whole file is there now
+    if not parts:
+        return read_chunk(whole) if whole.is_file() else None
+    return join_parts(parts)
+
+
+def iter_chunks(results_dir: Path | str) -> Iterator[dict[str, np.ndarray]]:
+    """The chunks of cable/ in time order, the open one last (one in memory at a time)."""
+    index = 0
+    while (chunk := read_chunk_levels(results_dir, index)) is not None:
+        yield chunk
+        index += 1
+
+
+def load_cable(results_dir: Path | str, max_levels: int | None = None) -> dict[str, np.ndarray]:
+    """The per-node arrays of a results folder (cable/ chunks, concatenated), NaN-padded to
+    the largest node count: shapes (S,), (S, N) or (S, N, 3), S levels. Readable at any
+    moment of a run (up to its last flush) and after a kill.
+
+    ``max_levels`` keeps the first levels only (to match a timeseries.csv read earlier).
+    """
+    chunks = list(iter_chunks(results_dir))
+    if not chunks and not (Path(results_dir) / CABLE_DIR).is_dir():
+        raise FileNotFoundError(f"{results_dir}: no {CABLE_DIR}/ folder of per-node chunks")
+    out = concatenate_levels(chunks)
     if max_levels is not None:
         out = {name: value[:max_levels] for name, value in out.items()}
     return out
@@ -134,8 +189,7 @@ def iter_run(results_dir: Path) -> Iterator[RunData]:
     columns = load_timeseries(results_dir / "timeseries.csv")
     rows = columns["time_s"].size
     start = 0
-    for path in chunk_paths(results_dir):
-        chunk = read_chunk(path)
+    for chunk in iter_chunks(results_dir):
         stop = min(start + chunk["time_s"].size, rows)
         if stop <= start:
             return

@@ -2,10 +2,14 @@
 
 ``ResultsWriter`` is the first observer of a run. It formats each output level's row of
 ``timeseries.csv`` and keeps the level's per-node arrays for the open chunk of ``cable/``;
-every second of wall time, and whenever a chunk fills, it flushes: the open chunk file is
-(re)written whole and atomically (a temporary file, then ``os.replace``), the pending rows are
+every second of wall time, and whenever a chunk fills, it flushes: the levels of the open
+chunk new since the last flush are written as one part, ``cable/open/chunk-K-S.npz`` (chunk K,
+from its level S on), atomically (a temporary file, then ``os.replace``); the pending rows are
 appended to ``timeseries.csv`` in one ``write``, and then the checkpoint (checkpoint.py) is
-replaced atomically. Memory holds at most one chunk of levels, whatever the run's length.
+replaced atomically. A flush's cost is that of the levels it adds, not of the chunk so far.
+When a chunk fills (or the run ends) its levels are written once as the whole chunk file
+``cable/chunk-K.npz`` and its parts removed (the reader takes a whole file over parts). Memory
+holds at most one chunk of levels, whatever the run's length.
 
 Chunk k holds levels ``[k * chunk_levels, (k + 1) * chunk_levels)``: the layout depends on the
 scenario only, never on the wall clock, so an interrupted and resumed run ends with the same
@@ -15,6 +19,7 @@ fixed timestamp).
 
 from __future__ import annotations
 
+import contextlib
 import json
 import os
 import shutil
@@ -31,16 +36,21 @@ from towflight.results.layout import (
     CABLE_DIR,
     CHECKPOINT_DIR,
     CONTRACT_COLUMNS,
+    OPEN_DIR,
     RUN_FILES,
     VECTOR_ARRAYS,
     chunk_path,
+    chunk_paths,
+    part_path,
+    part_paths,
+    part_position,
 )
-from towflight.results.reader import read_chunk
+from towflight.results.reader import read_chunk_levels
 from towflight.results.records import StepRecord
 
 #: wall time between flushes, s
 FLUSH_SECONDS = 1.0
-#: bytes of per-node data a chunk aims at (a few MB: cheap to rewrite each second)
+#: bytes of per-node data a chunk aims at (a few MB: one chunk in memory at a time)
 CHUNK_BYTES = 4_000_000
 #: per-node float64 values of one level: arc length, position (3), tension, azimuth,
 #: depression, velocity_tnb (3), velocity (3)
@@ -173,7 +183,7 @@ class ResultsWriter:
         self._rows: list[str] = []
         self._times: list[float] = []  # of the open chunk
         self._chunk: list[dict[str, np.ndarray]] = []
-        self._chunk_dirty = False
+        self._written = 0  # levels of the open chunk already on disk (in its parts)
         self._last_flush = time.monotonic()
 
     # --- starting -----------------------------------------------------------------------
@@ -197,16 +207,25 @@ class ResultsWriter:
             handle.truncate(csv_bytes)
         self.csv_bytes, self.levels, self.columns = csv_bytes, levels, columns
         index, kept = divmod(levels, self.chunk_levels)
-        for path in (self.out / CABLE_DIR).glob("chunk-*.npz"):
-            number = int(path.stem.split("-")[1])
-            if number > index or (number == index and kept == 0):
-                path.unlink()  # written after the checkpoint
         if kept:
-            chunk = read_chunk(chunk_path(self.out, index))
+            chunk = read_chunk_levels(self.out, index)
+            assert chunk is not None and chunk["time_s"].size >= kept, "checkpoint past cable/"
             for k in range(kept):
                 n = int(chunk["node_count"][k])
                 self._times.append(float(chunk["time_s"][k]))
                 self._chunk.append({name: chunk[name][k, :n] for name in CABLE_ARRAYS})
+            whole = chunk_path(self.out, index)
+            if whole.is_file():  # closed by the failed run's end, or filled after the checkpoint
+                self._write_part(index, 0)  # first: a kill in between keeps the whole file
+                whole.unlink()
+            self._written = kept
+        for path in chunk_paths(self.out):
+            if int(path.stem.split("-")[1]) >= index:
+                path.unlink()  # written after the checkpoint (or just turned into a part)
+        for path in part_paths(self.out):
+            number, start = part_position(path)
+            if number != index or start >= kept:
+                path.unlink()  # after the checkpoint, or left by a kill as its chunk closed
 
     # --- the observer -------------------------------------------------------------------
     def __call__(self, record: StepRecord) -> None:
@@ -216,11 +235,9 @@ class ResultsWriter:
         self._rows.append(format_row(record, self.columns[len(CONTRACT_COLUMNS) + 8 :]))
         self._times.append(float(record.time))
         self._chunk.append(level_arrays(record))
-        self._chunk_dirty = True
         self.levels += 1
         if len(self._chunk) == self.chunk_levels:
-            self._write_chunk()  # full: written once more, then let go
-            self._times, self._chunk = [], []
+            self._close_chunk()
 
     def due(self) -> bool:
         """Is a flush due (a second since the last, a chunk just filled, or the first level)?"""
@@ -231,16 +248,30 @@ class ResultsWriter:
         )
 
     # --- flushing -----------------------------------------------------------------------
-    def _write_chunk(self) -> None:
-        if not self._chunk_dirty:
-            return
-        index = (self.levels - 1) // self.chunk_levels
+    def _open_index(self) -> int:
+        return (self.levels - len(self._chunk)) // self.chunk_levels
+
+    def _write_part(self, index: int, start: int) -> None:
+        """The open chunk's levels from ``start`` on, as one part file."""
+        path = part_path(self.out, index, start)
+        path.parent.mkdir(exist_ok=True)
+        write_npz(path, stack_levels(self._times[start:], self._chunk[start:]))
+
+    def _close_chunk(self) -> None:
+        """Write the open chunk whole (once), remove its parts and let its levels go."""
+        index = self._open_index()
         write_npz(chunk_path(self.out, index), stack_levels(self._times, self._chunk))
-        self._chunk_dirty = False
+        for path in part_paths(self.out):  # after the whole file: a kill keeps one or the other
+            if part_position(path)[0] == index:
+                path.unlink()
+        self._times, self._chunk, self._written = [], [], 0
 
     def flush(self) -> None:
-        """Write the open chunk and append the pending rows (one write, whole rows)."""
-        self._write_chunk()
+        """Write the open chunk's new levels and append the pending rows (one write, whole
+        rows)."""
+        if len(self._chunk) > self._written:
+            self._write_part(self._open_index(), self._written)
+            self._written = len(self._chunk)
         if self._rows:
             data = "".join(self._rows).encode()
             append_bytes(self.out / "timeseries.csv", data)
@@ -260,5 +291,9 @@ class ResultsWriter:
             self._rows = [",".join(CONTRACT_COLUMNS) + "\n"]
             (self.out / "timeseries.csv").unlink(missing_ok=True)
             self.csv_bytes = 0
+        if self._chunk:
+            self._close_chunk()  # the last chunk, short: whole, like the others
+        with contextlib.suppress(OSError):
+            (self.out / CABLE_DIR / OPEN_DIR).rmdir()  # empty now
         self.flush()
         self.write_summary(summary)
