@@ -112,17 +112,21 @@ def row_columns(record: StepRecord) -> list[str]:
 
 def format_row(record: StepRecord, extra: list[str]) -> str:
     """One line of timeseries.csv (docs/results-format.md), floats in their exact form."""
+    # one numpy call and builtins only: this runs at every output level
+    vectors = np.concatenate(
+        (
+            record.aircraft_position,
+            record.body_position,
+            record.aircraft_velocity,
+            record.velocity[0],
+        )
+    ).tolist()
+    ends = [record.time, record.tension[-1], record.tension[0], record.cable_length]
     values = [
-        _exact(record.time),
-        _exact(record.tension[-1]),
-        _exact(record.tension[0]),
-        _exact(record.cable_length),
+        *map(repr, map(float, ends)),
         str(record.node_count),
-        *map(_exact, record.aircraft_position),
-        *map(_exact, record.body_position),
-        *map(_exact, record.aircraft_velocity),
-        *map(_exact, record.velocity[0]),
-        _exact(record.payout_speed),
+        *map(repr, map(float, vectors)),
+        repr(float(record.payout_speed)),
         str(int(record.iterations)),
     ]
     for key in extra:
@@ -156,9 +160,12 @@ def stack_levels(times: list[float], levels: list[dict[str, np.ndarray]]) -> dic
     for name in CABLE_ARRAYS:
         trailing = (3,) if name in VECTOR_ARRAYS else ()
         block = np.full((len(levels), width, *trailing), np.nan)
-        for k, level in enumerate(levels):
-            values = level[name]
-            block[k, : values.shape[0]] = values
+        if levels and min(counts) == width:  # no padding: one call, not one per level
+            np.stack([level[name] for level in levels], out=block)
+        else:
+            for k, level in enumerate(levels):
+                values = level[name]
+                block[k, : values.shape[0]] = values
         out[name] = block
     return out
 
