@@ -83,18 +83,7 @@ class ConstantTensionWinch:
         self.current = self.start(0.0)
 
     def _state(self, time: float, tension: float) -> WinchState:
-        drum, last = self.drum, self.drum.last
-        self.current = WinchState(
-            time=time,
-            payout_speed=drum.speed,
-            paid_out=drum.paid_out,
-            drum_speed=drum.speed / self.params.radius,
-            motor_torque=last.torque,
-            tension=tension,
-            slipping=last.slipping,
-            torque_limited=last.torque_limited,
-            speed_limited=self.speed_limited,
-        )
+        self.current = self.drum.state(time, tension, self.speed_limited)
         return self.current
 
     def start(self, tension: float) -> WinchState:

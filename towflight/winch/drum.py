@@ -41,6 +41,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from towflight.winch.base import WinchState
+
 
 @dataclass(frozen=True)
 class DrumParameters:
@@ -203,3 +205,18 @@ class Drum:
         change = min(max(target - self.reference_rate, -j_max * h), j_max * h)
         self.reference_rate += change
         return self.reference_rate * h
+
+    def state(self, time: float, tension: float, speed_limited: bool = False) -> WinchState:
+        """The winch's state as the loop sees it, from the drum's speed and its last substep."""
+        last = self.last
+        return WinchState(
+            time=time,
+            payout_speed=self.speed,
+            paid_out=self.paid_out,
+            drum_speed=self.speed / self.params.radius,
+            motor_torque=last.torque,
+            tension=tension,
+            slipping=last.slipping,
+            torque_limited=last.torque_limited,
+            speed_limited=speed_limited,
+        )
