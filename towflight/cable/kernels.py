@@ -6,6 +6,12 @@ and arrays, compiled by numba (``cache=True``: the machine code is kept next to 
 so only the first process after an install compiles). The derivation and the symbolic check
 are those of cable/equations.py (docs/derivation.md, tests/unit/test_derivation.py).
 
+``point_loads``, ``point_slope`` and ``_cell`` are inlined into their compiled callers
+(``inline="always"``: numba's IR-level inlining, same operations in the same order, so the
+residuals are bitwise those of a call): as calls, their tuple returns and array arguments cost
+more than the arithmetic, 0.55-0.66 us a cell against 0.15-0.23 us inlined (1000 cells, this
+machine, docs/performance.md round 4).
+
 ``params`` packs the constants of a cable in the air, in this order:
 
     mass_per_length mu, gravity g, diameter d_0, c_t, c_n, extra_inertia k, wind (3, fixed frame)
@@ -25,7 +31,7 @@ from numba import njit
 MU, GRAVITY, DIAMETER, CT, CN, EXTRA, WX, WY, WZ = range(9)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def point_loads(theta, phi, ut, un, ub, strain, rho, wind, params):  # noqa: ANN001, ANN201
     """(f_t, f_n, f_b) of section 2 at one point: gravity plus tangential and normal drag on
     the velocity relative to the air ``wind`` (3, fixed frame), drag diameter
@@ -47,7 +53,7 @@ def point_loads(theta, phi, ut, un, ub, strain, rho, wind, params):  # noqa: ANN
     return f_t, f_n, f_b
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def point_slope(y, y_t, strain, strain_rate, rho, wind, params):  # noqa: ANN001, ANN201
     """y_s of (1)-(6) at one point, as a 6-tuple, from y, y_t (6-tuples or (6,) arrays), the
     strain and its rate, and the wind there (3, fixed frame).
@@ -129,7 +135,7 @@ def slope_many(y, y_t, strain, strain_rate, rho, params):  # noqa: ANN001, ANN20
     return out
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _cell(j, nodes, old, levels, strain_old, strain_intercept, ds, rho, wind, params, work):  # noqa: ANN001, ANN201, PLR0913
     """The six residuals of cell j (nodes j, j+1) as a tuple:
 
