@@ -70,17 +70,8 @@ def environment(sc: dict[str, Any]) -> Environment:
 
 
 def cable(sc: dict[str, Any]) -> CableProperties:
-    c = sc["cable"]
-    return CableProperties(
-        length=c["length_m"],
-        diameter=c["diameter_m"],
-        mass_per_length=c["mass_per_length_kg_m"],
-        compliance=c["compliance_1_N"],
-        drag_coeff_tangential=c["drag_coeff_tangential"],
-        drag_coeff_normal=c["drag_coeff_normal"],
-        inertia_form=c["inertia_form"],
-        axial_damping=c["axial_damping_N_s"],
-    )
+    """The cable's properties from its [cable] keys (``scenario.schema.CABLE_FIELDS``)."""
+    return scenario_io.build_model(CableProperties, "cable", sc["cable"], scenario_io.CABLE_FIELDS)
 
 
 def time_levels(sc: dict[str, Any]) -> TimeLevels:
@@ -122,27 +113,10 @@ def winch(sc: dict[str, Any]) -> Winch:
     payout = PayoutSchedule(scenario_io.schedule(sc["tow"]["payout_speed_m_s"]))
     if w["model"] == "schedule":
         return ScheduleWinch(payout)
-    drum = DrumParameters(
-        inertia=w["inertia_kg_m2"],
-        radius=w["radius_m"],
-        friction=w["friction_N_m_s"],
-        motor_torque_limit=w["motor_torque_limit_N_m"],
-        max_acceleration=w["max_acceleration_m_s2"],
-        max_tension=w["max_tension_N"],
-        speed_loop_frequency=w["speed_loop_frequency_rad_s"],
-        speed_loop_damping=w["speed_loop_damping"],
-        max_jerk=w["max_jerk_m_s3"],
-    )
+    drum = scenario_io.build_model(DrumParameters, "winch", w, scenario_io.DRUM_FIELDS)
     if w["model"] == "motor":
         return MotorWinch(payout, drum)
-    loop = TensionLoop(
-        tension_setpoint=w["tension_setpoint_N"],
-        max_speed=w["max_speed_m_s"],
-        design_damper=w["tension_loop_damper_N_s_m"],
-        frequency=w["tension_loop_frequency_rad_s"],
-        rolloff=w["tension_loop_rolloff_rad_s"],
-        damping=w["tension_loop_damping"],
-    )
+    loop = scenario_io.build_model(TensionLoop, "winch", w, scenario_io.TENSION_LOOP_FIELDS)
     return ConstantTensionWinch(loop, drum)
 
 

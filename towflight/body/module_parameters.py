@@ -2,31 +2,23 @@
 
 The defaults describe a finned cylindrical target with a drag skirt; docs/module-default.md
 derives every number. Each field carries its unit and meaning as dataclass metadata
-(``parameter``), which the scenario layer reads to declare the ``[body]`` keys of the module;
-the model itself validates its arguments here and knows nothing of files.
+(``towflight.parameters.parameter``), which the scenario layer reads to declare the ``[body]``
+keys of the module; the model itself validates its arguments here and knows nothing of files.
 """
 
 from __future__ import annotations
 
-import math
-from dataclasses import dataclass, field, fields
-from typing import Any
+from dataclasses import dataclass
 
 import numpy as np
 
 from towflight.body.aerodynamics import LinearAerodynamics
 from towflight.body.rigid_body import Inertia
 from towflight.errors import ModelError
+from towflight.parameters import check_parameters, parameter
 
 #: the module's time integration with the box scheme
 TIME_SCHEMES = ("backward_euler", "trapezoidal")
-
-
-def parameter(default: Any, unit: str, description: str, choices: tuple[str, ...] = ()) -> Any:
-    """A model field with its metadata: unit ("" for none), description and allowed values."""
-    return field(
-        default=default, metadata={"unit": unit, "description": description, "choices": choices}
-    )
 
 
 @dataclass(frozen=True)
@@ -118,18 +110,7 @@ class ModuleParameters:
         def refuse(name: str, problem: str) -> ModelError:
             return ModelError("ModuleParameters", name, problem)
 
-        for item in fields(self):
-            value = getattr(self, item.name)
-            if item.metadata["choices"]:
-                if value not in item.metadata["choices"]:
-                    allowed = ", ".join(item.metadata["choices"])
-                    raise refuse(item.name, f"= {value!r}: use one of {allowed}")
-            elif not (
-                isinstance(value, int | float)
-                and not isinstance(value, bool)
-                and math.isfinite(value)
-            ):
-                raise refuse(item.name, f"= {value!r}: must be a finite number")
+        check_parameters(self)  # the choices, and every number finite
         positive = (
             "mass_kg",
             "length_m",

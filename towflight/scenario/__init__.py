@@ -3,10 +3,11 @@
 Every key is declared below with its type, default, allowed range and meaning; an unknown key,
 a wrong type or a value out of range raises ``ScenarioError`` naming the key and what is
 allowed (a typo must not pass silently). The result has every key filled in, so it can be
-written back as the resolved scenario of a run. It knows the models' parameters (the module's keys
-are the fields of ``ModuleParameters``, declared from their metadata by ``model_keys``) and
-turns a model's own ``ModelError`` into a message naming the key (``build_model``), but builds
-no simulation: ``towflight.assemble`` turns a validated scenario into one.
+written back as the resolved scenario of a run. It knows the models' parameters (the keys of
+the module, the cable and the winch are their parameter dataclasses' fields, declared from the
+fields' metadata by ``model_keys``) and turns a model's own ``ModelError`` into a message
+naming the key (``build_model``), but builds no simulation: ``towflight.assemble`` turns a
+validated scenario into one.
 
 The package: ``schema`` (the keys), ``validation`` (checking a raw scenario against them), and
 here loading a file with its ``--set`` overrides.
@@ -25,7 +26,10 @@ from towflight.package_data import DEFAULT_SCENARIO, scenario_file
 from towflight.scenario.schema import (
     BODY_CHECKS,
     BODY_MODELS,
+    CABLE_FIELDS,
+    DRUM_FIELDS,
     SECTIONS,
+    TENSION_LOOP_FIELDS,
     TOP_LEVEL,
     WEATHER_SECTIONS,
     Field,
@@ -44,8 +48,11 @@ from towflight.schedule import Schedule
 __all__ = [
     "BODY_CHECKS",
     "BODY_MODELS",
+    "CABLE_FIELDS",
+    "DRUM_FIELDS",
     "MAX_MAGNITUDE",
     "SECTIONS",
+    "TENSION_LOOP_FIELDS",
     "TOP_LEVEL",
     "WEATHER_SECTIONS",
     "Field",

@@ -1,9 +1,12 @@
 """The scenario keys: every key with its type, default, allowed range and meaning.
 
 The sections of a scenario file (``TOP_LEVEL``, ``SECTIONS``, the weather tables, the body
-models), the range checks they use, and the module's keys built from ``ModuleParameters``'
-field metadata (``model_keys``); a model's own ``ModelError`` becomes a message naming the key
-(``build_model``).
+models). The keys of a model's parameters are declared from its fields' metadata
+(``model_keys``, ``towflight.parameters``): the module's ``[body]`` keys (``ModuleParameters``,
+the key its field's name), the cable's ``[cable]`` keys (``CableProperties``, ``CABLE_FIELDS``)
+and the drum's and tension loop's ``[winch]`` keys (``DRUM_FIELDS``, ``TENSION_LOOP_FIELDS``);
+``build_model`` builds such a model from a section and turns its ``ModelError`` into a message
+naming the key.
 """
 
 from __future__ import annotations
@@ -14,7 +17,15 @@ from dataclasses import fields as dataclass_fields
 from typing import Any
 
 from towflight.body.module_parameters import ModuleParameters
+from towflight.cable.properties import CableProperties
 from towflight.errors import ModelError, ScenarioError
+from towflight.parameters import (
+    at_least,
+    between,
+    describe,
+    non_negative,
+    positive,
+)
 from towflight.winch.constant_tension import TensionLoop
 from towflight.winch.drum import DrumParameters
 
@@ -35,40 +46,6 @@ class Field:
     choices: tuple[str, ...] = ()
 
 
-def positive(value: float) -> str:
-    return "" if value > 0 else "must be positive"
-
-
-def non_negative(value: float) -> str:
-    return "" if value >= 0 else "must be zero or positive"
-
-
-def at_least(limit: float) -> Callable[[float], str]:
-    def check(value: float) -> str:
-        return "" if value >= limit else f"must be at least {limit}"
-
-    return check
-
-
-def between_open(low: float, high: float) -> Callable[[float], str]:
-    """low < value <= high."""
-
-    def check(value: float) -> str:
-        if low < value <= high:
-            return ""
-        lower = "positive" if low == 0.0 else f"above {low}"
-        return f"must be {lower}" if value <= low else f"must be at most {high:g}"
-
-    return check
-
-
-def between(low: float, high: float) -> Callable[[float], str]:
-    def check(value: float) -> str:
-        return "" if low <= value <= high else f"must be between {low} and {high}"
-
-    return check
-
-
 TOP_LEVEL: dict[str, Field] = {
     "name": Field("string", "", "a short name for the run (default: the file name)"),
     "description": Field("string", "", "what the scenario is"),
@@ -83,8 +60,84 @@ TOP_LEVEL: dict[str, Field] = {
     ),
 }
 
-#: the winch keys' defaults (docs/winch.md gives their sources)
-DRUM, TENSION_LOOP = DrumParameters(), TensionLoop()
+#: the [cable] keys of ``CableProperties``' fields (key: field); the mesh's keys (nodes,
+#: grading_ratio) are not the cable's: they stand after the drag coefficients (``SECTIONS``)
+CABLE_FIELDS = {
+    "length_m": "length",
+    "diameter_m": "diameter",
+    "mass_per_length_kg_m": "mass_per_length",
+    "compliance_1_N": "compliance",
+    "drag_coeff_tangential": "drag_coeff_tangential",
+    "drag_coeff_normal": "drag_coeff_normal",
+    "inertia_form": "inertia_form",
+    "axial_damping_N_s": "axial_damping",
+}
+#: the [winch] keys of ``DrumParameters``' fields (motor and constant_tension; the defaults and
+#: their sources: docs/winch.md)
+DRUM_FIELDS = {
+    "inertia_kg_m2": "inertia",
+    "radius_m": "radius",
+    "friction_N_m_s": "friction",
+    "motor_torque_limit_N_m": "motor_torque_limit",
+    "max_acceleration_m_s2": "max_acceleration",
+    "max_jerk_m_s3": "max_jerk",
+    "max_tension_N": "max_tension",
+    "speed_loop_frequency_rad_s": "speed_loop_frequency",
+    "speed_loop_damping": "speed_loop_damping",
+}
+#: the [winch] keys of ``TensionLoop``'s fields (constant_tension)
+TENSION_LOOP_FIELDS = {
+    "tension_setpoint_N": "tension_setpoint",
+    "max_speed_m_s": "max_speed",
+    "tension_loop_damper_N_s_m": "design_damper",
+    "tension_loop_frequency_rad_s": "frequency",
+    "tension_loop_rolloff_rad_s": "rolloff",
+    "tension_loop_damping": "damping",
+}
+
+
+def model_keys(
+    model: type, names: Mapping[str, str] | None = None, context: str = ""
+) -> dict[str, Field]:
+    """The scenario keys of a model's parameter dataclass (``towflight.parameters``): one per
+    field named in ``names`` (key: field; default every field, the key its name, which
+    carries its unit), with the field's default, meaning (after ``context``, the models that
+    use it, when given) and range or choices from its metadata."""
+    by_name = {item.name: item for item in dataclass_fields(model)}
+    keys: dict[str, Field] = {}
+    for key, name in (names or {name: name for name in by_name}).items():
+        item = by_name[name]
+        meta = item.metadata
+        doc = f"{context}: {describe(meta)}" if context else describe(meta)
+        if meta["choices"]:
+            keys[key] = Field("string", item.default, doc, choices=meta["choices"])
+        else:
+            keys[key] = Field("number", float(item.default), doc, meta["check"])
+    return keys
+
+
+def insert_after(keys: dict[str, Field], anchor: str, more: dict[str, Field]) -> dict[str, Field]:
+    """``keys`` with ``more`` after the key ``anchor`` (the order a section is written in)."""
+    items = list(keys.items())
+    at = [key for key, _ in items].index(anchor) + 1
+    return dict([*items[:at], *more.items(), *items[at:]])
+
+
+def build_model(
+    model: type, section: str, values: Mapping[str, Any], names: Mapping[str, str] | None = None
+) -> Any:
+    """The model ``model`` from a section's validated values: each key in ``names`` (key:
+    field; default: the keys named as the model's fields) to its field; a ``ModelError``
+    becomes a ``ScenarioError`` naming the key (exit 2)."""
+    if names is None:
+        names = {item.name: item.name for item in dataclass_fields(model)}
+    keys = {name: key for key, name in names.items()}
+    try:
+        return model(**{name: values[key] for key, name in names.items() if key in values})
+    except ModelError as exc:
+        key = keys.get(exc.parameter, exc.parameter)
+        raise ScenarioError(f"[{section}] {key} {exc.problem}") from None
+
 
 SECTIONS: dict[str, dict[str, Field]] = {
     "environment": {
@@ -103,53 +156,21 @@ SECTIONS: dict[str, dict[str, Field]] = {
             choices=("auto", "uniform", "isa"),
         ),
     },
-    "cable": {
-        "length_m": Field(
-            "number", 500.0, "unstretched length L at t = 0, m", between_open(0.0, 1e6)
-        ),
-        "diameter_m": Field(
-            "number", 0.002, "unstretched diameter d_0, m (a thin cable)", between_open(0.0, 1.0)
-        ),
-        "mass_per_length_kg_m": Field(
-            "number", 0.030, "mass per unstretched length mu, kg/m", positive
-        ),
-        "compliance_1_N": Field(
-            "number", 1.516e-6, "e = 1/(EA), 1/N (steel: 1.516e-6)", between(0.0, 1e-2)
-        ),
-        "drag_coeff_tangential": Field(
-            "number", 0.01, "tangential drag coefficient c_t", between(0.0, 10.0)
-        ),
-        "drag_coeff_normal": Field(
-            "number", 0.5, "normal drag coefficient c_n", between(0.0, 10.0)
-        ),
-        "nodes": Field(
-            "integer", 31, "nodes on the cable at t = 0 (the paper: 31 at 500 m)", at_least(3)
-        ),
-        "grading_ratio": Field(
-            "number",
-            1.15,
-            "length ratio of adjacent elements, from the body end",
-            between(1.0, 2.0),
-        ),
-        "inertia_form": Field(
-            "string",
-            "material",
-            "inertia of (1)-(6): material (mu dV/dt, the derivation) or printed (the paper)",
-            choices=("material", "printed"),
-        ),
-        "axial_damping_N_s": Field(
-            "number",
-            0.0,
-            "Kelvin-Voigt material damping c in T = strain/e + c d(strain)/dt, N s (0: the "
-            "paper's elastic cable). A mode of angular frequency w gets the damping ratio "
-            "c e w / 2, so c = 2 zeta / (e w) = eta / (e w) for a loss factor eta measured at w. "
-            "No published axial damping ratio of steel wire rope or polyester/HMPE rope was "
-            "found in the sources searched (docs/derivation.md, 'Material damping'): take eta "
-            "from a test of your rope. On the paper's 500 m steel tow (first axial mode "
-            "1.0 Hz with the 31 kg drogue) c = 4500 gives zeta = 2 %",
-            non_negative,
-        ),
-    },
+    "cable": insert_after(
+        model_keys(CableProperties, CABLE_FIELDS),
+        "drag_coeff_normal",
+        {
+            "nodes": Field(
+                "integer", 31, "nodes on the cable at t = 0 (the paper: 31 at 500 m)", at_least(3)
+            ),
+            "grading_ratio": Field(
+                "number",
+                1.15,
+                "length ratio of adjacent elements, from the body end",
+                between(1.0, 2.0),
+            ),
+        },
+    ),
     "tow": {
         "mode": Field(
             "string",
@@ -213,80 +234,8 @@ SECTIONS: dict[str, dict[str, Field]] = {
             "clutch), constant_tension (the drum holds tension_setpoint_N at the aircraft end)",
             choices=("schedule", "motor", "constant_tension"),
         ),
-        "inertia_kg_m2": Field(
-            "number", DRUM.inertia, "drum with its wound cable, J, kg m^2", positive
-        ),
-        "radius_m": Field("number", DRUM.radius, "drum radius r, m", positive),
-        "friction_N_m_s": Field(
-            "number", DRUM.friction, "viscous bearing friction c, N m s/rad", non_negative
-        ),
-        "motor_torque_limit_N_m": Field(
-            "number", DRUM.motor_torque_limit, "motor torque limit either way, N m", positive
-        ),
-        "max_acceleration_m_s2": Field(
-            "number", DRUM.max_acceleration, "largest |du_c/dt| commanded, m/s^2", positive
-        ),
-        "max_jerk_m_s3": Field(
-            "number",
-            DRUM.max_jerk,
-            "motor and constant_tension: largest |d^2u_c/dt^2| of the drum's speed reference, "
-            "m/s^3 (rounds a ramp's corners over max_acceleration_m_s2 / max_jerk_m_s3 s); "
-            "0: no limit",
-            non_negative,
-        ),
-        "max_tension_N": Field(
-            "number",
-            DRUM.max_tension,
-            "the slip clutch (brake) slips above this tension and the cable runs out, N",
-            positive,
-        ),
-        "speed_loop_frequency_rad_s": Field(
-            "number",
-            DRUM.speed_loop_frequency,
-            "natural frequency of the drum's speed loop, rad/s",
-            positive,
-        ),
-        "speed_loop_damping": Field(
-            "number", DRUM.speed_loop_damping, "damping ratio of the drum's speed loop", positive
-        ),
-        "tension_setpoint_N": Field(
-            "number",
-            TENSION_LOOP.tension_setpoint,
-            "constant_tension: the tension held at the aircraft end, N",
-            positive,
-        ),
-        "max_speed_m_s": Field(
-            "number",
-            TENSION_LOOP.max_speed,
-            "constant_tension: the largest payout or reel-in speed, m/s",
-            positive,
-        ),
-        "tension_loop_damper_N_s_m": Field(
-            "number",
-            TENSION_LOOP.design_damper,
-            "constant_tension: the cable's damping of payout speed b the tension loop is "
-            "designed for, N s/m (measured on the 500 m drogue tow, docs/winch.md)",
-            positive,
-        ),
-        "tension_loop_frequency_rad_s": Field(
-            "number",
-            TENSION_LOOP.frequency,
-            "constant_tension: the rate the tension error closes at against that b, rad/s",
-            positive,
-        ),
-        "tension_loop_rolloff_rad_s": Field(
-            "number",
-            TENSION_LOOP.rolloff,
-            "constant_tension: the low-pass on the tension error, rad/s (well below the "
-            "cable's stretching mode)",
-            positive,
-        ),
-        "tension_loop_damping": Field(
-            "number",
-            TENSION_LOOP.damping,
-            "constant_tension: the low-pass's damping ratio",
-            positive,
-        ),
+        **model_keys(DrumParameters, DRUM_FIELDS, context="motor and constant_tension"),
+        **model_keys(TensionLoop, TENSION_LOOP_FIELDS, context="constant_tension"),
     },
     "solver": {
         "method": Field(
@@ -405,31 +354,6 @@ BODY_MODELS: dict[str, dict[str, Field]] = {
         ),
     },
 }
-
-
-def model_keys(model: type) -> dict[str, Field]:
-    """The scenario keys of a model's parameter dataclass: one per field (the key is the
-    field's name, which carries its unit), its default, and its meaning from the field's
-    metadata (``body.module_parameters.parameter``)."""
-    keys: dict[str, Field] = {}
-    for item in dataclass_fields(model):
-        meta = item.metadata
-        doc = f"{meta['description']}, {meta['unit']}" if meta["unit"] else meta["description"]
-        if meta["choices"]:
-            keys[item.name] = Field("string", item.default, doc, choices=meta["choices"])
-        else:
-            keys[item.name] = Field("number", float(item.default), doc)
-    return keys
-
-
-def build_model(model: type, section: str, values: Mapping[str, Any]) -> Any:
-    """The model ``model`` from a section's validated values: each key to the field of its
-    name; a ``ModelError`` becomes a ``ScenarioError`` naming the key (exit 2)."""
-    names = {item.name for item in dataclass_fields(model)}
-    try:
-        return model(**{key: value for key, value in values.items() if key in names})
-    except ModelError as exc:
-        raise ScenarioError(f"[{section}] {exc.parameter} {exc.problem}") from None
 
 
 BODY_MODELS["module"] = model_keys(ModuleParameters)

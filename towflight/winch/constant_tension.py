@@ -26,6 +26,7 @@ import math
 from dataclasses import dataclass
 from typing import Any
 
+from towflight.parameters import check_parameters, parameter, positive
 from towflight.winch.base import WinchState
 from towflight.winch.drum import Drum, DrumParameters
 
@@ -34,34 +35,43 @@ from towflight.winch.drum import Drum, DrumParameters
 class TensionLoop:
     """The outer loop's set-point, speed limit and design (module docstring).
 
-    Attributes:
-        tension_setpoint: T_set, the tension held at the aircraft end, N.
-        max_speed: u_max, the largest payout or reel-in speed commanded, m/s.
-        design_damper: b_d, the cable's damping of payout speed the loop is designed for, N s/m.
-        frequency: omega_T, the rate at which the tension error closes against b_d, rad/s.
-        rolloff: omega_f, the low-pass's natural frequency, rad/s.
-        damping: zeta_f, the low-pass's damping ratio.
+    Each field carries its unit, meaning and allowed range as metadata
+    (``towflight.parameters.parameter``), as ``DrumParameters``' do.
+
+    Raises:
+        ModelError: a field outside its range (at construction).
     """
 
-    tension_setpoint: float = 1300.0
-    max_speed: float = 15.0
-    design_damper: float = 15.0
-    frequency: float = 0.6
-    rolloff: float = 1.5
-    damping: float = 0.7
+    tension_setpoint: float = parameter(
+        1300.0, "N", "the tension held at the aircraft end, T_set", check=positive
+    )
+    max_speed: float = parameter(
+        15.0, "m/s", "the largest payout or reel-in speed, u_max", check=positive
+    )
+    design_damper: float = parameter(
+        15.0,
+        "N s/m",
+        "the cable's damping of payout speed b_d the tension loop is designed for",
+        check=positive,
+        note="(measured on the 500 m drogue tow, docs/winch.md)",
+    )
+    frequency: float = parameter(
+        0.6,
+        "rad/s",
+        "the rate omega_T the tension error closes at against that b_d",
+        check=positive,
+    )
+    rolloff: float = parameter(
+        1.5,
+        "rad/s",
+        "the low-pass on the tension error, omega_f",
+        check=positive,
+        note="(well below the cable's stretching mode)",
+    )
+    damping: float = parameter(0.7, "", "the low-pass's damping ratio, zeta_f", check=positive)
 
     def __post_init__(self) -> None:
-        for name in (
-            "tension_setpoint",
-            "max_speed",
-            "design_damper",
-            "frequency",
-            "rolloff",
-            "damping",
-        ):
-            value = getattr(self, name)
-            if not (math.isfinite(value) and value > 0.0):
-                raise ValueError(f"{name} must be a positive number, not {value}")
+        check_parameters(self)
 
     @property
     def integral_gain(self) -> float:

@@ -41,6 +41,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from towflight.parameters import check_parameters, non_negative, parameter, positive
 from towflight.winch.base import WinchState
 
 
@@ -48,47 +49,50 @@ from towflight.winch.base import WinchState
 class DrumParameters:
     """Drum, motor, clutch and speed loop; the defaults and their sources are in docs/winch.md.
 
-    Attributes:
-        inertia: J, the drum with its wound cable (and the motor), kg m^2.
-        radius: r, the radius the cable leaves the drum at, m.
-        friction: c, viscous bearing friction, N m s/rad.
-        motor_torque_limit: tau_max, the largest torque the motor exerts either way, N m.
-        max_acceleration: a_max, the largest |du_c/dt| the drive commands, m/s^2.
-        max_tension: T_max, the tension at which the slip clutch (brake) slips, N.
-        speed_loop_frequency: omega_n, the speed loop's natural frequency, rad/s.
-        speed_loop_damping: zeta, the speed loop's damping ratio.
-        max_jerk: j_max, the largest |d^2u_ref/dt^2| of the reference, m/s^3; 0: no limit
-            (the reference's acceleration switches at once).
+    Each field carries its unit, meaning and allowed range as metadata
+    (``towflight.parameters.parameter``); the drum checks itself against it at construction and
+    the scenario layer declares its ``[winch]`` keys from it.
+
+    Raises:
+        ModelError: a field outside its range (at construction).
     """
 
-    inertia: float = 1.0
-    radius: float = 0.15
-    friction: float = 0.0
-    motor_torque_limit: float = 600.0
-    max_acceleration: float = 2.0
-    max_tension: float = 3000.0
-    speed_loop_frequency: float = 10.0
-    speed_loop_damping: float = 0.7
-    max_jerk: float = 0.0
+    inertia: float = parameter(
+        1.0, "kg m^2", "drum with its wound cable (and the motor), J", check=positive
+    )
+    radius: float = parameter(
+        0.15, "m", "drum radius r (where the cable leaves the drum)", check=positive
+    )
+    friction: float = parameter(0.0, "N m s/rad", "viscous bearing friction c", check=non_negative)
+    motor_torque_limit: float = parameter(
+        600.0, "N m", "motor torque limit either way, tau_max", check=positive
+    )
+    max_acceleration: float = parameter(
+        2.0, "m/s^2", "largest |du_c/dt| commanded, a_max", check=positive
+    )
+    max_tension: float = parameter(
+        3000.0,
+        "N",
+        "the slip clutch (brake) slips above this tension T_max and the cable runs out",
+        check=positive,
+    )
+    speed_loop_frequency: float = parameter(
+        10.0, "rad/s", "natural frequency of the drum's speed loop, omega_n", check=positive
+    )
+    speed_loop_damping: float = parameter(
+        0.7, "", "damping ratio of the drum's speed loop, zeta", check=positive
+    )
+    max_jerk: float = parameter(
+        0.0,
+        "m/s^3",
+        "largest |d^2u_c/dt^2| of the drum's speed reference, j_max",
+        check=non_negative,
+        note="(rounds a ramp's corners over a_max / j_max s); 0: no limit (the reference's "
+        "acceleration switches at once)",
+    )
 
     def __post_init__(self) -> None:
-        positive = (
-            "inertia",
-            "radius",
-            "motor_torque_limit",
-            "max_acceleration",
-            "max_tension",
-            "speed_loop_frequency",
-            "speed_loop_damping",
-        )
-        for name in positive:
-            value = getattr(self, name)
-            if not (math.isfinite(value) and value > 0.0):
-                raise ValueError(f"{name} must be a positive number, not {value}")
-        for name in ("friction", "max_jerk"):
-            value = getattr(self, name)
-            if not (math.isfinite(value) and value >= 0.0):
-                raise ValueError(f"{name} must be >= 0, not {value}")
+        check_parameters(self)
 
     @property
     def equivalent_mass(self) -> float:
