@@ -23,6 +23,28 @@ def test_help_reads_well(capsys):
     assert "run" in out and "keys" in out
 
 
+def test_help_imports_no_numerics():
+    """``towflight --help`` and every command's ``--help`` build the parser only: the commands
+    import what they run lazily (towflight/cli/), so no numpy, pandas or scenario schema."""
+    code = (
+        "import sys\n"
+        "from towflight.cli import main\n"
+        "for argv in ([], ['run'], ['compare'], ['steady'], ['sweep'], ['plot'], ['view'], "
+        "['keys']):\n"
+        "    try:\n"
+        "        main([*argv, '--help'])\n"
+        "    except SystemExit:\n"
+        "        pass\n"
+        "heavy = ('numpy', 'pandas', 'numba', 'towflight.scenario', 'towflight.api')\n"
+        "print(sorted(m for m in sys.modules if m.startswith(heavy)), file=sys.stderr)\n"
+    )
+    result = subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, check=True
+    )
+    assert result.stderr.strip() == "[]", result.stderr
+    assert result.stdout.count("usage: towflight") == 8
+
+
 def test_run_writes_the_results_folder(tmp_path):
     out = tmp_path / "turn"
     code = main(
