@@ -4,7 +4,7 @@
 
 Prints the numbers quoted in docs/paper-reproduction.md and writes the figures there. The
 measures (ripple, circle fit, settling, swing and oscillation periods) are
-towflight/analysis/metrics.py's.
+towflight/analysis/metrics/'s.
 """
 
 from __future__ import annotations

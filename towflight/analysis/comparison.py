@@ -24,7 +24,7 @@ It then writes into ``out_dir`` (``analysis/report.py``, ``analysis/figures.py``
 - figures (PNG): aircraft-end tension of every run, a zoom on each change, the paths
   from above with their differences, the coupled flight's throttle and airspeed.
 
-The measures (tension ripple after a change, peaks, path distances) are ``analysis/metrics.py``'s;
+The measures (tension ripple after a change, peaks, path distances) are ``analysis/metrics/``';
 with ``staggering`` the staggering study (``analysis/staggering.py``) runs too.
 """
 

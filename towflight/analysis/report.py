@@ -2,7 +2,7 @@
 
 Only formatting: every number comes computed in a ``ComparisonResult`` or
 ``StaggeringResult``; the definitions written into comparison.md are those of
-``analysis/metrics.py``.
+``analysis/metrics/``.
 """
 
 from __future__ import annotations
