@@ -64,12 +64,17 @@ def command_changes(scenario: dict[str, Any]) -> list[Change]:
     are one change: they excite one transient.
     """
     tow = scenario["tow"]
-    found = schedule_changes(
-        parse_schedule(tow["turn_rate_rad_s"]), "turn rate", "rad/s"
-    ) + schedule_changes(parse_schedule(tow["climb_rate_m_s"]), "climb rate", "m/s")
-    found.sort(key=lambda c: c.time)
+    return merge_simultaneous(
+        schedule_changes(parse_schedule(tow["turn_rate_rad_s"]), "turn rate", "rad/s")
+        + schedule_changes(parse_schedule(tow["climb_rate_m_s"]), "climb rate", "m/s")
+    )
+
+
+def merge_simultaneous(changes: list[Change]) -> list[Change]:
+    """``changes`` in time order, those that start at the same time made one (they excite one
+    transient): it lasts until the later end, its description lists both."""
     merged: list[Change] = []
-    for change in found:
+    for change in sorted(changes, key=lambda c: c.time):
         if merged and abs(change.time - merged[-1].time) < TIME_EPS:
             last = merged[-1]
             merged[-1] = Change(
@@ -117,15 +122,4 @@ def payout_corners(scenario: dict[str, Any]) -> list[Change]:
 def winch_changes(scenario: dict[str, Any]) -> list[Change]:
     """The payout command's corners and the turn and climb changes, merged where they fall
     together (manoeuvre 1's turn and payout ramp both start at t = 10 s)."""
-    merged: list[Change] = []
-    for change in sorted(
-        payout_corners(scenario) + command_changes(scenario), key=lambda c: c.time
-    ):
-        if merged and abs(change.time - merged[-1].time) < TIME_EPS:
-            last = merged[-1]
-            merged[-1] = Change(
-                last.time, max(last.end, change.end), f"{last.description}, {change.description}"
-            )
-        else:
-            merged.append(change)
-    return merged
+    return merge_simultaneous(payout_corners(scenario) + command_changes(scenario))

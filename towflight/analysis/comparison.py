@@ -34,15 +34,13 @@ import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import Any, ClassVar
 
 import numpy as np
 
 from towflight.analysis import figures, report
 from towflight.analysis.changes import Change, command_changes
 from towflight.analysis.metrics import (
-    NO_WINDOW,
-    TIME_EPS,
     ThrottleCost,
     WindowMetrics,
     horizontal_distance,
@@ -50,7 +48,6 @@ from towflight.analysis.metrics import (
     max_or_nan,
     path_to_path_distance,
     throttle_cost,
-    window_metrics,
 )
 from towflight.analysis.runs import (
     UNTOWED_REPLAY,
@@ -61,6 +58,7 @@ from towflight.analysis.runs import (
     run_mode,
 )
 from towflight.analysis.staggering import StaggeringResult, staggering_error
+from towflight.analysis.study_rows import StudyResult, change_window, whole_run_window
 
 
 @dataclass(frozen=True)
@@ -83,8 +81,8 @@ class ComparisonRow:
 
 
 @dataclass
-class ComparisonResult:
-    """What ``compare`` computed and wrote.
+class ComparisonResult(StudyResult):
+    """What ``compare`` computed and wrote (``row(mode, change_time)`` finds a row).
 
     Attributes:
         scenario_name: the scenario's name.
@@ -113,24 +111,7 @@ class ComparisonResult:
     feedback_tension_difference_max: float = math.nan
     staggering: StaggeringResult | None = None
 
-    def row(self, mode: str, change_time: float | None = None) -> ComparisonRow:
-        """The row of ``mode`` for the change at ``change_time`` (None: the whole run)."""
-        for r in self.rows:
-            if r.mode != mode:
-                continue
-            if change_time is None and r.scope == "run":
-                return r
-            if (
-                change_time is not None
-                and r.scope == "change"
-                and abs(r.change_time - change_time) < TIME_EPS
-            ):
-                return r
-        raise KeyError(f"no row for mode {mode!r} at {change_time!r}")
-
-    @property
-    def completed(self) -> bool:
-        return all(run.status == "completed" for run in self.runs.values())
+    LABEL: ClassVar[str] = "mode"
 
 
 def compare(
@@ -233,28 +214,23 @@ def _rows(
     runs: dict[str, ModeRun], changes: Sequence[Change], throttle: ThrottleCost | None
 ) -> list[ComparisonRow]:
     """comparison.csv's rows: per change and mode, then per mode for the whole run."""
-    rows: list[ComparisonRow] = []
-    for change in changes:
-        for mode, run in runs.items():
-            metrics = window_metrics(run.columns, change.time) if run.columns else NO_WINDOW
-            rows.append(
-                ComparisonRow("change", change.time, change.description, mode, run.status, metrics)
-            )
+    rows = [
+        ComparisonRow(
+            "change", change.time, change.description, mode, run.status, change_window(run, change)
+        )
+        for change in changes
+        for mode, run in runs.items()
+    ]
     reference = runs["prescribed"].columns
     for mode, run in runs.items():
-        if not run.columns:
-            rows.append(ComparisonRow("run", math.nan, "whole run", mode, run.status, NO_WINDOW))
-            continue
-        time = run.columns["time_s"]
-        metrics = window_metrics(run.columns, float(time[0]), float(time[-1] - time[0]) + 1.0)
         same_time = {"aircraft": math.nan, "body": math.nan}
         as_paths = dict(same_time)
-        if reference:
+        if reference and run.columns:
             for point in same_time:
                 distances = horizontal_distance(run.columns, reference, point)[1]
                 same_time[point] = max_or_nan(distances)
                 as_paths[point] = path_to_path_distance(run.columns, reference, point)
-        towed = throttle if (mode == "jsbsim" and throttle is not None) else None
+        towed = throttle if (mode == "jsbsim" and throttle is not None and run.columns) else None
         rows.append(
             ComparisonRow(
                 "run",
@@ -262,7 +238,7 @@ def _rows(
                 "whole run",
                 mode,
                 run.status,
-                metrics,
+                whole_run_window(run),
                 aircraft_distance_same_time_max=same_time["aircraft"],
                 body_distance_same_time_max=same_time["body"],
                 aircraft_path_to_path_max=as_paths["aircraft"],

@@ -26,7 +26,7 @@ import csv
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Any, ClassVar
 
 import numpy as np
 
@@ -39,10 +39,10 @@ from towflight.analysis.metrics import (
     TIME_EPS,
     WindowMetrics,
     centred_moving_average,
-    window_metrics,
 )
 from towflight.analysis.report import _fmt, _table, csv_value
 from towflight.analysis.runs import ModeRun, run_mode
+from towflight.analysis.study_rows import StudyResult, change_window, whole_run_window
 from towflight.errors import ScenarioError
 
 WINCH_MODELS = scenario_io.SECTIONS["winch"]["model"].choices
@@ -127,8 +127,9 @@ class WinchRow:
 
 
 @dataclass
-class WinchComparisonResult:
-    """What ``compare_winches`` computed and wrote (runs by label, changes, rows, files)."""
+class WinchComparisonResult(StudyResult):
+    """What ``compare_winches`` computed and wrote (runs by label, changes, rows, files;
+    ``row(label, change_time)`` finds a row)."""
 
     scenario_name: str
     out_dir: Path
@@ -140,23 +141,7 @@ class WinchComparisonResult:
     #: the tension each constant-tension model holds, N, by label
     setpoints: dict[str, float] = field(default_factory=dict)
 
-    def row(self, winch: str, change_time: float | None = None) -> WinchRow:
-        """The row of ``winch`` for the change at ``change_time`` (None: the whole run)."""
-        for r in self.rows:
-            if r.winch == winch and (
-                (change_time is None and r.scope == "run")
-                or (
-                    change_time is not None
-                    and r.scope == "change"
-                    and abs(r.change_time - change_time) < TIME_EPS
-                )
-            ):
-                return r
-        raise KeyError(f"no row for winch {winch!r} at {change_time!r}")
-
-    @property
-    def completed(self) -> bool:
-        return all(run.status == "completed" for run in self.runs.values())
+    LABEL: ClassVar[str] = "winch"
 
 
 def fast_ripple_peak_to_peak(
@@ -183,7 +168,6 @@ def _time_where(columns: dict[str, np.ndarray], name: str) -> tuple[float, float
 def _run_row(label: str, run: ModeRun) -> WinchRow:
     c = run.columns
     time = c["time_s"]
-    metrics = window_metrics(c, float(time[0]), float(time[-1] - time[0]) + 1.0)
     u = c["payout_speed_m_s"]
     drum = c.get("winch_drum_speed_rad_s")
     torque = c.get("winch_motor_torque_N_m")
@@ -196,7 +180,7 @@ def _run_row(label: str, run: ModeRun) -> WinchRow:
         "whole run",
         label,
         run.status,
-        metrics,
+        whole_run_window(run),
         fast_ripple_peak_to_peak=fast_ripple_peak_to_peak(c, float(time[0]), float(time[-1]) + 1),
         final_length=float(c["cable_length_m"][-1]),
         payout_speed_min=float(np.min(u)),
@@ -214,7 +198,6 @@ def _rows(runs: dict[str, ModeRun], changes: list[Change]) -> list[WinchRow]:
     rows: list[WinchRow] = []
     for change in changes:
         for label, run in runs.items():
-            metrics = window_metrics(run.columns, change.time) if run.columns else NO_WINDOW
             ptp = fast_ripple_peak_to_peak(run.columns, change.time) if run.columns else math.nan
             rows.append(
                 WinchRow(
@@ -223,7 +206,7 @@ def _rows(runs: dict[str, ModeRun], changes: list[Change]) -> list[WinchRow]:
                     change.description,
                     label,
                     run.status,
-                    metrics,
+                    change_window(run, change),
                     fast_ripple_peak_to_peak=ptp,
                 )
             )

@@ -4,9 +4,9 @@ Exit codes: 0 the run completed; 1 it failed part-way (the results so far are wr
 reason printed); 2 bad input (a scenario that does not parse, an unknown key, a value out of
 range): the message names the key and what is allowed, without a traceback.
 
-The parser (``parser``) is built from each command's ``add_parser`` and the options they share
-(``options``); a command imports what it needs only when it runs, so that ``towflight --help``
-loads no numerics.
+The parser (``parser``) is built from each command's module (its ``HELP``, ``DESCRIPTION`` and
+``add_arguments``) and the options they share (``options``); a command imports what it needs
+only in its ``main``, when it runs, so that ``towflight --help`` loads no numerics.
 """
 
 from __future__ import annotations

@@ -11,17 +11,17 @@ from typing import Any
 from towflight.cli.options import add_scenario_options
 from towflight.errors import ScenarioError
 
+HELP = "run a scenario prescribed, coupled (JSBSim) and replayed, and compare"
+DESCRIPTION = (
+    "Run a scenario three ways (prescribed path, JSBSim flying it with the "
+    "cable force, and the prescribed mode replaying the flown path) into DIR/prescribed, "
+    "DIR/jsbsim and DIR/replay, and write comparison.md, comparison.csv and figures into "
+    "DIR: tension ripple and peaks after each change of the turn or climb rate, path "
+    "differences, the throttle the tow costs."
+)
 
-def add_parser(commands: argparse._SubParsersAction, examples: str) -> None:
-    compare = commands.add_parser(
-        "compare",
-        help="run a scenario prescribed, coupled (JSBSim) and replayed, and compare",
-        description="Run a scenario three ways (prescribed path, JSBSim flying it with the "
-        "cable force, and the prescribed mode replaying the flown path) into DIR/prescribed, "
-        "DIR/jsbsim and DIR/replay, and write comparison.md, comparison.csv and figures into "
-        "DIR: tension ripple and peaks after each change of the turn or climb rate, path "
-        "differences, the throttle the tow costs.",
-    )
+
+def add_arguments(compare: argparse.ArgumentParser) -> None:
     compare.add_argument("scenario", type=Path, help="scenario file (see scenarios/)")
     add_scenario_options(compare)
     compare.add_argument("--quiet", action="store_true", help="no progress bars")

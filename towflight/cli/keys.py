@@ -6,10 +6,11 @@ import argparse
 import textwrap
 from typing import Any
 
+HELP = "list every scenario key with its default"
 
-def add_parser(commands: argparse._SubParsersAction, examples: str) -> None:
-    keys = commands.add_parser("keys", help="list every scenario key with its default")
-    keys.set_defaults(command="keys")
+
+def add_arguments(keys: argparse.ArgumentParser) -> None:
+    """None: the command takes no arguments."""
 
 
 def _show(section: str, fields: dict[str, Any]) -> None:

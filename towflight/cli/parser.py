@@ -1,5 +1,5 @@
 """The ``towflight`` parser: the program's description and examples, and each command's
-subparser from its module's ``add_parser`` (in the order ``--help`` lists them)."""
+subparser from its module (``COMMANDS``, in the order ``--help`` lists them)."""
 
 from __future__ import annotations
 
@@ -22,7 +22,9 @@ examples:
   towflight sweep sweeps/level-turn-grid.toml --out runs/grid    a parameter sweep on Dask
 """
 
-#: each command's module: ``add_parser(commands, examples)`` and ``main(args) -> exit code``
+#: each command's module: its ``HELP`` line (and ``DESCRIPTION``; ``EXAMPLES = True`` to end
+#: its help with the program's examples), ``add_arguments(parser)`` and ``main(args)``, which
+#: returns the exit code
 COMMANDS = {
     "run": run,
     "view": view,
@@ -46,6 +48,18 @@ def build_parser() -> argparse.ArgumentParser:
     )
     parser.add_argument("--version", action="version", version=f"towflight {__version__}")
     commands = parser.add_subparsers(dest="command", metavar="COMMAND")
-    for command in COMMANDS.values():
-        command.add_parser(commands, EXAMPLES)
+    for name, command in COMMANDS.items():
+        examples = (
+            {"epilog": EXAMPLES, "formatter_class": argparse.RawDescriptionHelpFormatter}
+            if getattr(command, "EXAMPLES", False)
+            else {}
+        )
+        command.add_arguments(
+            commands.add_parser(
+                name,
+                help=command.HELP,
+                description=getattr(command, "DESCRIPTION", None),
+                **examples,
+            )
+        )
     return parser

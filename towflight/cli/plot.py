@@ -8,14 +8,14 @@ from pathlib import Path
 from towflight.cli.options import check_results
 from towflight.errors import TowflightError
 
+HELP = "write figures (PNG) of a finished run"
+DESCRIPTION = (
+    "Paths in the xy plane, tensions at both ends, the end of the path in "
+    "detail, cable length and node count, altitude and the body's attitude."
+)
 
-def add_parser(commands: argparse._SubParsersAction, examples: str) -> None:
-    plot = commands.add_parser(
-        "plot",
-        help="write figures (PNG) of a finished run",
-        description="Paths in the xy plane, tensions at both ends, the end of the path in "
-        "detail, cable length and node count, altitude and the body's attitude.",
-    )
+
+def add_arguments(plot: argparse.ArgumentParser) -> None:
     plot.add_argument("results", type=Path, metavar="DIR", help="results folder of a run")
     plot.add_argument(
         "--out", type=Path, metavar="DIR", help="where the PNGs go (default: DIR/figures)"

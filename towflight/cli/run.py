@@ -9,17 +9,17 @@ from pathlib import Path
 
 from towflight.cli.options import add_scenario_options, add_server_options, non_negative_number
 
+HELP = "run a scenario and write its results"
+DESCRIPTION = (
+    "Run a scenario file (TOML) and write timeseries.csv, cable/ (per-node "
+    "chunks), scenario.toml and summary.json into the output folder, streamed while the "
+    "run goes (readable at any moment; --resume continues an interrupted run)."
+)
+#: the subparser's epilog is the program's examples
+EXAMPLES = True
 
-def add_parser(commands: argparse._SubParsersAction, examples: str) -> None:
-    run = commands.add_parser(
-        "run",
-        help="run a scenario and write its results",
-        description="Run a scenario file (TOML) and write timeseries.csv, cable/ (per-node "
-        "chunks), scenario.toml and summary.json into the output folder, streamed while the "
-        "run goes (readable at any moment; --resume continues an interrupted run).",
-        epilog=examples,
-        formatter_class=argparse.RawDescriptionHelpFormatter,
-    )
+
+def add_arguments(run: argparse.ArgumentParser) -> None:
     run.add_argument(
         "scenario",
         type=Path,

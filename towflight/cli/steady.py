@@ -10,16 +10,16 @@ from pathlib import Path
 from towflight.cli.options import add_scenario_options, finite_number
 from towflight.errors import ScenarioError, TowflightError
 
+HELP = "solve the steady tow (straight, climbing, turning or helical flight) directly"
+DESCRIPTION = (
+    "Solve the relative equilibrium of cable and body for the scenario's speed "
+    "at t = 0 and the given turn and climb rates, on the dynamic scheme's mesh and time "
+    "step; write DIR/steady.json (tensions, orbit radii, depth, lag) and "
+    "DIR/steady_cable.csv (node positions, tension, angles)."
+)
 
-def add_parser(commands: argparse._SubParsersAction, examples: str) -> None:
-    steady = commands.add_parser(
-        "steady",
-        help="solve the steady tow (straight, climbing, turning or helical flight) directly",
-        description="Solve the relative equilibrium of cable and body for the scenario's speed "
-        "at t = 0 and the given turn and climb rates, on the dynamic scheme's mesh and time "
-        "step; write DIR/steady.json (tensions, orbit radii, depth, lag) and "
-        "DIR/steady_cable.csv (node positions, tension, angles).",
-    )
+
+def add_arguments(steady: argparse.ArgumentParser) -> None:
     steady.add_argument("scenario", type=Path, help="scenario file (see scenarios/)")
     add_scenario_options(steady)
     steady.add_argument(

@@ -8,16 +8,16 @@ from pathlib import Path
 
 from towflight.cli.options import positive_integer
 
+HELP = "run a parameter sweep (grid or sampled) on Dask"
+DESCRIPTION = (
+    "Run every case of a sweep file (a base scenario, shared overrides, and a "
+    "grid of [parameters] or a [sample] design) on a Dask cluster: DIR/case-NNNN/ per case "
+    "and the table DIR/results.csv and results.parquet, one row per case. Exit 0 when "
+    "every case completed, 1 when some failed (their rows say why). docs/sweeps.md."
+)
 
-def add_parser(commands: argparse._SubParsersAction, examples: str) -> None:
-    sweep = commands.add_parser(
-        "sweep",
-        help="run a parameter sweep (grid or sampled) on Dask",
-        description="Run every case of a sweep file (a base scenario, shared overrides, and a "
-        "grid of [parameters] or a [sample] design) on a Dask cluster: DIR/case-NNNN/ per case "
-        "and the table DIR/results.csv and results.parquet, one row per case. Exit 0 when "
-        "every case completed, 1 when some failed (their rows say why). docs/sweeps.md.",
-    )
+
+def add_arguments(sweep: argparse.ArgumentParser) -> None:
     sweep.add_argument("sweep", type=Path, metavar="SWEEP.toml", help="sweep file")
     sweep.add_argument("--out", type=Path, required=True, metavar="DIR", help="sweep folder")
     sweep.add_argument(

@@ -7,13 +7,11 @@ from pathlib import Path
 
 from towflight.cli.options import add_server_options, check_results
 
+HELP = "replay a finished run in the browser"
+DESCRIPTION = "Serve the viser web viewer for a results folder and print its URL."
 
-def add_parser(commands: argparse._SubParsersAction, examples: str) -> None:
-    view = commands.add_parser(
-        "view",
-        help="replay a finished run in the browser",
-        description="Serve the viser web viewer for a results folder and print its URL.",
-    )
+
+def add_arguments(view: argparse.ArgumentParser) -> None:
     view.add_argument("results", type=Path, metavar="DIR", help="results folder of a run")
     add_server_options(view)
 

@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import math
 import re
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -79,18 +80,26 @@ def write_sweep_figures(
     note = f"{int(np.count_nonzero(completed))} completed cases" + (
         f", {failed} failed (not drawn)" if failed else ""
     )
+    cases = _Cases(parameters, numeric, completed, note, out_dir)
     paths = []
     for metric in metrics:
-        values = numeric[metric]
         limit = breaking_strength_N if is_tension(metric) else None
-        paths.append(
-            _against_parameters(
-                metric, values, parameters, numeric, completed, note, out_dir, limit
-            )
-        )
+        paths.append(_against_parameters(cases, metric, limit))
         if len(parameters) == 2:
-            paths.append(_map(metric, values, parameters, numeric, completed, note, out_dir, limit))
+            paths.append(_map(cases, metric, limit))
     return paths
+
+
+@dataclass(frozen=True)
+class _Cases:
+    """The sweep's cases as every figure draws them: the numeric parameters, every numeric
+    column by name, which cases completed, the subtitle and the folder the PNGs go to."""
+
+    parameters: list[str]
+    numeric: dict[str, np.ndarray | None]
+    completed: np.ndarray
+    note: str
+    out_dir: Path
 
 
 def _numeric(values: list[Any]) -> np.ndarray | None:
@@ -122,16 +131,10 @@ def _slug(name: str) -> str:
     return re.sub(r"[^A-Za-z0-9_]+", "_", name)
 
 
-def _against_parameters(
-    metric: str,
-    values: np.ndarray,
-    parameters: list[str],
-    numeric: dict[str, np.ndarray | None],
-    completed: np.ndarray,
-    note: str,
-    out_dir: Path,
-    limit: float | None = None,
-) -> Path:
+def _against_parameters(cases: _Cases, metric: str, limit: float | None = None) -> Path:
+    """The metric against each parameter, a panel each, with the breaking strength if given."""
+    parameters, numeric, completed = cases.parameters, cases.numeric, cases.completed
+    values = numeric[metric]
     figure, axes = _new_figure(4.2 * max(len(parameters), 1) + 0.6, 3.8, max(len(parameters), 1))
     for k, (axis, parameter) in enumerate(zip(axes, parameters, strict=False)):
         x = numeric[parameter]
@@ -156,22 +159,15 @@ def _against_parameters(
             axis.set_ylim(min(low, limit), max(high, 1.05 * limit))
         axis.set_xlabel(parameter)
         axis.set_ylabel(metric)
-    figure.suptitle(f"{metric} against each parameter\n{note}", fontsize=11)
-    return _save(figure, out_dir / f"sweep_{_slug(metric)}.png")
+    figure.suptitle(f"{metric} against each parameter\n{cases.note}", fontsize=11)
+    return _save(figure, cases.out_dir / f"sweep_{_slug(metric)}.png")
 
 
-def _map(
-    metric: str,
-    values: np.ndarray,
-    parameters: list[str],
-    numeric: dict[str, np.ndarray | None],
-    completed: np.ndarray,
-    note: str,
-    out_dir: Path,
-    limit: float | None = None,
-) -> Path:
-    x, y = (numeric[p] for p in parameters)
-    keep = completed & np.isfinite(values)
+def _map(cases: _Cases, metric: str, limit: float | None = None) -> Path:
+    """The metric on the plane of the two parameters, the breaking strength as a contour."""
+    values = cases.numeric[metric]
+    x, y = (cases.numeric[p] for p in cases.parameters)
+    keep = cases.completed & np.isfinite(values)
     figure, (axis,) = _new_figure(6.0, 4.8, 1)
     levels = None
     if np.count_nonzero(keep) >= 4 and np.ptp(x[keep]) > 0 and np.ptp(y[keep]) > 0:
@@ -194,7 +190,7 @@ def _map(
             linestyles="--",
         )
         axis.set_title(f"dashed red: breaking strength {limit:g} N", fontsize=9)
-    axis.set_xlabel(parameters[0])
-    axis.set_ylabel(parameters[1])
-    figure.suptitle(f"{metric}\n{note}", fontsize=11)
-    return _save(figure, out_dir / f"sweep_map_{_slug(metric)}.png")
+    axis.set_xlabel(cases.parameters[0])
+    axis.set_ylabel(cases.parameters[1])
+    figure.suptitle(f"{metric}\n{cases.note}", fontsize=11)
+    return _save(figure, cases.out_dir / f"sweep_map_{_slug(metric)}.png")
