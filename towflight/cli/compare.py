@@ -22,7 +22,6 @@ DESCRIPTION = (
 
 
 def add_arguments(compare: argparse.ArgumentParser) -> None:
-    compare.add_argument("scenario", type=Path, help="scenario file (see scenarios/)")
     add_scenario_options(compare)
     compare.add_argument("--quiet", action="store_true", help="no progress bars")
     compare.add_argument(

@@ -1,6 +1,6 @@
-"""What the commands share: the scenario options (--out, --set), the viewer's server options
-(--host, --port), the argument types that refuse a bad number with its reason, and the check
-that a folder holds a run."""
+"""What the commands share: the scenario argument and its options (--out, --set), the viewer's
+server options (--host, --port), the argument types that refuse a bad number with its reason,
+and the check that a folder holds a run."""
 
 from __future__ import annotations
 
@@ -46,7 +46,13 @@ def port(text: str) -> int:
     return value
 
 
-def add_scenario_options(parser: argparse.ArgumentParser) -> None:
+def add_scenario_options(
+    parser: argparse.ArgumentParser,
+    scenario_help: str = "scenario file (see scenarios/)",
+    optional: bool = False,
+) -> None:
+    """The scenario file (``optional``: it may be left out), --out and --set."""
+    parser.add_argument("scenario", type=Path, nargs="?" if optional else None, help=scenario_help)
     parser.add_argument("--out", type=Path, required=True, metavar="DIR", help="results folder")
     parser.add_argument(
         "--set",

@@ -20,14 +20,12 @@ EXAMPLES = True
 
 
 def add_arguments(run: argparse.ArgumentParser) -> None:
-    run.add_argument(
-        "scenario",
-        type=Path,
-        nargs="?",
-        help="scenario file (see scenarios/); without it, the embedded default: the paper's "
+    add_scenario_options(
+        run,
+        "scenario file (see scenarios/); without it, the embedded default: the paper's "
         "manoeuvre 1 (scenarios/paper-1-circle-payout.toml)",
+        optional=True,
     )
-    add_scenario_options(run)
     run.add_argument("--quiet", action="store_true", help="no progress bar")
     run.add_argument(
         "--resume",

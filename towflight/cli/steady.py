@@ -5,7 +5,6 @@ from __future__ import annotations
 
 import argparse
 import sys
-from pathlib import Path
 
 from towflight.cli.options import add_scenario_options, finite_number
 from towflight.errors import ScenarioError, TowflightError
@@ -20,7 +19,6 @@ DESCRIPTION = (
 
 
 def add_arguments(steady: argparse.ArgumentParser) -> None:
-    steady.add_argument("scenario", type=Path, help="scenario file (see scenarios/)")
     add_scenario_options(steady)
     steady.add_argument(
         "--turn-rate-rad-s",
