@@ -18,19 +18,20 @@ Safeguards (issue 9), none of which changes an iteration that converges normally
 - the rank-one update is skipped when |s^T H y| is tiny against |s| |H y| (the update's
   denominator: it would blow up the approximate inverse);
 - the Jacobian is rebuilt when Broyden has run ``refresh_after`` iterations without it.
+
+The iteration itself is compiled (numerics/broyden_kernel.py, a state machine that asks for
+residuals and Jacobians); ``QuasiNewtonSolver.solve`` drives it.
 """
 
 from __future__ import annotations
 
-import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
 
+from towflight.numerics import broyden_kernel as kernel
 from towflight.numerics.banded import BandedLU, BandedPattern, finite_difference_jacobian
-from towflight.numerics.line_search import backtrack
-from towflight.numerics.vector_kernels import add_scaled, dot, scaled_norms
 
 METHODS = ("broyden", "newton")
 
@@ -121,6 +122,7 @@ class QuasiNewtonSolver:
     total_jacobians: int = 0
     _lu: BandedLU | None = None
     _stale: bool = True
+    _work: tuple | None = field(default=None, repr=False)
 
     def invalidate(self) -> None:
         """Force a fresh Jacobian at the next solve (e.g. after the mesh or dt changed)."""
@@ -146,7 +148,7 @@ class QuasiNewtonSolver:
                 np.array(state["lu"]), np.array(state["piv"]), self.pattern.kl, self.pattern.ku
             )
 
-    def _refresh(self, fun: Callable, x: np.ndarray, f: np.ndarray, stats: SolveStats) -> None:
+    def _refresh(self, fun: Callable, x: np.ndarray, f: np.ndarray) -> None:
         # a residual may bring its own banded Jacobian (the step system's compiled one)
         jacobian = getattr(fun, "banded_jacobian", None)
         if jacobian is not None:
@@ -154,17 +156,24 @@ class QuasiNewtonSolver:
         else:
             ab = finite_difference_jacobian(fun, x, f, self.pattern, self.unknown_scales)
         self._lu = BandedLU(ab, self.pattern.kl, self.pattern.ku)
-        stats.jacobians += 1
         self.total_jacobians += 1
         self._stale = False
 
-    def _norm(self, f: np.ndarray) -> float:
-        """The convergence measure: the largest scaled residual."""
-        return scaled_norms(_floats(f), _floats(self.row_scales))[0]
+    def _workspace(self, size: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """The iteration's arrays (numerics/broyden_kernel.py), kept between solves."""
+        capacity = max(self.options.refresh_after, 1)
+        work = self._work
+        if work is None or work[0].shape[1] != size or work[1].shape[1] != capacity:
+            work = self._work = kernel.workspace(size, self.options.refresh_after)
+        return work
 
-    def _merit(self, f: np.ndarray) -> float:
-        """The line search's measure: the 2-norm of the scaled residual (smooth in x)."""
-        return scaled_norms(_floats(f), _floats(self.row_scales))[1]
+    def _factors(self) -> tuple[np.ndarray, np.ndarray, int, int]:
+        """(lu, piv, kl, ku) of the kept LU for the kernel (placeholders when there is none:
+        the kernel asks for a Jacobian before it uses them)."""
+        lu = self._lu
+        if lu is None:
+            return _NO_LU, _NO_PIVOTS, 0, 0
+        return np.asfortranarray(lu.lu), lu.piv, lu.kl, lu.ku
 
     def solve(
         self,
@@ -178,116 +187,120 @@ class QuasiNewtonSolver:
         Raises ConvergenceError (with the last accepted scaled residual and iterate) when the
         tolerance is not reached within the allowed iterations and Jacobian rebuilds, when no
         step along a fresh Newton direction lowers the residual, or on a non-finite start.
+
+        The iteration is ``broyden_kernel.advance``; this drives it: it evaluates ``fun`` when
+        asked and builds the Jacobian (``fun.banded_jacobian`` if the residual has one, else
+        coloured finite differences). A residual that offers ``fun.compiled_driver`` (a
+        compiled residual with its own compiled loop around ``advance``: the step of a drogue
+        on the centred scheme, simulation/drogue_step.py) runs every evaluation itself, and
+        the solve returns to Python only for Jacobians and at the end.
         """
         opts = self.options
         newton = (method or opts.method) == "newton"
-        stats = SolveStats()
-        x = x0.copy()
-        f = fun(x)
-        norm, merit = self._norm(f), self._merit(f)
-        stats.residual = norm
-        if not np.isfinite(norm):
-            raise ConvergenceError(
-                "the residual at the initial guess is not finite", norm, None, stats
-            )
-        if norm < opts.tolerance:
-            return x, stats
-        # fresh: the LU is the Jacobian at x itself, with no rank-one terms
-        fresh = self._stale or self._lu is None or newton
-        if fresh:
-            self._refresh(fun, x, f, stats)
-        p_list: list[np.ndarray] = []
-        q_list: list[np.ndarray] = []
-        z = self._lu.solve(f)  # H F at x
-        since_refresh = 0
+        x0 = np.asarray(x0, dtype=float)
+        vectors, terms, counts, reals = self._workspace(x0.shape[0])
+        vectors[kernel.X] = x0
+        counts[:] = 0
+        counts[kernel.FRESH] = self._stale or self._lu is None or newton
+        counts[kernel.NEWTON] = newton
+        counts[kernel.MAX_ITERATION_COUNT] = opts.max_iterations
+        counts[kernel.MAX_JACOBIAN_COUNT] = opts.max_jacobians
+        counts[kernel.REFRESH_AFTER] = opts.refresh_after
+        counts[kernel.QUASI_NEWTON_TRIALS] = opts.quasi_newton_trials
+        counts[kernel.NEWTON_TRIALS] = opts.newton_trials
+        reals[kernel.TOLERANCE] = opts.tolerance
+        reals[kernel.SAFEGUARD_SQUARED] = opts.update_safeguard**2
+        row_scales = _floats(self.row_scales)
+        drive = getattr(fun, "compiled_driver", None) or kernel.advance
+        lu, piv, kl, ku = self._factors()
         while True:
-            trials = opts.newton_trials if fresh else opts.quasi_newton_trials
-            trials = min(trials, opts.max_iterations - stats.iterations)
-            search = backtrack(fun, self._merit, x, -z, merit, trials)
-            stats.iterations += search.evaluations
-            stats.backtracks += search.evaluations - 1
-            if not search.accepted:
-                if stats.iterations >= opts.max_iterations:
-                    raise ConvergenceError(
-                        f"no convergence in {stats.iterations} iterations", norm, x, stats
-                    )
-                if fresh:
-                    raise ConvergenceError(
-                        "no step along the Newton direction lowers the residual (the guess is "
-                        "outside the root's basin)",
-                        norm,
-                        x,
-                        stats,
-                    )
-                if stats.jacobians >= opts.max_jacobians:
-                    raise ConvergenceError(
-                        f"no convergence after {stats.jacobians} Jacobian rebuilds", norm, x, stats
-                    )
-                # the quasi-Newton direction is poor: rebuild at the current, good point
-                stats.rejected += 1
-                self._refresh(fun, x, f, stats)
-                fresh, since_refresh = True, 0
-                p_list.clear()
-                q_list.clear()
-                z = self._lu.solve(f)
-                continue
-            s = search.x - x
-            x, f, merit = search.x, search.f, search.merit
-            norm = self._norm(f)
-            stats.residual = norm
-            since_refresh += 1
-            if norm < opts.tolerance:
-                if since_refresh > opts.refresh_after // 2:
-                    self._stale = True  # converging slowly: start the next step afresh
-                return x, stats
-            if stats.iterations >= opts.max_iterations:
-                raise ConvergenceError(
-                    f"no convergence in {stats.iterations} iterations", norm, x, stats
-                )
-            if newton or since_refresh >= opts.refresh_after:
-                if stats.jacobians >= opts.max_jacobians and not newton:
-                    raise ConvergenceError(
-                        f"no convergence after {stats.jacobians} Jacobian rebuilds", norm, x, stats
-                    )
-                self._refresh(fun, x, f, stats)
-                fresh, since_refresh = True, 0
-                p_list.clear()
-                q_list.clear()
-                z = self._lu.solve(f)
-                continue
-            z, skipped = self._update(s, f, z, p_list, q_list)  # z = H_{k+1} F at the new x
-            stats.skipped_updates += skipped
-            fresh = False
+            action = drive(vectors, terms, lu, piv, kl, ku, row_scales, counts, reals)
+            if action == kernel.EVALUATE:
+                # a copy: the caller's function may keep what it is given
+                vectors[kernel.F_TRIAL] = fun(vectors[kernel.X_TRIAL].copy())
+            elif action == kernel.REFRESH:
+                self._refresh(fun, vectors[kernel.X], vectors[kernel.F])
+                lu, piv, kl, ku = self._factors()
+            else:
+                break
+        stats = SolveStats(
+            iterations=int(counts[kernel.ITERATIONS]),
+            jacobians=int(counts[kernel.JACOBIANS]),
+            residual=float(reals[kernel.NORM]),
+            backtracks=int(counts[kernel.BACKTRACKS]),
+            rejected=int(counts[kernel.REJECTED]),
+            skipped_updates=int(counts[kernel.SKIPPED_UPDATES]),
+        )
+        x = vectors[kernel.X].copy()
+        if action == kernel.CONVERGED:
+            if counts[kernel.MARK_STALE]:
+                self._stale = True
+            return x, stats
+        reason = counts[kernel.REASON]
+        if reason == kernel.NONFINITE_START:
+            raise ConvergenceError(
+                "the residual at the initial guess is not finite", stats.residual, None, stats
+            )
+        if reason == kernel.MAX_ITERATIONS:
+            message = f"no convergence in {stats.iterations} iterations"
+        elif reason == kernel.NEWTON_DIRECTION:
+            message = (
+                "no step along the Newton direction lowers the residual (the guess is "
+                "outside the root's basin)"
+            )
+        else:
+            message = f"no convergence after {stats.jacobians} Jacobian rebuilds"
+        raise ConvergenceError(message, stats.residual, x, stats)
 
+    # --- the approximate inverse on lists of terms (tests and diagnostics) --------------
     def _update(
         self, s: np.ndarray, f_new: np.ndarray, z_old: np.ndarray, p_list: list, q_list: list
     ) -> tuple[np.ndarray, bool]:
-        """Broyden's good update of H for the step s just taken (any length, so damped steps
-        too): H+ = H + (s - H y)(s^T H) / (s^T H y), with H y = H F_new - H F_old and
-        z_old = H F_old. Appends the rank-one term to (p_list, q_list) and returns
-        (H+ F_new, False), or (H F_new, True) when the safeguard skipped the update:
-        |s^T H y| < update_safeguard |s| |H y|, where the term would blow up the inverse."""
-        z_new = self._apply(f_new, p_list, q_list)  # H F_new
-        hy = z_new - z_old
-        denom = dot(s, hy)
-        # |s^T H y| > c |s| |H y|, squared (dot products: this runs every iteration)
-        limit = self.options.update_safeguard**2 * dot(s, s) * dot(hy, hy)
-        if not (math.isfinite(denom) and denom * denom > limit):
-            return z_new, True
-        q = self._apply_transposed(s, p_list, q_list)  # H^T s
-        p = (s - hy) / denom
-        p_list.append(p)
-        q_list.append(q)
-        return z_new + p * dot(q, f_new), False
+        """``broyden_kernel.broyden_update`` on terms kept as lists: appends the rank-one
+        term to (p_list, q_list) and returns (H+ F_new, False), or (H F_new, True) when the
+        safeguard skipped the update."""
+        count = len(p_list)
+        terms = _terms(p_list, q_list, s.shape[0], count + 1)
+        z = _floats(z_old).copy()
+        lu = self._lu
+        skipped = kernel.broyden_update(
+            lu.lu,
+            lu.piv,
+            lu.kl,
+            lu.ku,
+            terms,
+            count,
+            _floats(s),
+            _floats(f_new),
+            z,
+            self.options.update_safeguard**2,
+        )
+        if not skipped:
+            p_list.append(terms[0, count].copy())
+            q_list.append(terms[1, count].copy())
+        return z, bool(skipped)
 
     def _apply(self, v: np.ndarray, p_list: list, q_list: list) -> np.ndarray:
-        out = self._lu.solve(v)
-        for p, q in zip(p_list, q_list, strict=True):
-            add_scaled(out, p, dot(q, v))
-        return out
+        terms = _terms(p_list, q_list, v.shape[0], len(p_list))
+        lu = self._lu
+        return kernel.apply_inverse(lu.lu, lu.piv, lu.kl, lu.ku, terms, len(p_list), _floats(v))
 
     def _apply_transposed(self, v: np.ndarray, p_list: list, q_list: list) -> np.ndarray:
-        out = self._lu.solve(v, transposed=True)
-        for p, q in zip(p_list, q_list, strict=True):
-            add_scaled(out, q, dot(p, v))
-        return out
+        terms = _terms(p_list, q_list, v.shape[0], len(p_list))
+        lu = self._lu
+        return kernel.apply_inverse_transposed(
+            lu.lu, lu.piv, lu.kl, lu.ku, terms, len(p_list), _floats(v)
+        )
+
+
+#: the kernel's placeholders for "no LU yet" (the layouts of dgbtrf's output)
+_NO_LU = np.zeros((2, 2), order="F")
+_NO_PIVOTS = np.zeros(2, dtype=np.int32)
+
+
+def _terms(p_list: list, q_list: list, size: int, capacity: int) -> np.ndarray:
+    """The rank-one terms as the kernel's (2, capacity, size) array."""
+    terms = np.zeros((2, max(capacity, 1), size))
+    for i, (p, q) in enumerate(zip(p_list, q_list, strict=True)):
+        terms[0, i], terms[1, i] = p, q
+    return terms

@@ -11,6 +11,10 @@ passes unless the Jacobian is wrong: a failure then means the iteration is not i
 of a root. Between trials alpha shrinks to the minimiser of the quadratic through
 phi(0) = m^2, phi'(0) = -2 m^2 and phi(alpha), kept within [alpha / 10, alpha / 2]
 (Dennis and Schnabel, Numerical Methods for Unconstrained Optimization, section 6.3).
+
+The search is written as compiled steps on plain arrays (``trial_point``, ``judge_trial``),
+so that the compiled Broyden iteration (numerics/broyden_kernel.py) and ``backtrack`` below,
+for a residual in Python, take the same decisions with one implementation.
 """
 
 from __future__ import annotations
@@ -20,9 +24,15 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
+from numba import njit
 
 #: Armijo's constant: almost any decrease is enough, but it must be a decrease
 SUFFICIENT_DECREASE = 1e-4
+
+#: what ``judge_trial`` makes of a trial
+ACCEPTED, EXHAUSTED, SHORTER = 0, 1, 2
+#: the search's state in ``judge_trial``'s ``search`` array: alpha, evaluations so far
+STEP, EVALUATIONS = 0, 1
 
 
 @dataclass
@@ -45,7 +55,8 @@ class LineSearchResult:
     evaluations: int
 
 
-def next_step(step: float, merit0: float, merit_trial: float) -> float:
+@njit(cache=True)
+def next_step(step, merit0, merit_trial):  # noqa: ANN001, ANN201
     """The next, smaller alpha: the quadratic model's minimiser, safeguarded.
 
     phi(a) = merit(a)^2 with phi(0) = merit0^2, phi'(0) = -2 merit0^2 (the Newton direction's
@@ -61,6 +72,32 @@ def next_step(step: float, merit0: float, merit_trial: float) -> float:
     return min(max(phi0 * step * step / curvature, 0.1 * step), 0.5 * step)
 
 
+@njit(cache=True)
+def trial_point(x, direction, step, out):  # noqa: ANN001, ANN201
+    """out = x + step direction (x + direction exactly at the full step)."""
+    if step == 1.0:
+        for i in range(x.shape[0]):
+            out[i] = x[i] + direction[i]
+    else:
+        for i in range(x.shape[0]):
+            out[i] = x[i] + step * direction[i]
+
+
+@njit(cache=True)
+def judge_trial(search, merit0, merit_trial, max_trials):  # noqa: ANN001, ANN201
+    """Count the trial just evaluated at alpha = search[STEP] and decide: ACCEPTED (Armijo's
+    decrease, a finite merit), EXHAUSTED (``max_trials`` evaluations spent) or SHORTER (alpha
+    replaced by ``next_step``'s, to be tried next)."""
+    search[EVALUATIONS] += 1.0
+    step = search[STEP]
+    if math.isfinite(merit_trial) and merit_trial <= (1.0 - SUFFICIENT_DECREASE * step) * merit0:
+        return ACCEPTED
+    if search[EVALUATIONS] >= max_trials:
+        return EXHAUSTED
+    search[STEP] = next_step(step, merit0, merit_trial)
+    return SHORTER
+
+
 def backtrack(
     fun: Callable[[np.ndarray], np.ndarray],
     merit: Callable[[np.ndarray], float],
@@ -74,18 +111,17 @@ def backtrack(
     Returns the first step passing the sufficient-decrease test, or ``accepted = False`` with
     the last trial when none did (non-finite residuals count as failures).
     """
-    step = 1.0
-    evaluations = 0
+    x = np.ascontiguousarray(x, dtype=float)
+    direction = np.ascontiguousarray(direction, dtype=float)
+    search = np.array([1.0, 0.0])
     while True:
-        x_trial = x + direction if step == 1.0 else x + step * direction
+        step = float(search[STEP])
+        x_trial = np.empty_like(x)
+        trial_point(x, direction, step, x_trial)
         f_trial = fun(x_trial)
-        evaluations += 1
-        merit_trial = merit(f_trial)
-        if (
-            math.isfinite(merit_trial)
-            and merit_trial <= (1.0 - SUFFICIENT_DECREASE * step) * merit0
-        ):
-            return LineSearchResult(True, step, x_trial, f_trial, merit_trial, evaluations)
-        if evaluations >= max_trials:
-            return LineSearchResult(False, step, x_trial, f_trial, merit_trial, evaluations)
-        step = next_step(step, merit0, merit_trial)
+        merit_trial = float(merit(f_trial))
+        verdict = judge_trial(search, merit0, merit_trial, max_trials)
+        if verdict != SHORTER:
+            accepted = verdict == ACCEPTED
+            evaluations = int(search[EVALUATIONS])
+            return LineSearchResult(accepted, step, x_trial, f_trial, merit_trial, evaluations)

@@ -29,14 +29,16 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from towflight.body.base import TowedBody
+from towflight.body.drogue import Drogue
 from towflight.cable import kernels
 from towflight.cable.box_scheme import node_positions, prepare_cells
-from towflight.cable.damping import strain_update
+from towflight.cable.damping import strain_coefficients, strain_update
 from towflight.cable.history import CableHistory
 from towflight.cable.properties import CableProperties
 from towflight.environment import Environment
 from towflight.numerics.banded import BandedPattern
 from towflight.numerics.generalized_alpha import TimeLevels
+from towflight.simulation import drogue_step
 
 
 @dataclass
@@ -134,7 +136,9 @@ class StepSystem:
         """The residual of the step from x_old as a function of x_new (old level prepared once).
 
         ``new_length`` is the unstretched length at the new level (the aircraft-end node moves
-        to it); None keeps the current one.
+        to it); None keeps the current one. The function carries ``banded_jacobian`` (its
+        compiled Jacobian) and, for a ``Drogue`` on the centred scheme, ``compiled_driver``
+        (the whole solve compiled, simulation/drogue_step.py), which the solver uses.
         """
         return self._equations(x_old, tow_velocity, payout_speed, dt, new_length, steady=False)
 
@@ -247,6 +251,16 @@ class StepSystem:
             return ab
 
         residual.banded_jacobian = banded_jacobian
+        if type(body) is Drogue and body_levels is None and not steady:
+            # the whole solve compiled (simulation/drogue_step.py); the 6-DOF module and a
+            # drogue on generalised-alpha levels are solved through ``residual``
+            end = strain_coefficients(
+                self.cable, levels, dt, y_old[0, -1], history.strain[-1], history.strain_rate[-1]
+            )
+            boundary = drogue_step.boundary_constants(
+                body, dt, force_old, velocity_old, tow, payout_speed, (end[0], float(end[1]))
+            )
+            residual.compiled_driver = drogue_step.compiled_driver(cells, boundary)
         return residual
 
     def _history(self, y_old: np.ndarray, steady: bool) -> tuple[CableHistory, np.ndarray]:

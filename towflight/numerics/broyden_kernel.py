@@ -1,0 +1,261 @@
+"""The globalised Broyden iteration of numerics/broyden.py as a compiled state machine.
+
+Reverse communication (as MINPACK's and ARPACK's drivers do): ``advance`` does everything the
+iteration does between two residual evaluations (the Armijo test of the line search, the
+Broyden update, the banded substitutions, the counts and the decisions) on plain arrays, and
+returns what it needs next:
+
+    EVALUATE   the residual at vectors[X_TRIAL] into vectors[F_TRIAL], then call again;
+    REFRESH    the LU of a Jacobian at vectors[X] (its residual is vectors[F]), then call
+               again with those factors;
+    CONVERGED  vectors[X] is the solution (counts[MARK_STALE]: rebuild at the next solve);
+    FAILED     counts[REASON] says why (NONFINITE_START, MAX_ITERATIONS, NEWTON_DIRECTION,
+               MAX_JACOBIANS); vectors[X] is the last accepted iterate.
+
+``QuasiNewtonSolver.solve`` is the driver for a residual in Python; a compiled residual comes
+with a compiled driver (the same loop, calling ``advance`` and the residual without returning
+to Python: simulation/drogue_step.py), so one implementation of the algorithm serves both.
+The algorithm, its safeguards and the meaning of every count are numerics/broyden.py's.
+
+The approximate inverse is H = H_0 + sum_i p_i q_i^T, H_0 the banded LU (dgbtrf's factors,
+numerics/banded_kernels.py), the rank-one terms in ``terms`` (2, capacity, n): p_i =
+terms[0, i], q_i = terms[1, i], counts[TERMS] of them (at most refresh_after - 1: the
+Jacobian is rebuilt after refresh_after iterations).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from towflight.numerics.banded_kernels import band_solve, band_solve_transposed
+from towflight.numerics.line_search import (
+    EVALUATIONS,
+    EXHAUSTED,
+    SHORTER,
+    STEP,
+    judge_trial,
+    trial_point,
+)
+from towflight.numerics.vector_kernels import add_scaled, dot, scaled_norms
+
+# actions returned by ``advance``
+EVALUATE, REFRESH, CONVERGED, FAILED = 0, 1, 2, 3
+# reasons of a failure, counts[REASON]
+NONFINITE_START, MAX_ITERATIONS, NEWTON_DIRECTION, MAX_JACOBIANS = 1, 2, 3, 4
+# states between calls, counts[STATE]
+START, AWAIT_START, AWAIT_JACOBIAN, AWAIT_TRIAL, DONE = 0, 1, 2, 3, 4
+
+# rows of ``vectors`` (VECTORS, n): the iterate, its residual, H F there, the search
+# direction -H F, the trial point and its residual, the step just taken
+X, F, Z, DIRECTION, X_TRIAL, F_TRIAL, STEP_TAKEN = range(7)
+VECTORS = 7
+
+# ``counts`` (int64): the state, SolveStats' counts, the iteration's own, then the options
+(
+    STATE,
+    ITERATIONS,
+    JACOBIANS,
+    BACKTRACKS,
+    REJECTED,
+    SKIPPED_UPDATES,
+    SINCE_REFRESH,
+    FRESH,
+    TERMS,
+    TRIALS,
+    REASON,
+    MARK_STALE,
+    NEWTON,
+    MAX_ITERATION_COUNT,
+    MAX_JACOBIAN_COUNT,
+    REFRESH_AFTER,
+    QUASI_NEWTON_TRIALS,
+    NEWTON_TRIALS,
+) = range(18)
+COUNTS = 18
+
+# ``reals`` (float64): the options, the accepted point's norm and merit, the line search's
+# alpha and evaluations (judge_trial's ``search``: SEARCH + STEP, SEARCH + EVALUATIONS)
+TOLERANCE, SAFEGUARD_SQUARED, NORM, MERIT, SEARCH = 0, 1, 2, 3, 4
+REALS = 6
+
+
+@njit(cache=True)
+def apply_inverse(lu, piv, kl, ku, terms, count, v):  # noqa: ANN001, ANN201
+    """H v = H_0 v + sum_i p_i (q_i . v) over the first ``count`` terms."""
+    out = band_solve(lu, piv, kl, ku, v)
+    for i in range(count):
+        add_scaled(out, terms[0, i], dot(terms[1, i], v))
+    return out
+
+
+@njit(cache=True)
+def apply_inverse_transposed(lu, piv, kl, ku, terms, count, v):  # noqa: ANN001, ANN201
+    """H^T v = H_0^T v + sum_i q_i (p_i . v) over the first ``count`` terms."""
+    out = band_solve_transposed(lu, piv, kl, ku, v)
+    for i in range(count):
+        add_scaled(out, terms[1, i], dot(terms[0, i], v))
+    return out
+
+
+@njit(cache=True)
+def broyden_update(lu, piv, kl, ku, terms, count, s, f_new, z, safeguard_squared):  # noqa: ANN001, ANN201
+    """Broyden's good update of H for the step s just taken (any length, so damped steps
+    too): H+ = H + (s - H y)(s^T H) / (s^T H y), with H y = H F_new - H F_old.
+
+    ``z`` holds H F_old on entry and H+ F_new on return. The new term goes to
+    terms[:, count]; returns True (and z = H F_new, no term) when the safeguard skips the
+    update: |s^T H y|^2 <= ``safeguard_squared`` |s|^2 |H y|^2, where the term would blow up
+    the inverse (its denominator).
+    """
+    z_new = apply_inverse(lu, piv, kl, ku, terms, count, f_new)  # H F_new
+    hy = z_new - z
+    denom = dot(s, hy)
+    # dot products only: this runs every iteration
+    limit = safeguard_squared * dot(s, s) * dot(hy, hy)
+    if not (math.isfinite(denom) and denom * denom > limit):
+        z[:] = z_new
+        return True
+    q = apply_inverse_transposed(lu, piv, kl, ku, terms, count, s)  # H^T s
+    p = (s - hy) / denom
+    terms[0, count] = p
+    terms[1, count] = q
+    factor = dot(q, f_new)
+    for i in range(z.shape[0]):
+        z[i] = z_new[i] + p[i] * factor
+    return False
+
+
+@njit(cache=True)
+def _fail(counts, reason):  # noqa: ANN001, ANN202
+    counts[REASON] = reason
+    counts[STATE] = DONE
+    return FAILED
+
+
+@njit(cache=True)
+def _start_search(vectors, counts, reals):  # noqa: ANN001, ANN202
+    """Along -H F from the current point: the full step first."""
+    trials = counts[NEWTON_TRIALS] if counts[FRESH] else counts[QUASI_NEWTON_TRIALS]
+    counts[TRIALS] = min(trials, counts[MAX_ITERATION_COUNT] - counts[ITERATIONS])
+    direction, z = vectors[DIRECTION], vectors[Z]
+    for i in range(z.shape[0]):
+        direction[i] = -z[i]
+    reals[SEARCH + STEP] = 1.0
+    reals[SEARCH + EVALUATIONS] = 0.0
+    trial_point(vectors[X], direction, 1.0, vectors[X_TRIAL])
+    counts[STATE] = AWAIT_TRIAL
+    return EVALUATE
+
+
+@njit(cache=True)
+def _fresh_direction(vectors, lu, piv, kl, ku, counts, reals):  # noqa: ANN001, ANN202
+    """The LU is the Jacobian at x itself: no rank-one terms, z = H_0 F."""
+    counts[SINCE_REFRESH] = 0
+    counts[TERMS] = 0
+    vectors[Z] = band_solve(lu, piv, kl, ku, vectors[F])
+    return _start_search(vectors, counts, reals)
+
+
+@njit(cache=True)
+def _refresh(counts):  # noqa: ANN001, ANN202
+    counts[STATE] = AWAIT_JACOBIAN
+    return REFRESH
+
+
+@njit(cache=True)
+def advance(vectors, terms, lu, piv, kl, ku, row_scales, counts, reals):  # noqa: ANN001, ANN201, PLR0911, PLR0912
+    """One leg of the iteration, up to the next thing it needs (module docstring).
+
+    Before the first call: vectors[X] the initial guess, counts zero but for the options
+    and FRESH (1: the kept LU is stale or absent, or the method is Newton), reals[TOLERANCE]
+    and reals[SAFEGUARD_SQUARED]. ``lu``, ``piv`` are dgbtrf's factors (unused until after
+    the first REFRESH when FRESH is 1).
+    """
+    x, f = vectors[X], vectors[F]
+    state = counts[STATE]
+    if state == START:
+        vectors[X_TRIAL] = x
+        counts[STATE] = AWAIT_START
+        return EVALUATE
+    if state == AWAIT_START:
+        f[:] = vectors[F_TRIAL]
+        norm, merit = scaled_norms(f, row_scales)
+        reals[NORM], reals[MERIT] = norm, merit
+        if not math.isfinite(norm):
+            return _fail(counts, NONFINITE_START)
+        if norm < reals[TOLERANCE]:
+            counts[STATE] = DONE
+            return CONVERGED
+        if counts[FRESH]:
+            return _refresh(counts)
+        return _fresh_direction(vectors, lu, piv, kl, ku, counts, reals)
+    if state == AWAIT_JACOBIAN:
+        counts[JACOBIANS] += 1
+        counts[FRESH] = 1
+        return _fresh_direction(vectors, lu, piv, kl, ku, counts, reals)
+    # AWAIT_TRIAL: the residual at the trial point is in vectors[F_TRIAL]
+    search = reals[SEARCH : SEARCH + 2]
+    f_trial = vectors[F_TRIAL]
+    merit_trial = scaled_norms(f_trial, row_scales)[1]
+    verdict = judge_trial(search, reals[MERIT], merit_trial, counts[TRIALS])
+    if verdict == SHORTER:
+        trial_point(x, vectors[DIRECTION], search[STEP], vectors[X_TRIAL])
+        return EVALUATE
+    evaluations = int(search[EVALUATIONS])
+    counts[ITERATIONS] += evaluations
+    counts[BACKTRACKS] += evaluations - 1
+    newton = counts[NEWTON] != 0
+    if verdict == EXHAUSTED:  # no step along this direction lowers the merit enough
+        if counts[ITERATIONS] >= counts[MAX_ITERATION_COUNT]:
+            return _fail(counts, MAX_ITERATIONS)
+        if counts[FRESH]:
+            return _fail(counts, NEWTON_DIRECTION)
+        if counts[JACOBIANS] >= counts[MAX_JACOBIAN_COUNT]:
+            return _fail(counts, MAX_JACOBIANS)
+        # the quasi-Newton direction is poor: rebuild at the current, good point
+        counts[REJECTED] += 1
+        return _refresh(counts)
+    x_trial, s = vectors[X_TRIAL], vectors[STEP_TAKEN]
+    for i in range(x.shape[0]):
+        s[i] = x_trial[i] - x[i]
+    x[:] = x_trial
+    f[:] = f_trial
+    reals[MERIT] = merit_trial
+    norm = scaled_norms(f, row_scales)[0]
+    reals[NORM] = norm
+    counts[SINCE_REFRESH] += 1
+    if norm < reals[TOLERANCE]:
+        # converging slowly: start the next solve afresh
+        counts[MARK_STALE] = 1 if counts[SINCE_REFRESH] > counts[REFRESH_AFTER] // 2 else 0
+        counts[STATE] = DONE
+        return CONVERGED
+    if counts[ITERATIONS] >= counts[MAX_ITERATION_COUNT]:
+        return _fail(counts, MAX_ITERATIONS)
+    if newton or counts[SINCE_REFRESH] >= counts[REFRESH_AFTER]:
+        if counts[JACOBIANS] >= counts[MAX_JACOBIAN_COUNT] and not newton:
+            return _fail(counts, MAX_JACOBIANS)
+        return _refresh(counts)
+    skipped = broyden_update(
+        lu, piv, kl, ku, terms, counts[TERMS], s, f, vectors[Z], reals[SAFEGUARD_SQUARED]
+    )
+    if skipped:
+        counts[SKIPPED_UPDATES] += 1
+    else:
+        counts[TERMS] += 1
+    counts[FRESH] = 0
+    return _start_search(vectors, counts, reals)
+
+
+def workspace(
+    size: int, refresh_after: int
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """(vectors, terms, counts, reals) for a system of ``size`` unknowns."""
+    return (
+        np.zeros((VECTORS, size)),
+        np.zeros((2, max(refresh_after, 1), size)),
+        np.zeros(COUNTS, dtype=np.int64),
+        np.zeros(REALS),
+    )
