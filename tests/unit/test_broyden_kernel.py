@@ -297,3 +297,23 @@ def test_generalised_alpha_and_the_module_are_left_to_the_python_driver():
         x[other.n_body :: 6] = 1000.0
         fun = other.step_equations(x, np.array([150.0, 0.0, 0.0]), 0.0, 0.1)
         assert getattr(fun, "compiled_driver", None) is None
+
+
+def test_the_compiled_boundary_jacobian_is_the_column_by_column_difference():
+    """The drogue's rows in node 0's unknowns and the aircraft rows in the last node's, from
+    ``drogue_step.boundary_jacobian``: the same forward differences (same steps) of the Python
+    residual, column by column, to the last bit."""
+    system, fun, guess = _drogue_step()
+    unknown_scales, _ = system.scales(1000.0, 150.0)
+    f0 = fun(guess)
+    ab = fun.banded_jacobian(guess, f0, unknown_scales)
+    kl, ku, size = system.pattern.kl, system.pattern.ku, system.size
+    steps = 1.49e-8 * np.maximum(np.abs(guess), unknown_scales)
+    for column, rows in [(c, range(3)) for c in range(6)] + [
+        (c, range(size - 3, size)) for c in range(size - 6, size)
+    ]:
+        xp = guess.copy()
+        xp[column] += steps[column]
+        difference = (fun(xp) - f0) / (xp[column] - guess[column])
+        for row in rows:
+            assert ab[kl + ku + row - column, column] == difference[row]

@@ -40,6 +40,33 @@ BOUNDARY = 20
 
 
 @njit(cache=True)
+def _body_rows(x, boundary, out):  # noqa: ANN001, ANN202
+    """The drogue's 3 rows from node 0's states x[0:6] into out[0:3]."""
+    force_new, velocity_new = body_end(x[0:6])
+    body = drogue_residual(
+        force_new,
+        boundary[FORCE_OLD : FORCE_OLD + 3],
+        velocity_new,
+        boundary[VELOCITY_OLD : VELOCITY_OLD + 3],
+        boundary[DT],
+        boundary[MASS],
+        boundary[DRAG_AREA],
+        boundary[DENSITY],
+        boundary[BODY_WIND : BODY_WIND + 3],
+        boundary[GRAVITY],
+    )
+    out[0], out[1], out[2] = body[0], body[1], body[2]
+
+
+@njit(cache=True)
+def _aircraft_rows(x, boundary, out):  # noqa: ANN001, ANN202
+    """The aircraft end's 3 rows from the last node's states into out[0:3]."""
+    top = x[x.shape[0] - 6 :]
+    release = (1.0 + (boundary[END_SLOPE] * top[0] + boundary[END_INTERCEPT])) * boundary[PAYOUT]
+    aircraft_end_rows(top, boundary[TOW_VELOCITY : TOW_VELOCITY + 3], release, out)
+
+
+@njit(cache=True)
 def drogue_step_residual(  # noqa: ANN201, PLR0913
     x,  # noqa: ANN001
     old,  # noqa: ANN001
@@ -58,27 +85,38 @@ def drogue_step_residual(  # noqa: ANN201, PLR0913
     ``old`` ... ``params`` are ``CellEquations``' fields, ``boundary`` the drogue and end
     constants (DT ... TOW_VELOCITY)."""
     size = x.shape[0]
-    force_new, velocity_new = body_end(x[0:6])
-    body = drogue_residual(
-        force_new,
-        boundary[FORCE_OLD : FORCE_OLD + 3],
-        velocity_new,
-        boundary[VELOCITY_OLD : VELOCITY_OLD + 3],
-        boundary[DT],
-        boundary[MASS],
-        boundary[DRAG_AREA],
-        boundary[DENSITY],
-        boundary[BODY_WIND : BODY_WIND + 3],
-        boundary[GRAVITY],
-    )
-    out[0], out[1], out[2] = body[0], body[1], body[2]
+    _body_rows(x, boundary, out[0:3])
     nodes = x.reshape((size // 6, 6))
     cell_residuals(
         nodes, old, levels, strain_old, strain_intercept, ds, density, wind, params, out[3:-3]
     )
-    top = x[size - 6 :]
-    release = (1.0 + (boundary[END_SLOPE] * top[0] + boundary[END_INTERCEPT])) * boundary[PAYOUT]
-    aircraft_end_rows(top, boundary[TOW_VELOCITY : TOW_VELOCITY + 3], release, out[size - 3 :])
+    _aircraft_rows(x, boundary, out[size - 3 :])
+
+
+@njit(cache=True)
+def boundary_jacobian(x, f0, steps, ab, diagonal, boundary):  # noqa: ANN001, ANN201, PLR0913
+    """Forward differences of the drogue's rows in node 0's unknowns and of the aircraft rows
+    in the last node's, into the band storage ``ab`` (entry (r, c) at ab[diagonal + r - c,
+    c]); ``f0`` the residual at x, ``steps`` the difference steps (the cells' columns are
+    ``CellEquations.jacobian``'s)."""
+    size = x.shape[0]
+    xp = x.copy()
+    rows = np.empty(3)
+    for column in range(6):
+        xp[column] = x[column] + steps[column]
+        h = xp[column] - x[column]  # the representable step
+        _body_rows(xp, boundary, rows)
+        xp[column] = x[column]
+        for r in range(3):
+            ab[diagonal + r - column, column] = (rows[r] - f0[r]) / h
+    for column in range(size - 6, size):
+        xp[column] = x[column] + steps[column]
+        h = xp[column] - x[column]
+        _aircraft_rows(xp, boundary, rows)
+        xp[column] = x[column]
+        for r in range(3):
+            row = size - 3 + r
+            ab[diagonal + row - column, column] = (rows[r] - f0[row]) / h
 
 
 @njit(cache=True)

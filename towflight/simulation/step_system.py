@@ -188,6 +188,17 @@ class StepSystem:
         tow = np.asarray(tow_velocity, dtype=float)
 
         size = self.size
+        # the boundary constants of a drogue's step on the centred scheme: its residual, its
+        # boundary Jacobian and its whole solve compiled (simulation/drogue_step.py); the
+        # 6-DOF module and a drogue on generalised-alpha levels go through Python
+        compiled = None
+        if type(body) is Drogue and body_levels is None and not steady:
+            end = strain_coefficients(
+                self.cable, levels, dt, y_old[0, -1], history.strain[-1], history.strain_rate[-1]
+            )
+            compiled = drogue_step.boundary_constants(
+                body, dt, force_old, velocity_old, tow, payout_speed, (end[0], float(end[1]))
+            )
 
         def body_rows(x_new: np.ndarray) -> np.ndarray:
             """The body's equations and its velocity matching at s = 0 (n_body + 3 rows)."""
@@ -233,6 +244,9 @@ class StepSystem:
                 n_body + 3,
                 n_body,
             )
+            if compiled is not None:  # the boundary rows of a drogue's step, compiled
+                drogue_step.boundary_jacobian(x, f0, steps, ab, diagonal, compiled)
+                return ab
             body_f0, top_f0 = f0[: n_body + 3], f0[-3:]
             top_rows = np.arange(size - 3, size)
             top_out = np.empty(3)
@@ -251,16 +265,8 @@ class StepSystem:
             return ab
 
         residual.banded_jacobian = banded_jacobian
-        if type(body) is Drogue and body_levels is None and not steady:
-            # the whole solve compiled (simulation/drogue_step.py); the 6-DOF module and a
-            # drogue on generalised-alpha levels are solved through ``residual``
-            end = strain_coefficients(
-                self.cable, levels, dt, y_old[0, -1], history.strain[-1], history.strain_rate[-1]
-            )
-            boundary = drogue_step.boundary_constants(
-                body, dt, force_old, velocity_old, tow, payout_speed, (end[0], float(end[1]))
-            )
-            residual.compiled_driver = drogue_step.compiled_driver(cells, boundary)
+        if compiled is not None:
+            residual.compiled_driver = drogue_step.compiled_driver(cells, compiled)
         return residual
 
     def _history(self, y_old: np.ndarray, steady: bool) -> tuple[CableHistory, np.ndarray]:
