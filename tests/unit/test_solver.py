@@ -56,7 +56,9 @@ def test_coloured_banded_jacobian_equals_column_by_column(system_and_state):
     assert np.all(dense[~inside] == 0.0)
 
 
-def test_sherman_morrison_inverse_equals_dense_broyden_update():
+def test_product_form_inverse_equals_dense_broyden_update():
+    """After several updates for arbitrary (s, y), the kept inverse (I + w s^T) ... H_0 is the
+    inverse of the Jacobian updated densely by Broyden's good formula."""
     rng = np.random.default_rng(5)
     n = 12
     J = (
@@ -69,20 +71,24 @@ def test_sherman_morrison_inverse_equals_dense_broyden_update():
         for j in range(max(0, i - 1), min(n, i + 2)):
             ab[1 + 1 + i - j, j] = J[i, j]
     solver = QuasiNewtonSolver.__new__(QuasiNewtonSolver)
+    solver.options = SolverOptions()
     solver._lu = BandedLU(ab, 1, 1)
-    p_list, q_list = [], []
+    w_list, s_list = [], []
     J_dense = J.copy()
     for _ in range(4):
         s = rng.normal(size=n)
         y = rng.normal(size=n)
+        f_old = rng.normal(size=n)
         # Broyden's good update of the Jacobian itself
         J_dense = J_dense + np.outer(y - J_dense @ s, s) / (s @ s)
-        hy = solver._apply(y, p_list, q_list)
-        q = solver._apply_transposed(s, p_list, q_list)
-        p_list.append((s - hy) / (s @ hy))
-        q_list.append(q)
+        z, skipped = solver._update(
+            s, f_old + y, solver._apply(f_old, w_list, s_list), w_list, s_list
+        )
+        assert not skipped
+        assert np.allclose(z, np.linalg.solve(J_dense, f_old + y), rtol=1e-9)
     v = rng.normal(size=n)
-    assert np.allclose(solver._apply(v, p_list, q_list), np.linalg.solve(J_dense, v), rtol=1e-9)
+    assert len(w_list) == 4
+    assert np.allclose(solver._apply(v, w_list, s_list), np.linalg.solve(J_dense, v), rtol=1e-9)
 
 
 @pytest.mark.parametrize("method", ["broyden", "newton"])

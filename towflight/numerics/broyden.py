@@ -3,12 +3,12 @@
 Broyden's "good" update of the Jacobian, J+ = J + (dF - J s) s^T / (s^T s), is applied to
 its inverse through Sherman-Morrison:
 
-    H+ = H + (s - H y) (s^T H) / (s^T H y),     y = dF, s = dx,
+    H+ = H + (s - H y) (s^T H) / (s^T H y) = (I + w s^T) H,     y = dF, s = dx,
 
-kept as H_k = H_0 + sum_i p_i q_i^T with H_0 the banded LU of the last finite-difference
-Jacobian. Each iteration costs one banded solve, one transposed solve and O(k n) for the k
-stored rank-one terms: O(nodes), never a dense solve. Newton rebuilds the Jacobian every
-iteration.
+with w = (s - H y) / (s^T H y), kept in product form, H_k = (I + w_{k-1} s_{k-1}^T) ...
+(I + w_0 s_0^T) H_0, with H_0 the banded LU of the last finite-difference Jacobian. Each
+iteration costs one banded solve and O(k n) for the k stored steps: O(nodes), never a dense
+solve (numerics/broyden_kernel.py). Newton rebuilds the Jacobian every iteration.
 
 Safeguards (issue 9), none of which changes an iteration that converges normally:
 - a step is accepted only if it lowers the scaled residual norm (``line_search.backtrack``):
@@ -254,13 +254,13 @@ class QuasiNewtonSolver:
 
     # --- the approximate inverse on lists of terms (tests and diagnostics) --------------
     def _update(
-        self, s: np.ndarray, f_new: np.ndarray, z_old: np.ndarray, p_list: list, q_list: list
+        self, s: np.ndarray, f_new: np.ndarray, z_old: np.ndarray, w_list: list, s_list: list
     ) -> tuple[np.ndarray, bool]:
-        """``broyden_kernel.broyden_update`` on terms kept as lists: appends the rank-one
-        term to (p_list, q_list) and returns (H+ F_new, False), or (H F_new, True) when the
-        safeguard skipped the update."""
-        count = len(p_list)
-        terms = _terms(p_list, q_list, s.shape[0], count + 1)
+        """``broyden_kernel.broyden_update`` on H = (I + w_k s_k^T) ... (I + w_0 s_0^T) H_0
+        kept as lists of the w_i and s_i: appends the new factor's (w, s) and returns
+        (H+ F_new, False), or (H F_new, True) when the safeguard skipped the update."""
+        count = len(w_list)
+        terms = _terms(w_list, s_list, s.shape[0], count + 1)
         z = _floats(z_old).copy()
         lu = self._lu
         skipped = kernel.broyden_update(
@@ -276,21 +276,15 @@ class QuasiNewtonSolver:
             self.options.update_safeguard**2,
         )
         if not skipped:
-            p_list.append(terms[0, count].copy())
-            q_list.append(terms[1, count].copy())
+            w_list.append(terms[kernel.DIRECTIONS, count].copy())
+            s_list.append(terms[kernel.STEPS, count].copy())
         return z, bool(skipped)
 
-    def _apply(self, v: np.ndarray, p_list: list, q_list: list) -> np.ndarray:
-        terms = _terms(p_list, q_list, v.shape[0], len(p_list))
+    def _apply(self, v: np.ndarray, w_list: list, s_list: list) -> np.ndarray:
+        """H v for H kept as lists (``_update``)."""
+        terms = _terms(w_list, s_list, v.shape[0], len(w_list))
         lu = self._lu
-        return kernel.apply_inverse(lu.lu, lu.piv, lu.kl, lu.ku, terms, len(p_list), _floats(v))
-
-    def _apply_transposed(self, v: np.ndarray, p_list: list, q_list: list) -> np.ndarray:
-        terms = _terms(p_list, q_list, v.shape[0], len(p_list))
-        lu = self._lu
-        return kernel.apply_inverse_transposed(
-            lu.lu, lu.piv, lu.kl, lu.ku, terms, len(p_list), _floats(v)
-        )
+        return kernel.apply_inverse(lu.lu, lu.piv, lu.kl, lu.ku, terms, len(w_list), _floats(v))
 
 
 #: the kernel's placeholders for "no LU yet" (the layouts of dgbtrf's output)
@@ -298,9 +292,9 @@ _NO_LU = np.zeros((2, 2), order="F")
 _NO_PIVOTS = np.zeros(2, dtype=np.int32)
 
 
-def _terms(p_list: list, q_list: list, size: int, capacity: int) -> np.ndarray:
-    """The rank-one terms as the kernel's (2, capacity, size) array."""
+def _terms(w_list: list, s_list: list, size: int, capacity: int) -> np.ndarray:
+    """The factors' (s_i, w_i) as the kernel's (2, capacity, size) array."""
     terms = np.zeros((2, max(capacity, 1), size))
-    for i, (p, q) in enumerate(zip(p_list, q_list, strict=True)):
-        terms[0, i], terms[1, i] = p, q
+    for i, (w, s) in enumerate(zip(w_list, s_list, strict=True)):
+        terms[kernel.STEPS, i], terms[kernel.DIRECTIONS, i] = s, w
     return terms

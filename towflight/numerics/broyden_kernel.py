@@ -17,10 +17,18 @@ with a compiled driver (the same loop, calling ``advance`` and the residual with
 to Python: simulation/drogue_step.py), so one implementation of the algorithm serves both.
 The algorithm, its safeguards and the meaning of every count are numerics/broyden.py's.
 
-The approximate inverse is H = H_0 + sum_i p_i q_i^T, H_0 the banded LU (dgbtrf's factors,
-numerics/banded_kernels.py), the rank-one terms in ``terms`` (2, capacity, n): p_i =
-terms[0, i], q_i = terms[1, i], counts[TERMS] of them (at most refresh_after - 1: the
-Jacobian is rebuilt after refresh_after iterations).
+The approximate inverse is kept in product form (Kelley, Iterative Methods for Linear and
+Nonlinear Equations, SIAM 1995, section 8.3): Broyden's good update of the inverse,
+H+ = H + (s - H y)(s^T H) / (s^T H y), is (I + w s^T) H with w = (s - H y) / (s^T H y), so
+
+    H_k = (I + w_{k-1} s_{k-1}^T) ... (I + w_0 s_0^T) H_0,
+
+H_0 the banded LU (dgbtrf's factors, numerics/banded_kernels.py), the steps s_i and the
+w_i in ``terms`` (2, capacity, n): s_i = terms[STEPS, i], w_i = terms[DIRECTIONS, i],
+counts[TERMS] of them (at most refresh_after - 1: the Jacobian is rebuilt after
+refresh_after iterations). Applying H costs one banded solve and O(k n); an update needs
+H F_new only (the Sherman-Morrison form H_0 + sum p_i q_i^T needs H^T s too, a second,
+transposed solve per iteration).
 """
 
 from __future__ import annotations
@@ -30,7 +38,7 @@ import math
 import numpy as np
 from numba import njit
 
-from towflight.numerics.banded_kernels import band_solve, band_solve_transposed
+from towflight.numerics.banded_kernels import band_solve
 from towflight.numerics.line_search import (
     EVALUATIONS,
     EXHAUSTED,
@@ -52,6 +60,8 @@ START, AWAIT_START, AWAIT_JACOBIAN, AWAIT_TRIAL, DONE = 0, 1, 2, 3, 4
 # direction -H F, the trial point and its residual, the step just taken
 X, F, Z, DIRECTION, X_TRIAL, F_TRIAL, STEP_TAKEN = range(7)
 VECTORS = 7
+# rows of ``terms``: the steps s_i and the w_i of H's factors
+STEPS, DIRECTIONS = 0, 1
 
 # ``counts`` (int64): the state, SolveStats' counts, the iteration's own, then the options
 (
@@ -84,31 +94,25 @@ REALS = 6
 
 @njit(cache=True)
 def apply_inverse(lu, piv, kl, ku, terms, count, v):  # noqa: ANN001, ANN201
-    """H v = H_0 v + sum_i p_i (q_i . v) over the first ``count`` terms."""
+    """H v = (I + w_{k-1} s_{k-1}^T) ... (I + w_0 s_0^T) H_0 v over the first k = ``count``
+    terms: one banded solve, then two dot-sized passes per term."""
     out = band_solve(lu, piv, kl, ku, v)
     for i in range(count):
-        add_scaled(out, terms[0, i], dot(terms[1, i], v))
-    return out
-
-
-@njit(cache=True)
-def apply_inverse_transposed(lu, piv, kl, ku, terms, count, v):  # noqa: ANN001, ANN201
-    """H^T v = H_0^T v + sum_i q_i (p_i . v) over the first ``count`` terms."""
-    out = band_solve_transposed(lu, piv, kl, ku, v)
-    for i in range(count):
-        add_scaled(out, terms[1, i], dot(terms[0, i], v))
+        add_scaled(out, terms[DIRECTIONS, i], dot(terms[STEPS, i], out))
     return out
 
 
 @njit(cache=True)
 def broyden_update(lu, piv, kl, ku, terms, count, s, f_new, z, safeguard_squared):  # noqa: ANN001, ANN201
     """Broyden's good update of H for the step s just taken (any length, so damped steps
-    too): H+ = H + (s - H y)(s^T H) / (s^T H y), with H y = H F_new - H F_old.
+    too): H+ = H + (s - H y)(s^T H) / (s^T H y) = (I + w s^T) H with
+    w = (s - H y) / (s^T H y), and H y = H F_new - H F_old.
 
-    ``z`` holds H F_old on entry and H+ F_new on return. The new term goes to
-    terms[:, count]; returns True (and z = H F_new, no term) when the safeguard skips the
-    update: |s^T H y|^2 <= ``safeguard_squared`` |s|^2 |H y|^2, where the term would blow up
-    the inverse (its denominator).
+    ``z`` holds H F_old on entry and H+ F_new = H F_new + w (s^T H F_new) on return: one
+    banded solve per update (no transposed solve: the product form keeps the steps s, not
+    H^T s). The new term (s, w) goes to terms[:, count]; returns True (and z = H F_new, no
+    term) when the safeguard skips the update: |s^T H y|^2 <= ``safeguard_squared``
+    |s|^2 |H y|^2, where the term would blow up the inverse (its denominator).
     """
     z_new = apply_inverse(lu, piv, kl, ku, terms, count, f_new)  # H F_new
     hy = z_new - z
@@ -118,13 +122,12 @@ def broyden_update(lu, piv, kl, ku, terms, count, s, f_new, z, safeguard_squared
     if not (math.isfinite(denom) and denom * denom > limit):
         z[:] = z_new
         return True
-    q = apply_inverse_transposed(lu, piv, kl, ku, terms, count, s)  # H^T s
-    p = (s - hy) / denom
-    terms[0, count] = p
-    terms[1, count] = q
-    factor = dot(q, f_new)
+    w = (s - hy) / denom
+    terms[STEPS, count] = s
+    terms[DIRECTIONS, count] = w
+    factor = dot(s, z_new)
     for i in range(z.shape[0]):
-        z[i] = z_new[i] + p[i] * factor
+        z[i] = z_new[i] + w[i] * factor
     return False
 
 
