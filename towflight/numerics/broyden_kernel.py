@@ -47,7 +47,7 @@ from towflight.numerics.line_search import (
     judge_trial,
     trial_point,
 )
-from towflight.numerics.vector_kernels import add_scaled, dot, scaled_norms
+from towflight.numerics.vector_kernels import add_scaled, copy_to, dot, scaled_norms
 
 # actions returned by ``advance``
 EVALUATE, REFRESH, CONVERGED, FAILED = 0, 1, 2, 3
@@ -115,27 +115,24 @@ def broyden_update(lu, piv, kl, ku, terms, count, s, f_new, z, safeguard_squared
     |s|^2 |H y|^2, where the term would blow up the inverse (its denominator).
     """
     z_new = apply_inverse(lu, piv, kl, ku, terms, count, f_new)  # H F_new
-    hy = z_new - z
+    n = z.shape[0]
+    hy = np.empty(n)
+    for i in range(n):
+        hy[i] = z_new[i] - z[i]
     denom = dot(s, hy)
     # dot products only: this runs every iteration
     limit = safeguard_squared * dot(s, s) * dot(hy, hy)
     if not (math.isfinite(denom) and denom * denom > limit):
-        z[:] = z_new
+        copy_to(z, z_new)
         return True
-    w = (s - hy) / denom
-    terms[STEPS, count] = s
-    terms[DIRECTIONS, count] = w
+    steps, w = terms[STEPS, count], terms[DIRECTIONS, count]
+    for i in range(n):
+        steps[i] = s[i]
+        w[i] = (s[i] - hy[i]) / denom
     factor = dot(s, z_new)
-    for i in range(z.shape[0]):
+    for i in range(n):
         z[i] = z_new[i] + w[i] * factor
     return False
-
-
-@njit(cache=True)
-def _fail(counts, reason):  # noqa: ANN001, ANN202
-    counts[REASON] = reason
-    counts[STATE] = DONE
-    return FAILED
 
 
 @njit(cache=True)
@@ -158,14 +155,8 @@ def _fresh_direction(vectors, lu, piv, kl, ku, counts, reals):  # noqa: ANN001, 
     """The LU is the Jacobian at x itself: no rank-one terms, z = H_0 F."""
     counts[SINCE_REFRESH] = 0
     counts[TERMS] = 0
-    vectors[Z] = band_solve(lu, piv, kl, ku, vectors[F])
+    copy_to(vectors[Z], band_solve(lu, piv, kl, ku, vectors[F]))
     return _start_search(vectors, counts, reals)
-
-
-@njit(cache=True)
-def _refresh(counts):  # noqa: ANN001, ANN202
-    counts[STATE] = AWAIT_JACOBIAN
-    return REFRESH
 
 
 @njit(cache=True)
@@ -180,24 +171,28 @@ def advance(vectors, terms, lu, piv, kl, ku, row_scales, counts, reals):  # noqa
     x, f = vectors[X], vectors[F]
     state = counts[STATE]
     if state == START:
-        vectors[X_TRIAL] = x
+        copy_to(vectors[X_TRIAL], x)
         counts[STATE] = AWAIT_START
         return EVALUATE
-    if state == AWAIT_START:
-        f[:] = vectors[F_TRIAL]
-        norm, merit = scaled_norms(f, row_scales)
-        reals[NORM], reals[MERIT] = norm, merit
-        if not math.isfinite(norm):
-            return _fail(counts, NONFINITE_START)
-        if norm < reals[TOLERANCE]:
-            counts[STATE] = DONE
-            return CONVERGED
-        if counts[FRESH]:
-            return _refresh(counts)
-        return _fresh_direction(vectors, lu, piv, kl, ku, counts, reals)
     if state == AWAIT_JACOBIAN:
         counts[JACOBIANS] += 1
         counts[FRESH] = 1
+        return _fresh_direction(vectors, lu, piv, kl, ku, counts, reals)
+    # the small exits (a failure's reason, a Jacobian asked for) are written out: a helper
+    # kernel each would cost compile time for three lines
+    counts[STATE] = DONE
+    if state == AWAIT_START:
+        copy_to(f, vectors[F_TRIAL])
+        norm, merit = scaled_norms(f, row_scales)
+        reals[NORM], reals[MERIT] = norm, merit
+        if not math.isfinite(norm):
+            counts[REASON] = NONFINITE_START
+            return FAILED
+        if norm < reals[TOLERANCE]:
+            return CONVERGED
+        if counts[FRESH]:
+            counts[STATE] = AWAIT_JACOBIAN
+            return REFRESH
         return _fresh_direction(vectors, lu, piv, kl, ku, counts, reals)
     # AWAIT_TRIAL: the residual at the trial point is in vectors[F_TRIAL]
     search = reals[SEARCH : SEARCH + 2]
@@ -206,6 +201,7 @@ def advance(vectors, terms, lu, piv, kl, ku, row_scales, counts, reals):  # noqa
     verdict = judge_trial(search, reals[MERIT], merit_trial, counts[TRIALS])
     if verdict == SHORTER:
         trial_point(x, vectors[DIRECTION], search[STEP], vectors[X_TRIAL])
+        counts[STATE] = AWAIT_TRIAL
         return EVALUATE
     evaluations = int(search[EVALUATIONS])
     counts[ITERATIONS] += evaluations
@@ -213,19 +209,23 @@ def advance(vectors, terms, lu, piv, kl, ku, row_scales, counts, reals):  # noqa
     newton = counts[NEWTON] != 0
     if verdict == EXHAUSTED:  # no step along this direction lowers the merit enough
         if counts[ITERATIONS] >= counts[MAX_ITERATION_COUNT]:
-            return _fail(counts, MAX_ITERATIONS)
+            counts[REASON] = MAX_ITERATIONS
+            return FAILED
         if counts[FRESH]:
-            return _fail(counts, NEWTON_DIRECTION)
+            counts[REASON] = NEWTON_DIRECTION
+            return FAILED
         if counts[JACOBIANS] >= counts[MAX_JACOBIAN_COUNT]:
-            return _fail(counts, MAX_JACOBIANS)
+            counts[REASON] = MAX_JACOBIANS
+            return FAILED
         # the quasi-Newton direction is poor: rebuild at the current, good point
         counts[REJECTED] += 1
-        return _refresh(counts)
+        counts[STATE] = AWAIT_JACOBIAN
+        return REFRESH
     x_trial, s = vectors[X_TRIAL], vectors[STEP_TAKEN]
     for i in range(x.shape[0]):
         s[i] = x_trial[i] - x[i]
-    x[:] = x_trial
-    f[:] = f_trial
+    copy_to(x, x_trial)
+    copy_to(f, f_trial)
     reals[MERIT] = merit_trial
     norm = scaled_norms(f, row_scales)[0]
     reals[NORM] = norm
@@ -233,14 +233,16 @@ def advance(vectors, terms, lu, piv, kl, ku, row_scales, counts, reals):  # noqa
     if norm < reals[TOLERANCE]:
         # converging slowly: start the next solve afresh
         counts[MARK_STALE] = 1 if counts[SINCE_REFRESH] > counts[REFRESH_AFTER] // 2 else 0
-        counts[STATE] = DONE
         return CONVERGED
     if counts[ITERATIONS] >= counts[MAX_ITERATION_COUNT]:
-        return _fail(counts, MAX_ITERATIONS)
+        counts[REASON] = MAX_ITERATIONS
+        return FAILED
     if newton or counts[SINCE_REFRESH] >= counts[REFRESH_AFTER]:
         if counts[JACOBIANS] >= counts[MAX_JACOBIAN_COUNT] and not newton:
-            return _fail(counts, MAX_JACOBIANS)
-        return _refresh(counts)
+            counts[REASON] = MAX_JACOBIANS
+            return FAILED
+        counts[STATE] = AWAIT_JACOBIAN
+        return REFRESH
     skipped = broyden_update(
         lu, piv, kl, ku, terms, counts[TERMS], s, f, vectors[Z], reals[SAFEGUARD_SQUARED]
     )

@@ -42,3 +42,11 @@ def add_scaled(out, p, factor):  # noqa: ANN001, ANN201
     """out += factor p, in place."""
     for i in range(out.shape[0]):
         out[i] += factor * p[i]
+
+
+@njit(cache=True)
+def copy_to(out, v):  # noqa: ANN001, ANN201
+    """out[:] = v, as a loop (an array assignment compiles numba's broadcasting and its
+    error messages: seconds of compile time for each kernel that does it)."""
+    for i in range(out.shape[0]):
+        out[i] = v[i]
