@@ -29,14 +29,16 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from towflight.body.base import TowedBody
+from towflight.body.drogue import Drogue
 from towflight.cable import kernels
 from towflight.cable.box_scheme import node_positions, prepare_cells
-from towflight.cable.damping import strain_update
+from towflight.cable.damping import strain_coefficients, strain_update
 from towflight.cable.history import CableHistory
 from towflight.cable.properties import CableProperties
 from towflight.environment import Environment
 from towflight.numerics.banded import BandedPattern
 from towflight.numerics.generalized_alpha import TimeLevels
+from towflight.simulation import drogue_step
 
 
 @dataclass
@@ -134,7 +136,9 @@ class StepSystem:
         """The residual of the step from x_old as a function of x_new (old level prepared once).
 
         ``new_length`` is the unstretched length at the new level (the aircraft-end node moves
-        to it); None keeps the current one.
+        to it); None keeps the current one. The function carries ``banded_jacobian`` (its
+        compiled Jacobian) and, for a ``Drogue`` on the centred scheme, ``compiled_driver``
+        (the whole solve compiled, simulation/drogue_step.py), which the solver uses.
         """
         return self._equations(x_old, tow_velocity, payout_speed, dt, new_length, steady=False)
 
@@ -184,6 +188,17 @@ class StepSystem:
         tow = np.asarray(tow_velocity, dtype=float)
 
         size = self.size
+        # the boundary constants of a drogue's step on the centred scheme: its residual, its
+        # boundary Jacobian and its whole solve compiled (simulation/drogue_step.py); the
+        # 6-DOF module and a drogue on generalised-alpha levels go through Python
+        compiled = None
+        if type(body) is Drogue and body_levels is None and not steady:
+            end = strain_coefficients(
+                self.cable, levels, dt, y_old[0, -1], history.strain[-1], history.strain_rate[-1]
+            )
+            compiled = drogue_step.boundary_constants(
+                body, dt, force_old, velocity_old, tow, payout_speed, (end[0], float(end[1]))
+            )
 
         def body_rows(x_new: np.ndarray) -> np.ndarray:
             """The body's equations and its velocity matching at s = 0 (n_body + 3 rows)."""
@@ -229,6 +244,9 @@ class StepSystem:
                 n_body + 3,
                 n_body,
             )
+            if compiled is not None:  # the boundary rows of a drogue's step, compiled
+                drogue_step.boundary_jacobian(x, f0, steps, ab, diagonal, compiled)
+                return ab
             body_f0, top_f0 = f0[: n_body + 3], f0[-3:]
             top_rows = np.arange(size - 3, size)
             top_out = np.empty(3)
@@ -247,6 +265,8 @@ class StepSystem:
             return ab
 
         residual.banded_jacobian = banded_jacobian
+        if compiled is not None:
+            residual.compiled_driver = drogue_step.compiled_driver(cells, compiled)
         return residual
 
     def _history(self, y_old: np.ndarray, steady: bool) -> tuple[CableHistory, np.ndarray]:
