@@ -23,18 +23,32 @@ pitches the nose down, positive aileron rolls right, positive rudder yaws the no
 Positive turn rate turns right (towards +y of the fixed frame), positive climb rate climbs.
 
 The controller has no dependence on JSBSim: it maps ``FlightMeasurement`` to
-``ControlCommands``, so it can be tested or reused with another flight model.
+``ControlCommands``, so it can be tested or reused with another flight model. The loops'
+arithmetic is compiled (``autopilot_kernel.py``): at 120 Hz, as Python scalar code, it cost
+about as much as JSBSim's own step.
 """
 
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
 from dataclasses import dataclass
 
-from towflight.schedule import Schedule
+import numpy as np
 
-STANDARD_GRAVITY = 9.80665  # m/s^2
+from towflight.schedule import Schedule
+from towflight.towpoint import autopilot_kernel as kernel
+from towflight.towpoint.autopilot_kernel import STANDARD_GRAVITY
+
+__all__ = [
+    "STANDARD_GRAVITY",
+    "Autopilot",
+    "AutopilotGains",
+    "ControlCommands",
+    "FlightMeasurement",
+    "SATURATION_LIMITS",
+    "Saturation",
+    "SaturationLog",
+]
 
 
 @dataclass(frozen=True)
@@ -122,12 +136,6 @@ class ControlCommands:
     rudder: float
 
 
-def _clip(value: float, low: float, high: float) -> float:
-    """min(max(value, low), high) for low <= high, the same float in every case (NaN and
-    signed zeros included); measured 0.3 us a call here against 1.8 us for the builtins."""
-    return low if low > value else (high if high < value else value)
-
-
 #: what each saturation means, by the name the log uses
 SATURATION_LIMITS = {
     "throttle_full": "throttle at full (1): the speed loop asks for more thrust than there is",
@@ -182,7 +190,10 @@ class Autopilot:
     """Flies three schedules of time: airspeed, turn rate and climb rate.
 
     Call ``reset`` once at the trimmed start (bumpless transfer: the integrators start at the
-    trimmed control positions), then ``update`` once per flight-model step.
+    trimmed control positions), then ``update`` once per flight-model step. The loops run in
+    ``autopilot_kernel.autopilot_step`` (compiled) on this object's ``state`` and ``program``
+    arrays; a flight model calling it at its own rate may call the kernel directly and hand
+    the changed saturation bits to ``note_saturations``.
     """
 
     def __init__(
@@ -196,23 +207,25 @@ class Autopilot:
         self.turn_rate_rad_s = turn_rate_rad_s
         self.climb_rate_m_s = climb_rate_m_s
         self.gains = gains or AutopilotGains()
-        # evaluated once per flight-model step: the constant ones without a range test, the
-        # two integrals reusing the previous step's antiderivative
-        self._speed = _schedule_function(speed_m_s)
-        self._climb_rate = _schedule_function(climb_rate_m_s)
-        self._turn_rate = _schedule_function(turn_rate_rad_s)
-        self._climb_integral = _RunningIntegral(climb_rate_m_s)
-        self._track_integral = _RunningIntegral(turn_rate_rad_s)
-        self._time = 0.0
-        self.altitude_reference_m = 0.0
-        self.bank_command_rad = 0.0
-        self._throttle_integral = 0.0
-        self._elevator_integral = 0.0
-        self._aileron_integral = 0.0
-        self._rudder_integral = 0.0
-        self._bank_correction = 0.0
-        self.track_reference_rad = 0.0
+        self.program = kernel.pack_program(self.gains, speed_m_s, climb_rate_m_s, turn_rate_rad_s)
+        self.state = np.zeros(kernel.STATE_SIZE)
         self.saturation = SaturationLog()
+
+    @property
+    def altitude_reference_m(self) -> float:
+        """The altitude the climb loop holds: the start's plus the climb-rate schedule's
+        integral."""
+        return float(self.state[kernel.S_ALTITUDE_REFERENCE])
+
+    @property
+    def track_reference_rad(self) -> float:
+        """The ground track the straight legs hold: the turn-rate schedule's integral."""
+        return float(self.state[kernel.S_TRACK_REFERENCE])
+
+    @property
+    def bank_command_rad(self) -> float:
+        """The bank command, following the bank demand at the bounded roll rate."""
+        return float(self.state[kernel.S_BANK_COMMAND])
 
     def reset(
         self,
@@ -223,18 +236,20 @@ class Autopilot:
         track_rad: float = 0.0,
     ) -> None:
         """Start at ``time`` from a trimmed state with the trimmed controls ``trim``."""
-        self._time = time
-        self.altitude_reference_m = altitude_m
-        self.track_reference_rad = track_rad
-        self.bank_command_rad = roll_rad
-        self._throttle_integral = trim.throttle
-        self._elevator_integral = trim.elevator
-        self._aileron_integral = trim.aileron
-        self._rudder_integral = trim.rudder
+        state = self.state
+        state[:] = 0.0
+        state[kernel.S_TIME] = time
+        state[kernel.S_ALTITUDE_REFERENCE] = altitude_m
+        state[kernel.S_TRACK_REFERENCE] = track_rad
+        state[kernel.S_BANK_COMMAND] = roll_rad
+        state[kernel.S_THROTTLE_INTEGRAL] = trim.throttle
+        state[kernel.S_ELEVATOR_INTEGRAL] = trim.elevator
+        state[kernel.S_AILERON_INTEGRAL] = trim.aileron
+        state[kernel.S_RUDDER_INTEGRAL] = trim.rudder
         # the trimmed start is straight: its bank (non-zero under a one-sided pull, e.g. an
         # underwing tow point) is the bank correction to start from, so that the transfer is
         # bumpless laterally too
-        self._bank_correction = roll_rad
+        state[kernel.S_BANK_CORRECTION] = roll_rad
         self.saturation = SaturationLog()
 
     def update(self, m: FlightMeasurement) -> ControlCommands:
@@ -270,154 +285,31 @@ class Autopilot:
         track_rad: float | None = None,
     ) -> tuple[float, float, float, float]:
         """``update`` without the two dataclasses: the measurement as ``FlightMeasurement``'s
-        fields in order, the commands as (throttle, elevator, aileron, rudder).
-
-        The flight model calls this once per step (120 Hz), where building the dataclasses
-        and reading them back cost a fifth of the controller's time.
-        """
-        g = self.gains
-        dt = time - self._time
-        self._time = time
-        # the same floats as Schedule.integral(time - dt, time), the antiderivative at the
-        # start of the interval reused from the previous call (see _RunningIntegral)
-        self.altitude_reference_m += self._climb_integral.over(time - dt, time)
-        self.track_reference_rad += self._track_integral.over(time - dt, time)
-
-        throttle = self._speed_loop(time, airspeed_m_s, dt, g)
-        elevator = self._climb_loop(
-            time, altitude_m, climb_rate_m_s, roll_rad, pitch_rate_rad_s, yaw_rate_rad_s, dt, g
+        fields in order, the commands as (throttle, elevator, aileron, rudder)."""
+        throttle, elevator, aileron, rudder, changed = kernel.autopilot_step(
+            self.state,
+            self.program,
+            float(time),
+            float(airspeed_m_s),
+            float(altitude_m),
+            float(climb_rate_m_s),
+            float(roll_rad),
+            float(roll_rate_rad_s),
+            float(pitch_rate_rad_s),
+            float(yaw_rate_rad_s),
+            float(turn_rate_rad_s),
+            float(sideslip_rad),
+            0.0 if track_rad is None else float(track_rad),
+            track_rad is not None,
         )
-        aileron = self._roll_loop(
-            time, airspeed_m_s, roll_rad, roll_rate_rad_s, turn_rate_rad_s, track_rad, dt, g
-        )
-        rudder = self._sideslip_loop(sideslip_rad, dt, g)
-        log = self.saturation
-        log.note(time, "throttle_full", throttle >= 1.0)
-        log.note(time, "throttle_idle", throttle <= 0.0)
-        log.note(time, "elevator", abs(elevator) >= 1.0)
-        log.note(time, "aileron", abs(aileron) >= 1.0)
-        log.note(time, "rudder", abs(rudder) >= 1.0)
+        if changed:
+            self.note_saturations(time, changed)
         return throttle, elevator, aileron, rudder
 
-    def _speed_loop(self, time: float, airspeed: float, dt: float, g: AutopilotGains) -> float:
-        error = self._speed(time) - airspeed
-        unclipped = self._throttle_integral + g.speed_p * error
-        # conditional integration: stop winding up while the throttle is at a stop and the
-        # error pushes further into it (anti-windup)
-        if 0.0 < unclipped < 1.0 or (unclipped >= 1.0) != (error > 0.0):
-            self._throttle_integral += g.speed_i * error * dt
-        return _clip(self._throttle_integral + g.speed_p * error, 0.0, 1.0)
-
-    def _climb_loop(
-        self,
-        time: float,
-        altitude: float,
-        climb_rate: float,
-        roll: float,
-        pitch_rate: float,
-        yaw_rate: float,
-        dt: float,
-        g: AutopilotGains,
-    ) -> float:
-        correction = g.altitude_p * (self.altitude_reference_m - altitude)
-        limit = g.climb_rate_correction_limit
-        self.saturation.note(time, "climb_rate_correction", abs(correction) > limit)
-        demand = self._climb_rate(time) + _clip(correction, -limit, limit)
-        error = demand - climb_rate
-        # damp the rate of the pitch attitude, q cos(phi) - r sin(phi), rather than the body rate
-        # q: in a steady banked turn q = w sin(phi) is not zero, and damping it would bias the
-        # elevator nose down just when the turn needs more lift
-        cos_roll = math.cos(roll)
-        pitch_attitude_rate = pitch_rate * cos_roll - yaw_rate * math.sin(roll)
-        # more climb needs nose up, i.e. negative elevator
-        extra_load = 1.0 / (0.5 if cos_roll < 0.5 else cos_roll) - 1.0  # max(cos, 0.5)
-        proportional = (
-            -g.climb_p * error
-            + g.pitch_rate_damping * pitch_attitude_rate
-            - g.turn_compensation * extra_load
-        )
-        unclipped = self._elevator_integral + proportional
-        if -1.0 < unclipped < 1.0 or (unclipped >= 1.0) == (error > 0.0):
-            self._elevator_integral -= g.climb_i * error * dt
-        return _clip(self._elevator_integral + proportional, -1.0, 1.0)
-
-    def _roll_loop(
-        self,
-        time: float,
-        airspeed: float,
-        roll: float,
-        roll_rate: float,
-        turn_rate: float,
-        track: float | None,
-        dt: float,
-        g: AutopilotGains,
-    ) -> float:
-        commanded_rate = self._turn_rate(time)
-        if track is not None and commanded_rate == 0.0:
-            # heading hold on the straight legs only: in a turn the commanded rate is flown
-            # as such (its radius), and the lag of the roll-in is made up once straight again
-            track_error = math.remainder(self.track_reference_rad - track, 2.0 * math.pi)
-            limit = g.track_rate_limit_rad_s
-            commanded_rate += _clip(g.track_p * track_error, -limit, limit)
-        speed = 1.0 if airspeed < 1.0 else airspeed  # max(airspeed, 1.0)
-        coordinated_bank = math.atan(commanded_rate * speed / STANDARD_GRAVITY)
-        wanted = coordinated_bank + self._bank_correction
-        bank_limit = g.bank_limit_rad
-        self.saturation.note(time, "bank", abs(wanted) > bank_limit)
-        target = _clip(wanted, -bank_limit, bank_limit)
-        step = g.roll_rate_limit_rad_s * dt
-        rate_limited = abs(target - self.bank_command_rad) > step
-        self.bank_command_rad += _clip(target - self.bank_command_rad, -step, step)
-        # the turn-rate integral trims out what the coordinated-turn formula misses (tow force,
-        # sideslip, climb); it is held during the roll-in, when the turn rate lags by design
-        if not rate_limited:
-            self._bank_correction += g.turn_rate_i * (commanded_rate - turn_rate) * dt
-            self._bank_correction = _clip(self._bank_correction, -0.2, 0.2)
-        self.saturation.note(time, "bank_correction", abs(self._bank_correction) >= 0.2)
-
-        error = self.bank_command_rad - roll
-        proportional = g.bank_p * error - g.roll_rate_damping * roll_rate
-        unclipped = self._aileron_integral + proportional
-        if -1.0 < unclipped < 1.0 or (unclipped >= 1.0) != (error > 0.0):
-            self._aileron_integral += g.bank_i * error * dt
-        return _clip(self._aileron_integral + proportional, -1.0, 1.0)
-
-    def _sideslip_loop(self, sideslip: float, dt: float, g: AutopilotGains) -> float:
-        # positive sideslip (wind from the right) is cancelled by yawing right: negative rudder
-        error = -sideslip
-        unclipped = self._rudder_integral + g.sideslip_p * error
-        if -1.0 < unclipped < 1.0 or (unclipped >= 1.0) != (error > 0.0):
-            self._rudder_integral += g.sideslip_i * error * dt
-        return _clip(self._rudder_integral + g.sideslip_p * error, -1.0, 1.0)
-
-
-def _schedule_function(schedule: Schedule) -> Callable[[float], float]:
-    """The schedule as a function of time; a constant one (every value the same float, sign
-    of zero included) as a function returning it, without the schedule's range tests."""
-    value = schedule.values[0]
-    if len({v.hex() for v in map(float, schedule.values)}) == 1:
-        return lambda _time: value
-    return schedule
-
-
-class _RunningIntegral:
-    """The integral of a schedule over consecutive intervals, as ``Schedule.integral`` gives it
-    (the difference of two antiderivatives), the antiderivative at an interval's end kept for
-    the next interval's start: the same floats, one antiderivative a call instead of two."""
-
-    def __init__(self, schedule: Schedule) -> None:
-        # Schedule.antiderivative(t) is _from_first_breakpoint(t) - _from_first_breakpoint(0),
-        # the second one looked up in the schedule's cache each call: here it is kept
-        self._from_first_breakpoint = schedule._from_first_breakpoint
-        self._at_zero = schedule._from_first_breakpoint(0.0)
-        self._end: float | None = None
-        self._at_end = 0.0
-
-    def over(self, start: float, end: float) -> float:
-        if start == self._end:
-            at_start = self._at_end
-        else:
-            at_start = self._from_first_breakpoint(start) - self._at_zero
-        at_end = self._from_first_breakpoint(end) - self._at_zero
-        self._end, self._at_end = end, at_end
-        return at_end - at_start
+    def note_saturations(self, time: float, changed: int) -> None:
+        """Log the limits whose bits (``autopilot_kernel.SATURATION_BITS``) changed at
+        ``time``, as the kernel returned them."""
+        active = int(self.state[kernel.S_SATURATED])
+        for bit, limit in enumerate(kernel.SATURATION_BITS):
+            if changed >> bit & 1:
+                self.saturation.note(time, limit, bool(active >> bit & 1))

@@ -53,14 +53,27 @@ def ecef_to_ned_matrix(latitude_geodetic_rad: float, longitude_rad: float) -> np
     Rows are the north, east and down unit vectors expressed in ECEF (down along minus the
     ellipsoid normal, hence the geodetic latitude). The transpose takes NED to ECEF.
     """
+    return np.array(ecef_to_ned_rows(latitude_geodetic_rad, longitude_rad)).reshape(3, 3)
+
+
+def ecef_to_ned_rows(
+    latitude_geodetic_rad: float, longitude_rad: float
+) -> tuple[float, float, float, float, float, float, float, float, float]:
+    """The nine entries of ``ecef_to_ned_matrix`` row by row, as plain floats (the tow point's
+    state is computed on floats once a cable step, where 3x3 numpy arrays cost more than the
+    arithmetic)."""
     sin_lat, cos_lat = math.sin(latitude_geodetic_rad), math.cos(latitude_geodetic_rad)
     sin_lon, cos_lon = math.sin(longitude_rad), math.cos(longitude_rad)
-    return np.array(
-        [
-            [-sin_lat * cos_lon, -sin_lat * sin_lon, cos_lat],
-            [-sin_lon, cos_lon, 0.0],
-            [-cos_lat * cos_lon, -cos_lat * sin_lon, -sin_lat],
-        ]
+    return (
+        -sin_lat * cos_lon,
+        -sin_lat * sin_lon,
+        cos_lat,
+        -sin_lon,
+        cos_lon,
+        0.0,
+        -cos_lat * cos_lon,
+        -cos_lat * sin_lon,
+        -sin_lat,
     )
 
 

@@ -1,0 +1,219 @@
+"""The per-step flight of a trimmed JSBSim aircraft: the autopilot at JSBSim's rate, the tow
+force in, the tow point's state out.
+
+Each cable step the tow point (``jsbsim_aircraft.JSBSimTowPoint``) writes the cable force
+(``write_force``), flies JSBSim's steps up to the cable step's end (``fly_to_step``: before each
+one the compiled autopilot, ``autopilot_kernel.autopilot_step``, on the measurement read through
+cached property nodes) and reads the tow point's state (``state``), on plain floats: a 3x3
+numpy product costs a microsecond, more than its arithmetic.
+
+Frames (``jsbsim_units``): the fixed frame is the local NED axes at the start, origin at the tow
+point at t = 0, on a flat earth as the cable model assumes. The horizontal position is the
+start's NED projection of the point, the vertical is its altitude change (a level flight stays
+at z = const instead of sinking by x^2 / 2R below the start's tangent plane), and the velocity
+is taken in the local NED axes: the earth's curvature over a run (a few tenths of a degree of
+the vertical) is below what the cable model resolves.
+"""
+
+from __future__ import annotations
+
+import math
+
+import jsbsim
+import numpy as np
+
+from towflight.rotation import body_to_fixed_rows
+from towflight.towpoint import jsbsim_units as units
+from towflight.towpoint.autopilot import Autopilot
+from towflight.towpoint.autopilot_kernel import autopilot_step
+from towflight.towpoint.base import TowPointState
+from towflight.towpoint.jsbsim_nodes import PropertyNodes
+from towflight.weather.field import WindField
+
+
+def write_tow_force(nodes: PropertyNodes, force_fixed_n: np.ndarray) -> None:
+    """The cable force (N, fixed frame) as JSBSim's tow force. On the flat earth of the cable
+    model the fixed frame's axes are the local NED axes wherever the aircraft is, so it goes
+    to JSBSim's LOCAL frame unrotated: magnitude 1 and the components in lbf (JSBSim scales
+    by both)."""
+    magnitude, x, y, z = nodes.force
+    magnitude(1.0)
+    x(units.newtons_to_pounds(float(force_fixed_n[0])))
+    y(units.newtons_to_pounds(float(force_fixed_n[1])))
+    z(units.newtons_to_pounds(float(force_fixed_n[2])))
+
+
+class Flight:
+    """JSBSim's steps from the trimmed start on, and the tow point's state after them.
+
+    Args:
+        fdm: the trimmed model.
+        nodes: its property nodes.
+        autopilot: reset at the trimmed start.
+        tow_point_body_m: the tow point's offset from the CG, body axes, m.
+        dt: JSBSim's time step, s.
+        wind_field: a wind varying in space and time set in JSBSim before each step, or None.
+    """
+
+    def __init__(
+        self,
+        fdm: jsbsim.FGFDMExec,
+        nodes: PropertyNodes,
+        autopilot: Autopilot,
+        tow_point_body_m: np.ndarray,
+        dt: float,
+        wind_field: WindField | None,
+    ) -> None:
+        self.fdm = fdm
+        self.nodes = nodes
+        self.autopilot = autopilot
+        self.dt = dt
+        self.steps = 0
+        self.wind_field = wind_field
+        self._tow_point = tuple(float(v) for v in tow_point_body_m)
+        self.force_fixed = np.zeros(3)
+        # the fixed frame: the start's local NED axes, origin at the tow point now
+        state, measurement = self._read()
+        lat0, lon0 = state[0], state[1]
+        point, offset_down, _ = self._tow_point_ecef_m(state, measurement)
+        self._origin = point
+        self.frame = units.FixedFrame(np.array(point), lat0, lon0)
+        self._ecef_to_fixed = units.ecef_to_ned_rows(lat0, lon0)
+        self._origin_altitude_m = measurement[1] - offset_down
+        #: the last state's (time, position, velocity), for the wind within a cable step
+        self.last_fix: tuple[float, np.ndarray, np.ndarray] | None = None
+
+    def write_force(self, force_fixed_n: np.ndarray) -> None:
+        """The cable force (N, fixed frame), held until the next call (``write_tow_force``)."""
+        self.force_fixed = np.array(force_fixed_n, dtype=float)
+        write_tow_force(self.nodes, self.force_fixed)
+
+    def fly_to_step(self, target_steps: int) -> None:
+        """JSBSim's steps up to step number ``target_steps``, the autopilot before each one.
+
+        This runs at the flight model's rate (12 times a 0.1 s cable step): the measurement
+        is read through the cached property nodes, the autopilot is the compiled kernel on
+        the autopilot's own state (the saturation log is written only when a limit's state
+        changes).
+        """
+        autopilot = self.autopilot
+        state, program = autopilot.state, autopilot.program
+        run = self.fdm.run
+        nodes = self.nodes
+        vt, h_sl, v_down, phi, p, q, r, psidot, beta, v_east, v_north = nodes.measurement
+        throttles, (elevator, aileron, rudder) = nodes.throttles, nodes.surfaces
+        metres_per_foot = units.METRES_PER_FOOT
+        atan2 = math.atan2
+        dt = self.dt
+        steps = self.steps
+        set_wind = self._set_wind if self.wind_field is not None else None
+        while steps < target_steps:
+            if set_wind is not None:  # the field's wind at the aircraft, mid-step
+                set_wind((steps + 0.5) * dt)
+            time = steps * dt
+            throttle, elevator_cmd, aileron_cmd, rudder_cmd, changed = autopilot_step(
+                state,
+                program,
+                time,
+                vt() * metres_per_foot,
+                h_sl(),
+                -v_down() * metres_per_foot,
+                phi(),
+                p(),
+                q(),
+                r(),
+                psidot(),
+                beta(),
+                # the start heads north: the track angle from north is the one from the start
+                atan2(v_east(), v_north()),
+                True,
+            )
+            if changed:
+                autopilot.note_saturations(time, changed)
+            for set_throttle in throttles:
+                set_throttle(throttle)
+            elevator(elevator_cmd)
+            aileron(aileron_cmd)
+            rudder(rudder_cmd)
+            run()
+            steps += 1
+            self.steps = steps
+
+    def _set_wind(self, time: float) -> None:
+        """JSBSim's wind for its next step: the field's at the aircraft at ``time``."""
+        assert self.wind_field is not None and self.last_fix is not None
+        fix_time, position, velocity = self.last_fix
+        where = position + (time - fix_time) * velocity
+        wind_fps = units.metres_to_feet(self.wind_field.velocity(where.reshape(1, 3), time)[0])
+        north, east, down = self.nodes.wind
+        north(float(wind_fps[0]))
+        east(float(wind_fps[1]))
+        down(float(wind_fps[2]))
+
+    def _read(self) -> tuple[tuple[float, ...], tuple[float, ...]]:
+        """The state's and the measurement's properties, now."""
+        nodes = self.nodes
+        return tuple(get() for get in nodes.state), tuple(get() for get in nodes.measurement)
+
+    def _tow_point_ecef_m(
+        self, state: tuple[float, ...], measurement: tuple[float, ...]
+    ) -> tuple[tuple[float, float, float], float, tuple[float, float, float]]:
+        """The tow point's ECEF position (m), its offset below the CG along the local down
+        (m), and its velocity relative to the earth in the local NED axes (m/s), from the
+        properties ``_read`` returns.
+
+        The offset is the body-axis one rotated by the 3-2-1 attitude (``rotation``) into the
+        local NED axes, then by the transpose of ``ecef_to_ned`` at the aircraft into ECEF;
+        the velocity is the CG's (local NED) plus omega x r, omega the body rates relative to
+        the earth (JSBSim's p, q, r).
+        """
+        lat, lon, psi, theta, x_ft, y_ft, z_ft, _ = state
+        _, _, v_down, phi, p, q, r, _, _, v_east, v_north = measurement
+        c0, c1, c2, c3, c4, c5, c6, c7, c8 = body_to_fixed_rows(psi, theta, phi)
+        rx, ry, rz = self._tow_point
+        north = c0 * rx + c1 * ry + c2 * rz
+        east = c3 * rx + c4 * ry + c5 * rz
+        down = c6 * rx + c7 * ry + c8 * rz
+        e0, e1, e2, e3, e4, e5, e6, e7, e8 = units.ecef_to_ned_rows(lat, lon)
+        ft = units.METRES_PER_FOOT
+        point = (
+            ft * x_ft + (e0 * north + e3 * east + e6 * down),
+            ft * y_ft + (e1 * north + e4 * east + e7 * down),
+            ft * z_ft + (e2 * north + e5 * east + e8 * down),
+        )
+        wx, wy, wz = q * rz - r * ry, r * rx - p * rz, p * ry - q * rx  # omega x r, body axes
+        velocity = (
+            ft * v_north + (c0 * wx + c1 * wy + c2 * wz),
+            ft * v_east + (c3 * wx + c4 * wy + c5 * wz),
+            ft * v_down + (c6 * wx + c7 * wy + c8 * wz),
+        )
+        return point, down, velocity
+
+    def state(self, time: float) -> TowPointState:
+        """The tow point's state now, labelled ``time`` (s)."""
+        state, measurement = self._read()
+        point, offset_down, velocity = self._tow_point_ecef_m(state, measurement)
+        ox, oy, oz = self._origin
+        x, y, z = point[0] - ox, point[1] - oy, point[2] - oz
+        f0, f1, f2, f3, f4, f5, _, _, _ = self._ecef_to_fixed
+        altitude = measurement[1] - offset_down
+        position = np.array(
+            [f0 * x + f1 * y + f2 * z, f3 * x + f4 * y + f5 * z, self._origin_altitude_m - altitude]
+        )
+        velocity_array = np.array(velocity)
+        self.last_fix = (float(time), position.copy(), velocity_array.copy())
+        force = self.force_fixed
+        outputs = {
+            "aircraft_roll_rad": measurement[3],
+            "aircraft_pitch_rad": state[3],
+            # heading in (-pi, pi], continuous through the start's heading (north)
+            "aircraft_yaw_rad": math.remainder(state[2], 2.0 * math.pi),
+            "aircraft_airspeed_m_s": measurement[0] * units.METRES_PER_FOOT,
+            "aircraft_throttle": state[7],
+            "tow_force_x_N": float(force[0]),
+            "tow_force_y_N": float(force[1]),
+            "tow_force_z_N": float(force[2]),
+        }
+        return TowPointState(
+            time=float(time), position=position, velocity=velocity_array, outputs=outputs
+        )
