@@ -150,13 +150,13 @@ class Flight:
         east(float(wind_fps[1]))
         down(float(wind_fps[2]))
 
-    def _read(self) -> tuple[tuple[float, ...], tuple[float, ...]]:
+    def _read(self) -> tuple[list[float], list[float]]:
         """The state's and the measurement's properties, now."""
         nodes = self.nodes
-        return tuple(get() for get in nodes.state), tuple(get() for get in nodes.measurement)
+        return [get() for get in nodes.state], [get() for get in nodes.measurement]
 
     def _tow_point_ecef_m(
-        self, state: tuple[float, ...], measurement: tuple[float, ...]
+        self, state: list[float], measurement: list[float]
     ) -> tuple[tuple[float, float, float], float, tuple[float, float, float]]:
         """The tow point's ECEF position (m), its offset below the CG along the local down
         (m), and its velocity relative to the earth in the local NED axes (m/s), from the
