@@ -43,6 +43,42 @@ def write_tow_force(nodes: PropertyNodes, force_fixed_n: np.ndarray) -> None:
     z(units.newtons_to_pounds(float(force_fixed_n[2])))
 
 
+def tow_point_motion(
+    state: list[float], measurement: list[float], tow_point_body_m: tuple[float, float, float]
+) -> tuple[tuple[float, float, float], float, tuple[float, float, float]]:
+    """The tow point's ECEF position (m), its offset below the CG along the local down (m),
+    and its velocity relative to the earth in the local NED axes (m/s), from the properties
+    (``PropertyNodes.STATE`` and ``MEASUREMENT``, in their order) and the tow point's offset
+    from the CG in body axes (m).
+
+    The offset is the body-axis one rotated by the 3-2-1 attitude (``rotation``) into the
+    local NED axes, then by the transpose of ``ecef_to_ned`` at the aircraft into ECEF; the
+    velocity is the CG's (local NED) plus omega x r, omega the body rates relative to the
+    earth (JSBSim's p, q, r).
+    """
+    lat, lon, psi, theta, x_ft, y_ft, z_ft, _ = state
+    _, _, v_down, phi, p, q, r, _, _, v_east, v_north = measurement
+    c0, c1, c2, c3, c4, c5, c6, c7, c8 = body_to_fixed_rows(psi, theta, phi)
+    rx, ry, rz = tow_point_body_m
+    north = c0 * rx + c1 * ry + c2 * rz
+    east = c3 * rx + c4 * ry + c5 * rz
+    down = c6 * rx + c7 * ry + c8 * rz
+    e0, e1, e2, e3, e4, e5, e6, e7, e8 = units.ecef_to_ned_rows(lat, lon)
+    ft = units.METRES_PER_FOOT
+    point = (
+        ft * x_ft + (e0 * north + e3 * east + e6 * down),
+        ft * y_ft + (e1 * north + e4 * east + e7 * down),
+        ft * z_ft + (e2 * north + e5 * east + e8 * down),
+    )
+    wx, wy, wz = q * rz - r * ry, r * rx - p * rz, p * ry - q * rx  # omega x r, body axes
+    velocity = (
+        ft * v_north + (c0 * wx + c1 * wy + c2 * wz),
+        ft * v_east + (c3 * wx + c4 * wy + c5 * wz),
+        ft * v_down + (c6 * wx + c7 * wy + c8 * wz),
+    )
+    return point, down, velocity
+
+
 class Flight:
     """JSBSim's steps from the trimmed start on, and the tow point's state after them.
 
@@ -75,7 +111,7 @@ class Flight:
         # the fixed frame: the start's local NED axes, origin at the tow point now
         state, measurement = self._read()
         lat0, lon0 = state[0], state[1]
-        point, offset_down, _ = self._tow_point_ecef_m(state, measurement)
+        point, offset_down, _ = tow_point_motion(state, measurement, self._tow_point)
         self._origin = point
         self.frame = units.FixedFrame(np.array(point), lat0, lon0)
         self._ecef_to_fixed = units.ecef_to_ned_rows(lat0, lon0)
@@ -155,44 +191,10 @@ class Flight:
         nodes = self.nodes
         return [get() for get in nodes.state], [get() for get in nodes.measurement]
 
-    def _tow_point_ecef_m(
-        self, state: list[float], measurement: list[float]
-    ) -> tuple[tuple[float, float, float], float, tuple[float, float, float]]:
-        """The tow point's ECEF position (m), its offset below the CG along the local down
-        (m), and its velocity relative to the earth in the local NED axes (m/s), from the
-        properties ``_read`` returns.
-
-        The offset is the body-axis one rotated by the 3-2-1 attitude (``rotation``) into the
-        local NED axes, then by the transpose of ``ecef_to_ned`` at the aircraft into ECEF;
-        the velocity is the CG's (local NED) plus omega x r, omega the body rates relative to
-        the earth (JSBSim's p, q, r).
-        """
-        lat, lon, psi, theta, x_ft, y_ft, z_ft, _ = state
-        _, _, v_down, phi, p, q, r, _, _, v_east, v_north = measurement
-        c0, c1, c2, c3, c4, c5, c6, c7, c8 = body_to_fixed_rows(psi, theta, phi)
-        rx, ry, rz = self._tow_point
-        north = c0 * rx + c1 * ry + c2 * rz
-        east = c3 * rx + c4 * ry + c5 * rz
-        down = c6 * rx + c7 * ry + c8 * rz
-        e0, e1, e2, e3, e4, e5, e6, e7, e8 = units.ecef_to_ned_rows(lat, lon)
-        ft = units.METRES_PER_FOOT
-        point = (
-            ft * x_ft + (e0 * north + e3 * east + e6 * down),
-            ft * y_ft + (e1 * north + e4 * east + e7 * down),
-            ft * z_ft + (e2 * north + e5 * east + e8 * down),
-        )
-        wx, wy, wz = q * rz - r * ry, r * rx - p * rz, p * ry - q * rx  # omega x r, body axes
-        velocity = (
-            ft * v_north + (c0 * wx + c1 * wy + c2 * wz),
-            ft * v_east + (c3 * wx + c4 * wy + c5 * wz),
-            ft * v_down + (c6 * wx + c7 * wy + c8 * wz),
-        )
-        return point, down, velocity
-
     def state(self, time: float) -> TowPointState:
         """The tow point's state now, labelled ``time`` (s)."""
         state, measurement = self._read()
-        point, offset_down, velocity = self._tow_point_ecef_m(state, measurement)
+        point, offset_down, velocity = tow_point_motion(state, measurement, self._tow_point)
         ox, oy, oz = self._origin
         x, y, z = point[0] - ox, point[1] - oy, point[2] - oz
         f0, f1, f2, f3, f4, f5, _, _, _ = self._ecef_to_fixed
