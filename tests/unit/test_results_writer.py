@@ -13,7 +13,7 @@ from towflight.results import writer as results_writer
 from towflight.results.layout import CABLE_DIR, chunk_path, part_path, part_paths
 from towflight.results.reader import read_chunk
 from towflight.results.records import StepRecord
-from towflight.results.writer import ResultsWriter, stack_levels, write_npz
+from towflight.results.writer import ResultsWriter, stack_records, write_npz
 
 NODES = 31
 
@@ -89,9 +89,7 @@ def test_the_closed_chunk_is_written_once_whole_and_its_parts_removed(tmp_path, 
     assert wholes == [("chunk-000000.npz", 40), ("chunk-000001.npz", 40), ("chunk-000002.npz", 20)]
     assert not part_paths(out) and not (out / CABLE_DIR / "open").exists()
     levels = [record(level, NODES + level // 30) for level in range(80, 100)]
-    expected = stack_levels(
-        [r.time for r in levels], [results_writer.level_arrays(r) for r in levels]
-    )
+    expected = stack_records(levels)
     last = read_chunk(chunk_path(out, 2))
     assert expected.keys() == last.keys()
     for name, values in expected.items():
@@ -138,13 +136,12 @@ def test_the_reader_joins_overlapping_parts_and_prefers_the_whole_chunk(tmp_path
     """Parts that overlap (a resume's rewritten first part beside a part a kill left) give
     each level once; a whole chunk file, once there, is read instead of any parts."""
     levels = [record(level) for level in range(12)]
-    arrays = [results_writer.level_arrays(r) for r in levels]
     times = [r.time for r in levels]
     (tmp_path / CABLE_DIR / "open").mkdir(parents=True)
-    write_npz(part_path(tmp_path, 0, 0), stack_levels(times[:8], arrays[:8]))
-    write_npz(part_path(tmp_path, 0, 5), stack_levels(times[5:12], arrays[5:12]))
+    write_npz(part_path(tmp_path, 0, 0), stack_records(levels[:8]))
+    write_npz(part_path(tmp_path, 0, 5), stack_records(levels[5:12]))
     cable = load_cable(tmp_path)
     np.testing.assert_array_equal(cable["time_s"], times)
     np.testing.assert_array_equal(cable["velocity_m_s"][9], levels[9].velocity)
-    write_npz(chunk_path(tmp_path, 0), stack_levels(times[:4], arrays[:4]))
+    write_npz(chunk_path(tmp_path, 0), stack_records(levels[:4]))
     np.testing.assert_array_equal(load_cable(tmp_path)["time_s"], times[:4])

@@ -43,14 +43,17 @@ def concatenate_levels(chunks: list[dict[str, np.ndarray]]) -> dict[str, np.ndar
             [c["node_count"] for c in chunks] or [np.zeros(0, dtype=np.int64)]
         ),
     }
+    levels = int(out["time_s"].size)
     for name in CABLE_ARRAYS:
         trailing = (3,) if name in VECTOR_ARRAYS else ()
-        blocks = []
+        # one array filled in place: the levels copied once (a closing chunk's 4 MB)
+        joined = np.full((levels, width, *trailing), np.nan)
+        start = 0
         for c in chunks:
-            block = np.full((c[name].shape[0], width, *trailing), np.nan)
-            block[:, : c[name].shape[1]] = c[name]
-            blocks.append(block)
-        out[name] = np.concatenate(blocks) if blocks else np.zeros((0, width, *trailing))
+            block = c[name]
+            joined[start : start + block.shape[0], : block.shape[1]] = block
+            start += block.shape[0]
+        out[name] = joined
     return out
 
 

@@ -31,6 +31,7 @@ from typing import Any
 import numpy as np
 import tomli_w
 
+from towflight.results.csv_rows import FIXED_COLUMNS, format_rows, row_columns
 from towflight.results.layout import (
     CABLE_ARRAYS,
     CABLE_DIR,
@@ -45,13 +46,15 @@ from towflight.results.layout import (
     part_paths,
     part_position,
 )
-from towflight.results.reader import read_chunk_levels
+from towflight.results.reader import concatenate_levels, read_chunk_levels
 from towflight.results.records import StepRecord
 
 #: wall time between flushes, s
 FLUSH_SECONDS = 1.0
 #: bytes of per-node data a chunk aims at (a few MB: one chunk in memory at a time)
 CHUNK_BYTES = 4_000_000
+#: the per-level arrays of a chunk besides the per-node ones
+CHUNK_COUNTS = ("time_s", "node_count")
 #: per-node float64 values of one level: arc length, position (3), tension, azimuth,
 #: depression, velocity_tnb (3), velocity (3)
 VALUES_PER_NODE = 13
@@ -94,77 +97,36 @@ def write_npz(path: Path, arrays: dict[str, np.ndarray]) -> None:
     os.replace(tmp, path)
 
 
-def _exact(value: float) -> str:
-    # repr of a Python float is the shortest string that reads back to the same double
-    return repr(float(value))
+#: the StepRecord field of each per-node array of cable/
+RECORD_FIELDS = {
+    "arc_length_m": "arc_length",
+    "position_m": "position",
+    "tension_N": "tension",
+    "azimuth_rad": "azimuth",
+    "depression_rad": "depression",
+    "velocity_tnb_m_s": "velocity_tnb",
+    "velocity_m_s": "velocity",
+}
 
 
-def row_columns(record: StepRecord) -> list[str]:
-    """The timeseries.csv header a run whose first level is ``record`` writes."""
-    names = list(CONTRACT_COLUMNS)
-    names += [f"aircraft_v{a}_m_s" for a in "xyz"] + [f"body_v{a}_m_s" for a in "xyz"]
-    names += ["payout_speed_m_s", "solver_iterations"]
-    for key in (*record.body_outputs, *record.aircraft_outputs, *record.air_outputs):
-        if key not in names:
-            names.append(key)
-    return names
-
-
-def format_row(record: StepRecord, extra: list[str]) -> str:
-    """One line of timeseries.csv (docs/results-format.md), floats in their exact form."""
-    # one numpy call and builtins only: this runs at every output level
-    vectors = np.concatenate(
-        (
-            record.aircraft_position,
-            record.body_position,
-            record.aircraft_velocity,
-            record.velocity[0],
-        )
-    ).tolist()
-    ends = [record.time, record.tension[-1], record.tension[0], record.cable_length]
-    values = [
-        *map(repr, map(float, ends)),
-        str(record.node_count),
-        *map(repr, map(float, vectors)),
-        repr(float(record.payout_speed)),
-        str(int(record.iterations)),
-    ]
-    outputs = {**record.air_outputs, **record.aircraft_outputs, **record.body_outputs}
-    for key in extra:
-        values.append(_exact(outputs.get(key, np.nan)))
-    return ",".join(values) + "\n"
-
-
-def level_arrays(record: StepRecord) -> dict[str, np.ndarray]:
-    """The per-node arrays of one level, by their cable/ names."""
-    return {
-        "arc_length_m": record.arc_length,
-        "position_m": record.position,
-        "tension_N": record.tension,
-        "azimuth_rad": record.azimuth,
-        "depression_rad": record.depression,
-        "velocity_tnb_m_s": record.velocity_tnb,
-        "velocity_m_s": record.velocity,
-    }
-
-
-def stack_levels(times: list[float], levels: list[dict[str, np.ndarray]]) -> dict[str, np.ndarray]:
-    """A chunk's arrays: the levels stacked, NaN-padded to the chunk's largest node count."""
-    counts = [int(level["tension_N"].shape[0]) for level in levels]
+def stack_records(records: list[StepRecord]) -> dict[str, np.ndarray]:
+    """Levels' arrays stacked, by their cable/ names, NaN-padded to the largest node count."""
+    counts = [record.node_count for record in records]
     width = max(counts, default=0)
     out: dict[str, np.ndarray] = {
-        "time_s": np.array(times, dtype=float),
+        "time_s": np.array([record.time for record in records], dtype=float),
         "node_count": np.array(counts, dtype=np.int64),
     }
     for name in CABLE_ARRAYS:
+        field = RECORD_FIELDS[name]
+        if records and min(counts) == width:  # no padding: one call, not one per level
+            out[name] = np.array([getattr(record, field) for record in records], dtype=float)
+            continue
         trailing = (3,) if name in VECTOR_ARRAYS else ()
-        block = np.full((len(levels), width, *trailing), np.nan)
-        if levels and min(counts) == width:  # no padding: one call, not one per level
-            np.stack([level[name] for level in levels], out=block)
-        else:
-            for k, level in enumerate(levels):
-                values = level[name]
-                block[k, : values.shape[0]] = values
+        block = np.full((len(records), width, *trailing), np.nan)
+        for k, record in enumerate(records):
+            values = getattr(record, field)
+            block[k, : values.shape[0]] = values
         out[name] = block
     return out
 
@@ -186,9 +148,10 @@ class ResultsWriter:
         self.columns: list[str] | None = None
         self.levels = 0
         self.csv_bytes = 0
-        self._rows: list[str] = []
-        self._times: list[float] = []  # of the open chunk
-        self._chunk: list[dict[str, np.ndarray]] = []
+        self._header = b""  # the header line, until the first flush writes it
+        self._rows: list[StepRecord] = []  # levels whose rows are not yet in timeseries.csv
+        self._unwritten: list[StepRecord] = []  # levels of the open chunk in no part yet
+        self._blocks: list[dict[str, np.ndarray]] = []  # the open chunk's parts, as written
         self._written = 0  # levels of the open chunk already on disk (in its parts)
         self._last_flush = time.monotonic()
 
@@ -216,13 +179,17 @@ class ResultsWriter:
         if kept:
             chunk = read_chunk_levels(self.out, index)
             assert chunk is not None and chunk["time_s"].size >= kept, "checkpoint past cable/"
-            for k in range(kept):
-                n = int(chunk["node_count"][k])
-                self._times.append(float(chunk["time_s"][k]))
-                self._chunk.append({name: chunk[name][k, :n] for name in CABLE_ARRAYS})
+            # the kept levels as one block, as wide as they need (parts a kill left may
+            # hold wider levels after the checkpoint)
+            width = int(chunk["node_count"][:kept].max())
+            block = {name: np.ascontiguousarray(chunk[name][:kept]) for name in CHUNK_COUNTS}
+            for name in CABLE_ARRAYS:
+                block[name] = np.ascontiguousarray(chunk[name][:kept, :width])
+            self._blocks = [block]
             whole = chunk_path(self.out, index)
             if whole.is_file():  # closed by the failed run's end, or filled after the checkpoint
-                self._write_part(index, 0)  # first: a kill in between keeps the whole file
+                # first: a kill in between keeps the whole file
+                self._write_block(part_path(self.out, index, 0), block)
                 whole.unlink()
             self._written = kept
         for path in chunk_paths(self.out):
@@ -235,14 +202,15 @@ class ResultsWriter:
 
     # --- the observer -------------------------------------------------------------------
     def __call__(self, record: StepRecord) -> None:
+        # kept, not copied: a StepRecord and its arrays are never changed once made (the
+        # loop makes fresh ones each level; simulate()'s kept records rely on it too)
         if self.columns is None:
             self.columns = row_columns(record)
-            self._rows.append(",".join(self.columns) + "\n")
-        self._rows.append(format_row(record, self.columns[len(CONTRACT_COLUMNS) + 8 :]))
-        self._times.append(float(record.time))
-        self._chunk.append(level_arrays(record))
+            self._header = (",".join(self.columns) + "\n").encode()
+        self._rows.append(record)
+        self._unwritten.append(record)
         self.levels += 1
-        if len(self._chunk) == self.chunk_levels:
+        if self.levels % self.chunk_levels == 0:
             self._close_chunk()
 
     def due(self) -> bool:
@@ -255,34 +223,44 @@ class ResultsWriter:
 
     # --- flushing -----------------------------------------------------------------------
     def _open_index(self) -> int:
-        return (self.levels - len(self._chunk)) // self.chunk_levels
+        return (self.levels - self._written - len(self._unwritten)) // self.chunk_levels
 
-    def _write_part(self, index: int, start: int) -> None:
-        """The open chunk's levels from ``start`` on, as one part file."""
-        path = part_path(self.out, index, start)
+    def _write_block(self, path: Path, block: dict[str, np.ndarray]) -> None:
         path.parent.mkdir(exist_ok=True)
-        write_npz(path, stack_levels(self._times[start:], self._chunk[start:]))
+        write_npz(path, block)
+
+    def _write_part(self) -> None:
+        """The open chunk's levels in no part yet, as one part file (kept in memory for the
+        chunk's whole file)."""
+        block = stack_records(self._unwritten)
+        self._write_block(part_path(self.out, self._open_index(), self._written), block)
+        self._blocks.append(block)
+        self._written += len(self._unwritten)
+        self._unwritten = []
 
     def _close_chunk(self) -> None:
         """Write the open chunk whole (once), remove its parts and let its levels go."""
         index = self._open_index()
-        write_npz(chunk_path(self.out, index), stack_levels(self._times, self._chunk))
+        blocks = self._blocks
+        if self._unwritten:
+            blocks = [*blocks, stack_records(self._unwritten)]
+        write_npz(chunk_path(self.out, index), concatenate_levels(blocks))
         for path in part_paths(self.out):  # after the whole file: a kill keeps one or the other
             if part_position(path)[0] == index:
                 path.unlink()
-        self._times, self._chunk, self._written = [], [], 0
+        self._unwritten, self._blocks, self._written = [], [], 0
 
     def flush(self) -> None:
         """Write the open chunk's new levels and append the pending rows (one write, whole
         rows)."""
-        if len(self._chunk) > self._written:
-            self._write_part(self._open_index(), self._written)
-            self._written = len(self._chunk)
-        if self._rows:
-            data = "".join(self._rows).encode()
+        if self._unwritten:
+            self._write_part()
+        if self._rows or self._header:
+            assert self.columns is not None
+            data = self._header + format_rows(self._rows, self.columns[FIXED_COLUMNS:])
             append_bytes(self.out / "timeseries.csv", data)
             self.csv_bytes += len(data)
-            self._rows = []
+            self._header, self._rows = b"", []
         self._last_flush = time.monotonic()
 
     def write_summary(self, summary: dict[str, Any]) -> None:
@@ -294,10 +272,11 @@ class ResultsWriter:
         """Flush the rest and write the final summary.json (a header-only timeseries.csv if
         the run never reached its first level)."""
         if self.columns is None and self.levels == 0:
-            self._rows = [",".join(CONTRACT_COLUMNS) + "\n"]
+            self.columns = list(CONTRACT_COLUMNS)
+            self._header = (",".join(CONTRACT_COLUMNS) + "\n").encode()
             (self.out / "timeseries.csv").unlink(missing_ok=True)
             self.csv_bytes = 0
-        if self._chunk:
+        if self._unwritten or self._blocks:
             self._close_chunk()  # the last chunk, short: whole, like the others
         with contextlib.suppress(OSError):
             (self.out / CABLE_DIR / OPEN_DIR).rmdir()  # empty now
