@@ -149,11 +149,12 @@ def run_scenario(
         observers.append(Progress(sim.duration))
     started = _now()
 
-    def on_output(run: Run, state: LoopState) -> None:
+    def on_output(run: Run) -> None:
         if not writer.due():
             return
         writer.flush()
         assert run.solver is not None
+        state = run.loop_state()
         files = {
             "levels": writer.levels,
             "csv_bytes": writer.csv_bytes,

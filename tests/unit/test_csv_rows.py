@@ -11,6 +11,7 @@ import numpy as np
 
 from towflight.results.csv_rows import format_rows
 from towflight.results.records import StepRecord
+from towflight.results.writer import stack_records
 
 EXTRA = ("body_roll_rad", "winch_slipping", "aircraft_wind_x_m_s")
 
@@ -76,9 +77,11 @@ def test_rows_are_repr_byte_for_byte_over_the_whole_range_of_doubles():
         outputs = ({"body_roll_rad": float(values[17])}, {"winch_slipping": 1.0}, {})
         if level % 3:
             outputs = ({}, {"winch_slipping": float(values[18])}, {"winch_slipping": 7.0})
-        records.append(record_from(values, outputs))
+        records.append(record_from(values, outputs, nodes=4 + level % 3))
     expected = "".join(repr_row(r, EXTRA) for r in records).encode()
     assert format_rows(records, EXTRA) == expected
+    # from the levels' stacked arrays (NaN-padded: the aircraft end is each level's last node)
+    assert format_rows(records, EXTRA, stack_records(records)) == expected
     # and each value reads back to the double it came from
     first = format_rows(records[:1], EXTRA).decode().strip().split(",")
     assert float(first[5]) == records[0].aircraft_position[0]

@@ -11,9 +11,9 @@ import pytest
 from towflight.results import load_cable
 from towflight.results import writer as results_writer
 from towflight.results.layout import CABLE_DIR, chunk_path, part_path, part_paths
-from towflight.results.reader import read_chunk
+from towflight.results.reader import concatenate_levels, read_chunk
 from towflight.results.records import StepRecord
-from towflight.results.writer import ResultsWriter, stack_records, write_npz
+from towflight.results.writer import ResultsWriter, stack_records, write_chunk, write_npz
 
 NODES = 31
 
@@ -54,7 +54,13 @@ def cable_writes(monkeypatch):
         write_npz(path, arrays)
         writes.append((path.name, int(arrays["time_s"].size), path.stat().st_size))
 
+    def counting_chunk(path: Path, blocks: list[dict[str, np.ndarray]]) -> None:
+        write_chunk(path, blocks)
+        levels = sum(int(block["time_s"].size) for block in blocks)
+        writes.append((path.name, levels, path.stat().st_size))
+
     monkeypatch.setattr(results_writer, "write_npz", counting)
+    monkeypatch.setattr(results_writer, "write_chunk", counting_chunk)
     return writes
 
 
@@ -145,3 +151,20 @@ def test_the_reader_joins_overlapping_parts_and_prefers_the_whole_chunk(tmp_path
     np.testing.assert_array_equal(cable["velocity_m_s"][9], levels[9].velocity)
     write_npz(chunk_path(tmp_path, 0), stack_records(levels[:4]))
     np.testing.assert_array_equal(load_cable(tmp_path)["time_s"], times[:4])
+
+
+@pytest.mark.parametrize("widths", [(NODES, NODES, NODES), (NODES, NODES + 2, NODES + 1)])
+def test_a_whole_chunk_written_from_its_parts_is_the_npz_of_its_levels_joined(tmp_path, widths):
+    """The closing chunk's file, streamed from the blocks of its parts (no join in memory),
+    has the bytes of the joined levels written by ``write_npz`` (the format of round 3)."""
+    blocks, level = [], 0
+    for count, width in zip((5, 1, 7), widths, strict=True):
+        blocks.append(stack_records([record(level + k, width) for k in range(count)]))
+        level += count
+    write_chunk(tmp_path / "streamed.npz", blocks)
+    write_npz(tmp_path / "joined.npz", concatenate_levels(blocks))
+    assert (tmp_path / "streamed.npz").read_bytes() == (tmp_path / "joined.npz").read_bytes()
+    cable = read_chunk(tmp_path / "streamed.npz")
+    np.testing.assert_array_equal(
+        cable["position_m"][12, : widths[2]], record(12, widths[2]).position
+    )

@@ -4,24 +4,18 @@ Each float is written in its shortest exact form, the one ``repr`` gives (it rea
 the same double), each integer (node count, solver iterations) as an integer. ``repr`` one
 float at a time costs about 1 us, some 30 ms per 1500 levels of 19 columns; here the values
 of all the levels of a flush are gathered into columns by numpy and turned into text by
-orjson (compiled; its floats are the same shortest digits), whose spelling differs from
-``repr``'s in two ways only, put right afterwards on the few numbers concerned:
-
-- the exponent: orjson writes ``1e-7`` and ``1e16`` where ``repr`` writes ``1e-07`` and
-  ``1e+16``;
-- the small numbers 1e-5 <= |x| < 1e-4: orjson writes them ``0.0000...``, ``repr`` with an
-  exponent.
-
-Non-finite values (orjson writes ``null`` for NaN and the infinities) are written as
-``repr`` writes them (``nan``, ``inf``, ``-inf``). The result is byte for byte what
-``",".join(repr(v) ...)`` gives (tests/unit/test_csv_rows.py checks it over the whole range
-of doubles).
+orjson (compiled), whose floats are the same shortest digits, spelled as ``repr`` spells
+them for 1e-4 <= |x| < 1e16 and for zeros. The others (an exponent: ``repr`` writes
+``1e-07``, ``1e+16``, orjson ``1e-7``, ``1e16``; 1e-5 <= |x| < 1e-4, which orjson writes
+``0.0000...``; NaN and the infinities, which orjson writes ``null``) are handed to orjson as
+NaN and each ``null`` replaced by the value's ``repr``. The result is byte for byte
+``",".join(repr(v) ...)`` (tests/unit/test_csv_rows.py checks it over the whole range of
+doubles).
 """
 
 from __future__ import annotations
 
-import re
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 
 import numpy as np
 import orjson
@@ -29,8 +23,6 @@ import orjson
 from towflight.results.layout import CONTRACT_COLUMNS
 from towflight.results.records import StepRecord
 
-#: a number orjson spells otherwise than repr: with an exponent, or 1e-5 <= |x| < 1e-4
-_RESPELL = re.compile(rb"(?<![0-9.])-?(?:[0-9.]+e[-+]?[0-9]+|0\.0000[0-9]+)")
 #: the columns before the optional ones: the contract's, six velocities, payout, iterations
 FIXED_COLUMNS = len(CONTRACT_COLUMNS) + 8
 
@@ -46,29 +38,31 @@ def row_columns(record: StepRecord) -> list[str]:
     return names
 
 
-def _repr_spelling(match: re.Match[bytes]) -> bytes:
-    return repr(float(match.group())).encode()
-
-
-def format_rows(records: Sequence[StepRecord], extra: Sequence[str]) -> bytes:
+def format_rows(
+    records: Sequence[StepRecord],
+    extra: Sequence[str],
+    stacked: Mapping[str, np.ndarray] | None = None,
+) -> bytes:
     """The lines of timeseries.csv (each with its newline) of ``records``, in order; the
-    optional columns ``extra`` from the levels' outputs (NaN where a level has none)."""
+    optional columns ``extra`` from the levels' outputs (NaN where a level has none).
+    ``stacked``: the same levels' cable/ arrays (``writer.stack_records``), if made already:
+    the time, node count, end tensions and the body end's velocity are read from them."""
     if not records:
         return b""
-    ends = np.array(
-        [(r.time, r.tension[-1], r.tension[0], r.cable_length, r.payout_speed) for r in records],
-        dtype=float,
-    )
-    vectors = np.concatenate(
-        (
-            np.array([r.aircraft_position for r in records], dtype=float),
-            np.array([r.body_position for r in records], dtype=float),
-            np.array([r.aircraft_velocity for r in records], dtype=float),
-            np.array([r.velocity[0] for r in records], dtype=float),
-        ),
-        axis=1,
-    )
     nan = float("nan")
+    if stacked is None:
+        counts = np.array([r.node_count for r in records])
+        ends = np.array([(r.time, r.tension[-1], r.tension[0]) for r in records], dtype=float)
+        body_velocity = np.array([r.velocity[0] for r in records], dtype=float)
+    else:
+        counts = stacked["node_count"]
+        tension = stacked["tension_N"]  # NaN-padded past each level's node count
+        aircraft_end = tension[np.arange(len(records)), counts - 1]
+        ends = np.column_stack((stacked["time_s"], aircraft_end, tension[:, 0]))
+        body_velocity = stacked["velocity_m_s"][:, 0]
+    scalars = np.array(
+        [(r.cable_length, r.payout_speed, r.iterations) for r in records], dtype=float
+    )
     optional = np.array(
         [
             [
@@ -79,20 +73,32 @@ def format_rows(records: Sequence[StepRecord], extra: Sequence[str]) -> bytes:
         ],
         dtype=float,
     ).reshape(len(records), len(extra))
-    end_columns = ends.T.tolist()
-    columns = [
-        *end_columns[:4],
-        [r.node_count for r in records],
-        *vectors.T.tolist(),
-        end_columns[4],
-        [int(r.iterations) for r in records],
-        *optional.T.tolist(),
-    ]
+    floats = np.concatenate(
+        (
+            ends,
+            scalars[:, :1],
+            np.array([r.aircraft_position for r in records], dtype=float),
+            np.array([r.body_position for r in records], dtype=float),
+            np.array([r.aircraft_velocity for r in records], dtype=float),
+            body_velocity,
+            scalars[:, 1:2],
+            optional,
+        ),
+        axis=1,
+    )
+    magnitude = np.abs(floats)
+    # spelled otherwise by orjson (NaN fails both comparisons, so it is among them)
+    respell = ~(magnitude >= 1e-4) | (magnitude >= 1e16)
+    respell &= floats != 0.0
+    columns = np.where(respell, nan, floats).T.tolist()
+    columns.insert(4, counts.tolist())  # after cable_length_m
+    columns.insert(18, scalars[:, 2].astype(np.int64).tolist())  # after payout_speed_m_s
     text = orjson.dumps(list(zip(*columns, strict=True)))[2:-2].replace(b"],[", b"\n") + b"\n"
-    text = _RESPELL.sub(_repr_spelling, text)
-    finite = np.isfinite(ends).all() and np.isfinite(vectors).all() and np.isfinite(optional).all()
-    if not finite:  # orjson's nulls, in row order, are the non-finite values in row order
-        table = np.array(list(zip(*columns, strict=True)), dtype=float)
-        spelled = iter([repr(v).encode() for v in table[~np.isfinite(table)].tolist()])
-        text = re.sub(rb"null", lambda _: next(spelled), text)
-    return text
+    spelled = [repr(value).encode() for value in floats[respell].tolist()]  # in row order
+    if not spelled:
+        return text
+    pieces = text.split(b"null")
+    assert len(pieces) == len(spelled) + 1, "a null orjson was not asked for"
+    joined: list[bytes] = [b""] * (2 * len(pieces) - 1)
+    joined[0::2], joined[1::2] = pieces, spelled
+    return b"".join(joined)

@@ -46,7 +46,7 @@ from towflight.results.layout import (
     part_paths,
     part_position,
 )
-from towflight.results.reader import concatenate_levels, read_chunk_levels
+from towflight.results.reader import read_chunk_levels
 from towflight.results.records import StepRecord
 
 #: wall time between flushes, s
@@ -94,6 +94,35 @@ def write_npz(path: Path, arrays: dict[str, np.ndarray]) -> None:
             info = zipfile.ZipInfo(f"{name}.npy", date_time=(1980, 1, 1, 0, 0, 0))
             with archive.open(info, "w", force_zip64=True) as member:
                 np.lib.format.write_array(member, np.asanyarray(value), allow_pickle=False)
+    os.replace(tmp, path)
+
+
+def write_chunk(path: Path, blocks: list[dict[str, np.ndarray]]) -> None:
+    """The levels of ``blocks`` one after the other as one .npz, NaN-padded to the widest:
+    the bytes of ``write_npz(path, concatenate_levels(blocks))``, written block by block
+    without joining the levels in memory first (a narrower block is padded alone)."""
+    width = max(block["tension_N"].shape[1] for block in blocks)
+    tmp = path.with_name(path.name + ".tmp")
+    with zipfile.ZipFile(tmp, "w", compression=zipfile.ZIP_STORED) as archive:
+        for name in blocks[0]:
+            parts = []
+            for block in blocks:
+                part = np.ascontiguousarray(block[name])
+                if part.ndim > 1 and part.shape[1] < width:
+                    padded = np.full((part.shape[0], width, *part.shape[2:]), np.nan)
+                    padded[:, : part.shape[1]] = part
+                    part = padded
+                parts.append(part)
+            header = {
+                "descr": np.lib.format.dtype_to_descr(parts[0].dtype),
+                "fortran_order": False,
+                "shape": (sum(part.shape[0] for part in parts), *parts[0].shape[1:]),
+            }
+            info = zipfile.ZipInfo(f"{name}.npy", date_time=(1980, 1, 1, 0, 0, 0))
+            with archive.open(info, "w", force_zip64=True) as member:
+                np.lib.format.write_array_header_1_0(member, header)
+                for part in parts:
+                    member.write(part.data)
     os.replace(tmp, path)
 
 
@@ -149,7 +178,7 @@ class ResultsWriter:
         self.levels = 0
         self.csv_bytes = 0
         self._header = b""  # the header line, until the first flush writes it
-        self._rows: list[StepRecord] = []  # levels whose rows are not yet in timeseries.csv
+        self._rows: list[bytes] = []  # rows of stacked levels not yet in timeseries.csv
         self._unwritten: list[StepRecord] = []  # levels of the open chunk in no part yet
         self._blocks: list[dict[str, np.ndarray]] = []  # the open chunk's parts, as written
         self._written = 0  # levels of the open chunk already on disk (in its parts)
@@ -207,7 +236,6 @@ class ResultsWriter:
         if self.columns is None:
             self.columns = row_columns(record)
             self._header = (",".join(self.columns) + "\n").encode()
-        self._rows.append(record)
         self._unwritten.append(record)
         self.levels += 1
         if self.levels % self.chunk_levels == 0:
@@ -229,10 +257,17 @@ class ResultsWriter:
         path.parent.mkdir(exist_ok=True)
         write_npz(path, block)
 
+    def _stack_unwritten(self) -> dict[str, np.ndarray]:
+        """The levels in no part yet, stacked (their rows of timeseries.csv made from them)."""
+        assert self.columns is not None
+        block = stack_records(self._unwritten)
+        self._rows.append(format_rows(self._unwritten, self.columns[FIXED_COLUMNS:], block))
+        return block
+
     def _write_part(self) -> None:
         """The open chunk's levels in no part yet, as one part file (kept in memory for the
         chunk's whole file)."""
-        block = stack_records(self._unwritten)
+        block = self._stack_unwritten()
         self._write_block(part_path(self.out, self._open_index(), self._written), block)
         self._blocks.append(block)
         self._written += len(self._unwritten)
@@ -243,8 +278,8 @@ class ResultsWriter:
         index = self._open_index()
         blocks = self._blocks
         if self._unwritten:
-            blocks = [*blocks, stack_records(self._unwritten)]
-        write_npz(chunk_path(self.out, index), concatenate_levels(blocks))
+            blocks = [*blocks, self._stack_unwritten()]
+        write_chunk(chunk_path(self.out, index), blocks)
         for path in part_paths(self.out):  # after the whole file: a kill keeps one or the other
             if part_position(path)[0] == index:
                 path.unlink()
@@ -256,8 +291,7 @@ class ResultsWriter:
         if self._unwritten:
             self._write_part()
         if self._rows or self._header:
-            assert self.columns is not None
-            data = self._header + format_rows(self._rows, self.columns[FIXED_COLUMNS:])
+            data = self._header + b"".join(self._rows)
             append_bytes(self.out / "timeseries.csv", data)
             self.csv_bytes += len(data)
             self._header, self._rows = b"", []

@@ -12,8 +12,9 @@ A step that the plain solve cannot solve climbs the fallback ladder of ``ladder.
 failure's message comes from ``diagnosis.py``.
 
 The loop keeps no records itself (memory does not grow with the run's length): the results
-writer streams the output levels to disk. At each output level the loop offers its state
-(``LoopState``) to ``on_output``; a checkpoint of that state and of the solver's
+writer streams the output levels to disk. At each output level the loop calls ``on_output``,
+which takes the loop's state (``Run.loop_state()``, a copy) when it checkpoints; a checkpoint
+of that state and of the solver's
 (``QuasiNewtonSolver.save_state``) lets ``Run.run(resume=...)`` continue bit for bit
 (towflight/checkpoint.py).
 """
@@ -184,7 +185,7 @@ class Run(StepLadder):
         sim: Simulation,
         observers: Sequence[StepObserver] = (),
         disturbance: Callable[[StepSystem, np.ndarray], np.ndarray] | None = None,
-        on_output: Callable[[Run, LoopState], None] | None = None,
+        on_output: Callable[[Run], None] | None = None,
         keep_records: bool = True,
     ) -> None:
         """``disturbance`` maps the equilibrium unknowns to a disturbed start (for stability
@@ -315,7 +316,7 @@ class Run(StepLadder):
         if n % max(int(sim.output_every), 1) == 0 or n == steps:
             self._record(x_new, tow_new, self.winch, iterations)
             if self.on_output is not None:
-                self.on_output(self, self.loop_state())
+                self.on_output(self)
 
     # --- checkpoints and resume ------------------------------------------------------------
     def loop_state(self) -> LoopState:
@@ -388,7 +389,7 @@ class Run(StepLadder):
                 self.speed = max(float(np.linalg.norm(self.tow.velocity)), 1.0)
                 self._new_solver()
                 if self.on_output is not None:
-                    self.on_output(self, self.loop_state())
+                    self.on_output(self)
             else:
                 self._resume_from(*resume)
             for n in range(self.steps_done + 1, steps + 1):
