@@ -21,7 +21,6 @@ import tomli_w
 from towflight import __version__
 from towflight import checkpoint as checkpoint_io
 from towflight.errors import RunInterrupted, TowflightError
-from towflight.progress import Progress
 from towflight.results import StepObserver, load_scenario_file
 from towflight.results import writer as results_writer
 from towflight.results.writer import ResultsWriter, chunk_levels_for
@@ -146,6 +145,8 @@ def run_scenario(
         checkpointer = checkpoint_io.Checkpointer(out)
     observers = [writer, *observers]
     if not quiet:
+        from towflight.progress import Progress  # tqdm: only for a bar
+
         observers.append(Progress(sim.duration))
     started = _now()
 
