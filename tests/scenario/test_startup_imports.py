@@ -23,7 +23,6 @@ NOT_ON_THE_PRESCRIBED_PATH = (
     "dask",  # towflight sweep
     "distributed",
     "tqdm",  # the progress bar, not drawn with --quiet
-    "difflib",  # the "did you mean" of an unknown key
 )
 
 PROGRAM = """

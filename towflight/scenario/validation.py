@@ -6,6 +6,7 @@ allowed; the checks across keys (``check_coupling``).
 from __future__ import annotations
 
 import copy
+import difflib
 import math
 from collections.abc import Mapping
 from typing import Any
@@ -50,8 +51,6 @@ def _is_number(value: Any) -> bool:
 
 
 def _unknown_key(where: str, key: str, allowed: Mapping[str, Any]) -> ScenarioError:
-    import difflib  # only for a mistake: not on every run's start
-
     close = difflib.get_close_matches(key, list(allowed), n=1)
     hint = f" (did you mean {close[0]!r}?)" if close else ""
     return ScenarioError(f"{where}{key}: unknown key{hint}; allowed keys are: {', '.join(allowed)}")
