@@ -11,8 +11,11 @@ output levels) at the given node count. Per node count, alternately: ``Run(...).
 observer and no records kept (what ``simulate()`` computes, a ``StepRecord`` made at every
 level but nothing written) and ``runner.run_scenario`` into a fresh folder (the results
 writer, its flushes once a wall-clock second and at every full chunk, and the checkpoints);
-the median wall and CPU (``time.process_time``) of each over the repeats, and the writer's
-share: (folder - memory) / folder. Under load the CPU figures are the steadier ones.
+the median wall and CPU (``time.process_time``) of each over the repeats, their difference,
+and the CPU time spent in the writer's code during the folder runs (timed around its calls:
+``WriterClock``) against the run's CPU. Under load the differences of whole runs are noisy
+(two 2.5 s runs differ by 0.1-0.3 s of CPU at load 4); the timed writer is the steadier
+figure.
 
 ``--profile``: one run to a folder under cProfile; the cumulative time of the writer's parts
 against ``Run.run``'s. ``--replay``: the levels of one run recorded in memory, then fed to a
@@ -57,14 +60,70 @@ def in_memory(sc: dict) -> tuple[float, float]:
     return wall, cpu
 
 
-def to_folder(sc: dict, folder: Path) -> tuple[float, float]:
-    """(wall, CPU) s of the same run streamed into ``folder`` (writer, flushes, checkpoints)."""
+class WriterClock:
+    """CPU time spent in the writer's code during a run to a folder: the observer call at
+    every level, the flush-and-checkpoint hook, the start and the finish, and the loop's
+    state when the loop copies it for the hook outside the hook (round 3's loop did, at
+    every level). Two ``process_time`` calls per timed call: about 1 us a level."""
+
+    def __init__(self) -> None:
+        self.cpu = 0.0
+        self.inside = False
+        self.saved: list[tuple[type, str, object]] = []
+
+    def timed(self, function):
+        clock = self
+
+        def wrapper(*args, **kwargs):
+            if clock.inside:
+                return function(*args, **kwargs)
+            clock.inside = True
+            started = time.process_time()
+            try:
+                return function(*args, **kwargs)
+            finally:
+                clock.cpu += time.process_time() - started
+                clock.inside = False
+
+        return wrapper
+
+    def __enter__(self) -> WriterClock:
+        clock = self
+        for owner, name in (
+            (ResultsWriter, "__call__"),
+            (ResultsWriter, "finish"),
+            (ResultsWriter, "start_fresh"),
+            (Run, "loop_state"),
+        ):
+            original = getattr(owner, name)
+            self.saved.append((owner, name, original))
+            setattr(owner, name, self.timed(original))
+        original_init = Run.__init__
+
+        def init(run, *args, on_output=None, **kwargs):
+            if on_output is not None:
+                on_output = clock.timed(on_output)
+            original_init(run, *args, on_output=on_output, **kwargs)
+
+        self.saved.append((Run, "__init__", original_init))
+        Run.__init__ = init
+        return self
+
+    def __exit__(self, *_exc) -> None:
+        for owner, name, original in reversed(self.saved):
+            setattr(owner, name, original)
+
+
+def to_folder(sc: dict, folder: Path) -> tuple[float, float, float]:
+    """(wall, CPU, the writer's CPU) s of the same run streamed into ``folder`` (writer,
+    flushes, checkpoints)."""
     sim = assemble.simulation(sc)
-    wall, cpu = time.perf_counter(), time.process_time()
-    outcome = run_scenario(sim, sc, folder, quiet=True)
-    wall, cpu = time.perf_counter() - wall, time.process_time() - cpu
+    with WriterClock() as clock:
+        wall, cpu = time.perf_counter(), time.process_time()
+        outcome = run_scenario(sim, sc, folder, quiet=True)
+        wall, cpu = time.perf_counter() - wall, time.process_time() - cpu
     assert outcome.status == "completed", outcome.message
-    return wall, cpu
+    return wall, cpu, clock.cpu
 
 
 def share(sc: dict, repeats: int) -> None:
@@ -75,11 +134,12 @@ def share(sc: dict, repeats: int) -> None:
             memory.append(in_memory(sc))
             folder.append(to_folder(sc, Path(tmp) / f"run{k}"))
     mw, mc = (statistics.median(v) for v in zip(*memory, strict=True))
-    fw, fc = (statistics.median(v) for v in zip(*folder, strict=True))
+    fw, fc, writer = (statistics.median(v) for v in zip(*folder, strict=True))
     nodes = sc["cable"]["nodes"]
     print(
         f"{nodes:>6} | {mw:8.3f} {mc:8.3f} | {fw:8.3f} {fc:8.3f} | "
-        f"{fw - mw:7.3f} {fc - mc:7.3f} | {100 * (fw - mw) / fw:6.1f} {100 * (fc - mc) / fc:6.1f}",
+        f"{fw - mw:7.3f} {fc - mc:7.3f} {100 * (fc - mc) / fc:6.1f} | "
+        f"{writer:7.4f} {100 * writer / fc:6.2f} {100 * writer / mc:6.2f}",
         flush=True,
     )
 
@@ -180,7 +240,7 @@ def main() -> None:
         else:
             if nodes == args.nodes[0]:
                 print(" nodes | memory wall  CPU s | folder wall  CPU s |"
-                      " writer wall CPU s | share wall CPU %")  # fmt: skip
+                      " difference wall CPU s, CPU % | writer CPU s, % of folder, % of memory")  # fmt: skip
             share(sc, args.repeats)
     print(f"load {os.getloadavg()[0]:.1f}")
 

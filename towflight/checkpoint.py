@@ -1,8 +1,9 @@
 """Checkpoints: what a run needs to continue, written with every flush of its results.
 
 A results folder's ``checkpoint/`` holds ``tow_forces.f64`` (the force on the tow point at
-every step, three float64 each, appended) and ``state.npz`` (replaced atomically after the
-flush it belongs to): the loop's state (``simulation.LoopState``: unknowns, the predictor's
+every step, three float64 each, appended) and ``state.bin`` (replaced atomically after the
+flush it belongs to; one line of JSON, then the arrays' bytes: ``write_state``): the loop's
+state (``simulation.LoopState``: unknowns, the predictor's
 history, the mesh, the solver's scales, the statistics), the solver's kept LU and staleness
 (``QuasiNewtonSolver.save_state``), the cable's and body's history (strain and carried rates),
 the winch's state (``Winch.save_state``: drum speed, reference, integrals; JSON, whose floats
@@ -15,7 +16,6 @@ A completed run removes its checkpoint.
 
 from __future__ import annotations
 
-import io
 import json
 import os
 import shutil
@@ -31,8 +31,37 @@ from towflight.results.writer import append_bytes, atomic_write_bytes
 from towflight.simulation import FallbackCounts, LoopState
 
 FORCES = "tow_forces.f64"
-STATE = "state.npz"
-FORMAT = 3  # 3: the winch's state
+STATE = "state.bin"
+#: the state file of formats 1-3 (an .npz: 2 ms of zip members at every flush)
+OLD_STATE = "state.npz"
+FORMAT = 4  # 3: the winch's state; 4: state.bin
+
+
+def write_state(path: Path, arrays: dict[str, np.ndarray], header: dict[str, Any]) -> None:
+    """``header`` and where each array lies as one line of JSON, then the arrays' bytes (C
+    order, little-endian), written atomically. A tenth of an .npz's cost for ~20 small
+    arrays: no zip member and no .npy header for each."""
+    index, pieces, offset = {}, [], 0
+    for name, value in arrays.items():
+        value = np.asarray(value, dtype=value.dtype.newbyteorder("<"), order="C")
+        index[name] = [value.dtype.str, list(value.shape), offset]
+        pieces.append(value.tobytes())
+        offset += value.nbytes
+    line = json.dumps({**header, "arrays": index}).encode() + b"\n"
+    atomic_write_bytes(path, line + b"".join(pieces))
+
+
+def read_state(path: Path) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
+    """The arrays and the header of a ``write_state`` file."""
+    data = path.read_bytes()
+    end = data.index(b"\n") + 1
+    header = json.loads(data[:end])
+    arrays = {}
+    for name, (dtype, shape, offset) in header.pop("arrays").items():
+        count = int(np.prod(shape, dtype=np.int64))
+        values = np.frombuffer(data, dtype=dtype, count=count, offset=end + offset)
+        arrays[name] = values.reshape(shape).astype(np.dtype(dtype).newbyteorder("="))
+    return arrays, header
 
 
 class Checkpointer:
@@ -74,13 +103,10 @@ class Checkpointer:
             "numbers": np.array(
                 [state.tension_scale, state.speed, state.solver_dt], dtype=float
             ),  # exact: float64 round trip
-            "fallbacks": np.array(json.dumps(vars(state.fallbacks))),
-            "winch": np.array(json.dumps(state.winch)),
             "counts": np.array(
                 [state.step, state.iterations_sum, state.iterations_max, state.jacobians],
                 dtype=np.int64,
             ),
-            "meta": np.array(json.dumps({"format": FORMAT, **files})),
         }
         if state.x_previous is not None:
             arrays["x_previous"] = state.x_previous
@@ -94,10 +120,14 @@ class Checkpointer:
             }
         if state.body_rates is not None:
             arrays["body_rates"] = state.body_rates
-        arrays |= {f"solver_{k}": v for k, v in solver_state.items()}
-        buffer = io.BytesIO()
-        np.savez(buffer, **arrays)
-        atomic_write_bytes(self.folder / STATE, buffer.getvalue())
+        arrays |= {f"solver_{k}": np.asarray(v) for k, v in solver_state.items()}
+        header = {
+            "format": FORMAT,
+            "files": files,
+            "fallbacks": vars(state.fallbacks),
+            "winch": state.winch,  # JSON: its floats round-trip exactly
+        }
+        write_state(self.folder / STATE, arrays, header)
 
     def remove(self) -> None:
         shutil.rmtree(self.folder, ignore_errors=True)
@@ -110,19 +140,23 @@ def load(out: Path) -> tuple[LoopState, np.ndarray, dict[str, np.ndarray], dict[
     """
     folder = Path(out) / CHECKPOINT_DIR
     path = folder / STATE
+    if not path.is_file() and (folder / OLD_STATE).is_file():
+        raise TowflightError(
+            f"{folder / OLD_STATE}: a checkpoint of an earlier towflight (format 1-3); run "
+            "again without --resume"
+        )
     if not path.is_file():
         raise TowflightError(
             f"{out}: no checkpoint to resume from (the run completed, or stopped before its "
             "first flush); run it again without --resume"
         )
     try:
-        with np.load(path, allow_pickle=False) as saved:
-            arrays = {name: saved[name] for name in saved.files}
-        files = json.loads(str(arrays.pop("meta")))
-    except (OSError, ValueError, KeyError) as exc:
+        arrays, header = read_state(path)
+        files = header["files"]
+    except (OSError, ValueError, KeyError, TypeError) as exc:
         raise TowflightError(f"{path}: unreadable checkpoint ({exc})") from None
-    if files.get("format") != FORMAT:
-        raise TowflightError(f"{path}: a checkpoint of another format ({files.get('format')})")
+    if header.get("format") != FORMAT:
+        raise TowflightError(f"{path}: a checkpoint of another format ({header.get('format')})")
     step, iterations_sum, iterations_max, jacobians = (int(v) for v in arrays["counts"])
     tension_scale, speed, solver_dt = (float(v) for v in arrays["numbers"])
     history = None
@@ -146,8 +180,8 @@ def load(out: Path) -> tuple[LoopState, np.ndarray, dict[str, np.ndarray], dict[
         iterations_sum=iterations_sum,
         iterations_max=iterations_max,
         jacobians=jacobians,
-        fallbacks=FallbackCounts(**json.loads(str(arrays["fallbacks"]))),
-        winch=json.loads(str(arrays["winch"])),
+        fallbacks=FallbackCounts(**header["fallbacks"]),
+        winch=header["winch"],
     )
     solver_state = {k[len("solver_") :]: v for k, v in arrays.items() if k.startswith("solver_")}
     raw = np.fromfile(folder / FORCES, dtype="<f8") if (folder / FORCES).is_file() else []

@@ -68,7 +68,7 @@ def _interrupt_and_resume(sc: dict, tmp_path: Path, level: int, flush_seconds: f
         assemble.simulation(sc), sc, resumed, [stop_at(level)], flush_seconds=flush_seconds
     )
     assert first.status == "failed" and "interrupted by SIGTERM at t = " in first.message
-    assert (resumed / "checkpoint" / "state.npz").is_file()
+    assert (resumed / "checkpoint" / "state.bin").is_file()
     outcome = run_scenario(assemble.simulation(sc), sc, resumed, resume=True)
     assert outcome.status == "completed", outcome.message
     assert folder_files(resumed) == folder_files(reference)
