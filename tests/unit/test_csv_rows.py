@@ -102,3 +102,25 @@ def test_special_values_are_spelled_as_repr_spells_them():
     assert format_rows(records, EXTRA) == expected
     assert b"null" not in format_rows(records, EXTRA)
     assert format_rows([], EXTRA) == b""
+
+
+def test_an_orjson_spelling_nan_otherwise_falls_back_to_repr(monkeypatch):
+    """Should an orjson write NaN otherwise than ``null``, the rows are made by repr (the
+    same bytes, slower), not spliced wrongly."""
+    import orjson
+
+    from towflight.results import csv_rows
+
+    class OtherNull:
+        @staticmethod
+        def dumps(value):
+            return orjson.dumps(value).replace(b"null", b"NaN")
+
+    values = np.array([math.nan, 1e-7, 2.5, 1e300] * 5)
+    rolled = [np.roll(values, k) for k in range(4)]
+    for row in rolled:
+        row[18] = 3.0  # the iterations
+    records = [record_from(row, ({}, {}, {})) for row in rolled]
+    expected = "".join(repr_row(r, EXTRA) for r in records).encode()
+    monkeypatch.setattr(csv_rows, "orjson", OtherNull)
+    assert format_rows(records, EXTRA) == expected

@@ -63,16 +63,20 @@ def format_rows(
     scalars = np.array(
         [(r.cable_length, r.payout_speed, r.iterations) for r in records], dtype=float
     )
-    optional = np.array(
-        [
+    optional = np.empty((len(records), 0))
+    if extra:
+        optional = np.array(
             [
-                r.body_outputs.get(key, r.aircraft_outputs.get(key, r.air_outputs.get(key, nan)))
-                for key in extra
-            ]
-            for r in records
-        ],
-        dtype=float,
-    ).reshape(len(records), len(extra))
+                [
+                    r.body_outputs.get(
+                        key, r.aircraft_outputs.get(key, r.air_outputs.get(key, nan))
+                    )
+                    for key in extra
+                ]
+                for r in records
+            ],
+            dtype=float,
+        ).reshape(len(records), len(extra))
     floats = np.concatenate(
         (
             ends,
@@ -98,7 +102,19 @@ def format_rows(
     if not spelled:
         return text
     pieces = text.split(b"null")
-    assert len(pieces) == len(spelled) + 1, "a null orjson was not asked for"
+    if len(pieces) != len(spelled) + 1:  # an orjson that spells otherwise: repr, slowly
+        return _repr_lines(floats, columns[4], columns[18])
     joined: list[bytes] = [b""] * (2 * len(pieces) - 1)
     joined[0::2], joined[1::2] = pieces, spelled
     return b"".join(joined)
+
+
+def _repr_lines(floats: np.ndarray, counts: list[int], iterations: list[int]) -> bytes:
+    """The same lines, each value by ``repr`` (ints by ``str``): the reference spelling."""
+    lines = []
+    for values, count, iteration in zip(floats.tolist(), counts, iterations, strict=True):
+        cells = list(map(repr, values))
+        cells.insert(4, str(count))  # after cable_length_m
+        cells.insert(18, str(iteration))  # after payout_speed_m_s
+        lines.append(",".join(cells) + "\n")
+    return "".join(lines).encode()
