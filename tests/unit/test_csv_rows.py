@@ -119,7 +119,7 @@ def test_an_orjson_spelling_nan_otherwise_falls_back_to_repr(monkeypatch):
     values = np.array([math.nan, 1e-7, 2.5, 1e300] * 5)
     rolled = [np.roll(values, k) for k in range(4)]
     for row in rolled:
-        row[18] = 3.0  # the iterations
+        row[17] = 3.0  # the iterations
     records = [record_from(row, ({}, {}, {})) for row in rolled]
     expected = "".join(repr_row(r, EXTRA) for r in records).encode()
     monkeypatch.setattr(csv_rows, "orjson", OtherNull)
