@@ -43,8 +43,10 @@ from towflight.simulation import Run
 CASE = Path(__file__).resolve().parent / "vs_moordyn.toml"
 
 
-def load(nodes: int, duration: float | None) -> dict:
+def load(nodes: int, duration: float | None, ratio_map: bool = False) -> dict:
     overrides = [f"cable.nodes={nodes}"]
+    if ratio_map:  # the paper's mesh map at any node count (benchmarks/vs_moordyn.py's)
+        overrides.append(f"cable.grading_ratio={1.15 ** (30.0 / (nodes - 1))!r}")
     if duration is not None:
         overrides.append(f"duration_s={duration!r}")
     return scenario.load(CASE, overrides)
@@ -226,13 +228,19 @@ def main() -> None:
     parser.add_argument("--nodes", type=int, nargs="+", default=[31])
     parser.add_argument("--repeats", type=int, default=3)
     parser.add_argument("--duration", type=float, default=None, help="s (default: the case's)")
+    parser.add_argument(
+        "--ratio-map",
+        action="store_true",
+        help="grading ratio 1.15^(30/(n-1)), the paper's mesh at any node count (needed past "
+        "165 nodes); default: the case's 1.15",
+    )
     parser.add_argument("--profile", action="store_true")
     parser.add_argument("--replay", action="store_true")
     parser.add_argument("--flushes", type=int, nargs="+", default=[3, 10, 44])
     args = parser.parse_args()
     print(f"{platform.processor() or platform.machine()}, load {os.getloadavg()[0]:.1f}")
     for nodes in args.nodes:
-        sc = load(nodes, args.duration)
+        sc = load(nodes, args.duration, args.ratio_map)
         if args.profile:
             profile(sc)
         elif args.replay:

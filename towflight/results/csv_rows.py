@@ -16,6 +16,7 @@ doubles).
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
+from operator import attrgetter
 
 import numpy as np
 import orjson
@@ -23,6 +24,8 @@ import orjson
 from towflight.results.layout import CONTRACT_COLUMNS
 from towflight.results.records import StepRecord
 
+#: the scalars of a level read from its record (map and attrgetter: the per-level work in C)
+_SCALARS = attrgetter("cable_length", "payout_speed", "iterations")
 #: the columns before the optional ones: the contract's, six velocities, payout, iterations
 FIXED_COLUMNS = len(CONTRACT_COLUMNS) + 8
 
@@ -60,9 +63,7 @@ def format_rows(
         aircraft_end = tension[np.arange(len(records)), counts - 1]
         ends = np.column_stack((stacked["time_s"], aircraft_end, tension[:, 0]))
         body_velocity = stacked["velocity_m_s"][:, 0]
-    scalars = np.array(
-        [(r.cable_length, r.payout_speed, r.iterations) for r in records], dtype=float
-    )
+    scalars = np.array(list(map(_SCALARS, records)), dtype=float)
     optional = np.empty((len(records), 0))
     if extra:
         optional = np.array(
@@ -81,9 +82,9 @@ def format_rows(
         (
             ends,
             scalars[:, :1],
-            np.array([r.aircraft_position for r in records], dtype=float),
-            np.array([r.body_position for r in records], dtype=float),
-            np.array([r.aircraft_velocity for r in records], dtype=float),
+            np.array(list(map(attrgetter("aircraft_position"), records)), dtype=float),
+            np.array(list(map(attrgetter("body_position"), records)), dtype=float),
+            np.array(list(map(attrgetter("aircraft_velocity"), records)), dtype=float),
             body_velocity,
             scalars[:, 1:2],
             optional,
