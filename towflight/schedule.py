@@ -74,6 +74,8 @@ class Schedule:
 
     def integral(self, t0: float, t1: float) -> float:
         """Exact integral of the schedule from t0 to t1."""
+        if t0 == 0.0:  # the antiderivative is exactly 0 there: the same float, one call
+            return self.antiderivative(t1)
         return self.antiderivative(t1) - self.antiderivative(t0)
 
     def antiderivative(self, t: float) -> float:

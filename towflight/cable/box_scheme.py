@@ -16,7 +16,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from towflight.cable import kernels, shape_kernels
+from towflight.cable import kernels, shape_kernels, step_kernels
 from towflight.cable.damping import strain_coefficients
 from towflight.cable.equations import kernel_params
 from towflight.cable.history import CableHistory
@@ -62,37 +62,72 @@ def prepare_cells(
     ``cell_wind`` (N-1, 3) likewise the wind at each cell (a wind field); None: the
     environment's uniform wind.
     """
-    levels = TimeLevels.centred() if levels is None else levels
+    levels = _CENTRED if levels is None else levels
     if history is None:
         history = CableHistory.steady(y_old, cable)
-    ds_new = ds_old if ds_new is None else ds_new
-    ds_a = np.ascontiguousarray(levels.value(ds_new, ds_old), dtype=float)
+    ds_old = np.ascontiguousarray(ds_old, dtype=float)
+    if ds_new is None or ds_new is ds_old:
+        ds_a = ds_old  # = levels.value(ds_old, ds_old) exactly
+    else:
+        ds_a = np.ascontiguousarray(levels.value(ds_new, ds_old), dtype=float)
     ratio = levels.alpha_m / levels.gamma if levels.uses_rates else 1.0
     strain_slope, strain_intercept = strain_coefficients(
         cable, levels, dt, y_old[0], history.strain, history.strain_rate
     )
-    if cable.axial_damping > 0.0:
-        strain_old = np.array([history.strain, history.strain_rate])
-    else:  # strain eT at both levels, so the history's strain is the old tension's
-        strain_old = cable.compliance * np.array([y_old[0], history.node_rates[0]])
-    cells_count = y_old.shape[1] - 1
-    density = np.full(cells_count, env.air_density) if cell_density is None else cell_density
-    if cell_wind is None:
-        cell_wind = np.broadcast_to(np.asarray(env.wind, dtype=float), (cells_count, 3))
+    nodes = y_old.shape[1]
+    # the old states and rates node-major (2, N, 6), the old strain and its rate (2, N):
+    # without damping, eT at both levels, so the history's strain is the old tension's
+    old, strain_old = np.empty((2, nodes, 6)), np.empty((2, nodes))
+    step_kernels.old_level(
+        y_old,
+        history.node_rates,
+        history.strain,
+        history.strain_rate,
+        cable.compliance,
+        cable.axial_damping > 0.0,
+        old,
+        strain_old,
+    )
+    params, uniform_density, uniform_wind = _cell_constants(cable, env, nodes - 1)
+    density = uniform_density if cell_density is None else cell_density
+    cell_wind = uniform_wind if cell_wind is None else cell_wind
     return CellEquations(
-        old=np.ascontiguousarray(np.array([y_old.T, history.node_rates.T])),
+        old=old,
         levels=np.array(
             [levels.alpha_f, ratio, 1.0 / dt, strain_slope, 0.5 * end_speed / ds_a[-1]]
         ),
-        strain_old=np.ascontiguousarray(strain_old, dtype=float),
-        strain_intercept=np.ascontiguousarray(
-            np.broadcast_to(strain_intercept, y_old.shape[1]), dtype=float
-        ),
+        strain_old=strain_old,
+        strain_intercept=np.ascontiguousarray(strain_intercept, dtype=float),
         ds=ds_a,
         density=np.ascontiguousarray(density, dtype=float),
         wind=np.ascontiguousarray(cell_wind, dtype=float),
-        params=kernel_params(cable, env),
+        params=params,
     )
+
+
+_CENTRED = TimeLevels.centred()
+
+#: the constants of the last few (cable, air, cell count): ``_cell_constants``
+_CONSTANTS: list[tuple[CableProperties, Environment, int, tuple]] = []
+
+
+def _cell_constants(
+    cable: CableProperties, env: Environment, cells: int
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(kernel params, the uniform density and the uniform wind at every cell) of a cable in
+    the air, built once per (cable, air, cell count) rather than every step: the same values
+    each step, and shared by the steps' ``CellEquations``, which only read them. Kept for the
+    last few combinations (a paying-out cable changes its cell count; the objects are held
+    here, so identity is a safe key: frozen dataclasses, never modified)."""
+    for held_cable, held_env, held_cells, constants in _CONSTANTS:
+        if held_cable is cable and held_env is env and held_cells == cells:
+            return constants
+    wind = np.empty((cells, 3))
+    wind[:] = np.asarray(env.wind, dtype=float)
+    constants = (kernel_params(cable, env), np.full(cells, env.air_density), wind)
+    _CONSTANTS.insert(0, (cable, env, cells, constants))
+    del _CONSTANTS[8:]
+    return constants
 
 
 @dataclass(frozen=True)
@@ -162,13 +197,27 @@ def node_positions(
     Integrated from the aircraft end with the trapezoidal rule (second order, like the
     scheme).
     """
-    strain = compliance * y[0] if strain is None else strain
+    y = np.asarray(y, dtype=float)
+    strain = compliance * y[0] if strain is None else np.ascontiguousarray(strain, dtype=float)
+    if strain.shape != y.shape[1:]:  # one strain for every node
+        strain = np.full(y.shape[1:], strain)
     return shape_kernels.node_positions(
+        y, np.asarray(ds, dtype=float), strain, np.asarray(aircraft_position, dtype=float)
+    )
+
+
+def node_positions_and_velocities(
+    y: np.ndarray, ds: np.ndarray, strain: np.ndarray, aircraft_position: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """``node_positions`` and ``node_velocities`` of one level from one evaluation of each
+    node's triad (what a record needs); ``strain`` at every node."""
+    both = shape_kernels.positions_and_velocities(
         np.asarray(y, dtype=float),
         np.asarray(ds, dtype=float),
-        np.ascontiguousarray(np.broadcast_to(np.asarray(strain, dtype=float), y.shape[1:])),
+        np.ascontiguousarray(strain, dtype=float),
         np.asarray(aircraft_position, dtype=float),
     )
+    return both[0], both[1]
 
 
 def node_velocities(y: np.ndarray) -> np.ndarray:

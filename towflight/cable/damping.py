@@ -47,7 +47,7 @@ def strain_coefficients(
     """
     e, c = cable.compliance, cable.axial_damping
     if c == 0.0:
-        return e, np.zeros_like(np.asarray(tension_old, dtype=float))
+        return e, np.zeros(np.shape(tension_old))
     af = levels.alpha_f
     ratio = levels.alpha_m / levels.gamma
     k = c * ratio / dt  # d(c v_m) / d(strain_new)

@@ -5,7 +5,8 @@ bitwise those of before): the triad of cable/equations.py, t = (-cos th cos ph, 
 sin ph), n = (cos th sin ph, sin th sin ph, cos ph), b = (-sin th, cos th, 0); positions by
 dR/ds = -(1 + strain) t integrated from the aircraft end with the trapezoidal rule; velocities
 V = u_t t + u_n n + u_b b. One call per record instead of some twenty numpy calls on arrays of
-a few tens of nodes.
+a few tens of nodes; ``positions_and_velocities`` gives both from one evaluation of each
+node's triad (a record needs both).
 """
 
 from __future__ import annotations
@@ -17,18 +18,25 @@ from numba import njit
 
 
 @njit(cache=True)
-def node_positions(y, ds, strain, aircraft_position):  # noqa: ANN001, ANN201
-    """Node positions (N, 3): R(L) = aircraft_position, R_j = R_{j+1} + ds_j <(1 + e) t>_j."""
-    nodes = y.shape[1]
-    stretched = np.empty((3, nodes))
-    for j in range(nodes):
-        ct, st = math.cos(y[1, j]), math.sin(y[1, j])
-        cp, sp = math.cos(y[2, j]), math.sin(y[2, j])
-        stretch = 1.0 + strain[j]
-        stretched[0, j] = stretch * (-ct * cp)
-        stretched[1, j] = stretch * (-st * cp)
-        stretched[2, j] = stretch * sp
-    positions = np.empty((nodes, 3))
+def _stretched_tangent(stretch, ct, st, cp, sp, stretched, j):  # noqa: ANN001, ANN202, PLR0913
+    """Column j of (1 + strain) t, the shape's dR/ds up to sign."""
+    stretched[0, j] = stretch * (-ct * cp)
+    stretched[1, j] = stretch * (-st * cp)
+    stretched[2, j] = stretch * sp
+
+
+@njit(cache=True)
+def _velocity(ut, un, ub, ct, st, cp, sp, velocities, j):  # noqa: ANN001, ANN202, PLR0913
+    """Row j of the velocities: u_t t + u_n n + u_b b."""
+    velocities[j, 0] = ut * (-ct * cp) + un * (ct * sp) + ub * (-st)
+    velocities[j, 1] = ut * (-st * cp) + un * (st * sp) + ub * ct
+    velocities[j, 2] = ut * sp + un * cp + ub * 0.0
+
+
+@njit(cache=True)
+def _integrated(stretched, ds, aircraft_position, positions):  # noqa: ANN001, ANN202
+    """R(L) = aircraft_position, R_j = R_{j+1} + ds_j <(1 + e) t>_j, into ``positions``."""
+    nodes = stretched.shape[1]
     for k in range(3):
         positions[nodes - 1, k] = aircraft_position[k]
         offset = 0.0
@@ -37,6 +45,19 @@ def node_positions(y, ds, strain, aircraft_position):  # noqa: ANN001, ANN201
             # the first term as it is (0.0 + -0.0 would be +0.0): a running sum from the end
             offset = increment if j == nodes - 2 else offset + increment
             positions[j, k] = aircraft_position[k] + offset
+
+
+@njit(cache=True)
+def node_positions(y, ds, strain, aircraft_position):  # noqa: ANN001, ANN201
+    """Node positions (N, 3): R(L) = aircraft_position, R_j = R_{j+1} + ds_j <(1 + e) t>_j."""
+    nodes = y.shape[1]
+    stretched = np.empty((3, nodes))
+    for j in range(nodes):
+        ct, st = math.cos(y[1, j]), math.sin(y[1, j])
+        cp, sp = math.cos(y[2, j]), math.sin(y[2, j])
+        _stretched_tangent(1.0 + strain[j], ct, st, cp, sp, stretched, j)
+    positions = np.empty((nodes, 3))
+    _integrated(stretched, ds, aircraft_position, positions)
     return positions
 
 
@@ -48,8 +69,20 @@ def node_velocities(y):  # noqa: ANN001, ANN201
     for j in range(nodes):
         ct, st = math.cos(y[1, j]), math.sin(y[1, j])
         cp, sp = math.cos(y[2, j]), math.sin(y[2, j])
-        ut, un, ub = y[3, j], y[4, j], y[5, j]
-        velocities[j, 0] = ut * (-ct * cp) + un * (ct * sp) + ub * (-st)
-        velocities[j, 1] = ut * (-st * cp) + un * (st * sp) + ub * ct
-        velocities[j, 2] = ut * sp + un * cp + ub * 0.0
+        _velocity(y[3, j], y[4, j], y[5, j], ct, st, cp, sp, velocities, j)
     return velocities
+
+
+@njit(cache=True)
+def positions_and_velocities(y, ds, strain, aircraft_position):  # noqa: ANN001, ANN201
+    """``node_positions`` and ``node_velocities`` at once, as one (2, N, 3) array."""
+    nodes = y.shape[1]
+    stretched = np.empty((3, nodes))
+    both = np.empty((2, nodes, 3))
+    for j in range(nodes):
+        ct, st = math.cos(y[1, j]), math.sin(y[1, j])
+        cp, sp = math.cos(y[2, j]), math.sin(y[2, j])
+        _stretched_tangent(1.0 + strain[j], ct, st, cp, sp, stretched, j)
+        _velocity(y[3, j], y[4, j], y[5, j], ct, st, cp, sp, both[1], j)
+    _integrated(stretched, ds, aircraft_position, both[0])
+    return both

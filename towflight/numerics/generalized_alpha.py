@@ -24,6 +24,7 @@ old rates drop out.
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 
 import numpy as np
@@ -76,5 +77,13 @@ class TimeLevels:
     def new_rate(
         self, new: np.ndarray, old: np.ndarray, rate_old: np.ndarray, dt: float
     ) -> np.ndarray:
-        """v_{n+1}, the rate carried to the next step."""
-        return (new - old) / (self.gamma * dt) - (1.0 - self.gamma) / self.gamma * rate_old
+        """v_{n+1}, the rate carried to the next step (compiled: ``level_kernels.new_rate``)."""
+        return _compiled_new_rate()(new, old, rate_old, self.gamma, dt)
+
+
+@functools.cache
+def _compiled_new_rate():  # noqa: ANN202
+    """``level_kernels.new_rate``, imported at the first step (numba is not needed before)."""
+    from towflight.numerics.level_kernels import new_rate
+
+    return new_rate

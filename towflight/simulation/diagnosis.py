@@ -14,6 +14,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from towflight.cable.step_kernels import SLACK, VERTICAL, domain_violation
 from towflight.errors import CableStateError
 
 #: below this |cos(phi)| the cable counts as vertical: (2), (5), (6) divide by cos(phi)
@@ -102,7 +103,9 @@ def step_failure_message(
 def check_cable_state(y: np.ndarray, arc_length: np.ndarray, time: float) -> None:
     """Raise CableStateError if the cable is slack or vertical anywhere."""
     tension, depression = y[0], y[2]
-    if np.min(tension) <= 0.0:
+    # one compiled pass over the nodes; the messages below only on a violation
+    violation = domain_violation(tension, depression, VERTICAL_COS_LIMIT)
+    if violation == SLACK:
         j = int(np.argmin(tension))
         raise CableStateError(
             f"the cable went slack at t = {time:.3f} s, node {j} (s = {arc_length[j]:.1f} m, "
@@ -110,9 +113,8 @@ def check_cable_state(y: np.ndarray, arc_length: np.ndarray, time: float) -> Non
             "is outside the model; a gentler manoeuvre, a slower retrieval or a draggier body "
             "keeps it taut"
         )
-    cos_phi = np.abs(np.cos(depression))
-    if np.min(cos_phi) < VERTICAL_COS_LIMIT:
-        j = int(np.argmin(cos_phi))
+    if violation == VERTICAL:
+        j = int(np.argmin(np.abs(np.cos(depression))))
         raise CableStateError(
             f"the cable became vertical at t = {time:.3f} s, node {j} (s = {arc_length[j]:.1f} m, "
             f"phi = {np.degrees(depression[j]):.2f} deg): equations (2), (5), (6) divide by "

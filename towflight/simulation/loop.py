@@ -20,6 +20,7 @@ writer streams the output levels to disk. At each output level the loop offers i
 
 from __future__ import annotations
 
+import math
 import time as wallclock
 import traceback
 from collections.abc import Callable, Sequence
@@ -28,7 +29,6 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from towflight.body.base import TowedBody
-from towflight.cable.box_scheme import node_velocities
 from towflight.cable.history import CableHistory
 from towflight.cable.mesh import GradedMesh
 from towflight.cable.properties import CableProperties
@@ -228,7 +228,7 @@ class Run(StepLadder):
     ) -> StepRecord:
         system = self.system
         body_state, y = system.split(x)
-        positions = system.node_positions(x, tow.position)
+        positions, velocities = system.node_positions_and_velocities(x, tow.position)
         body_position = np.asarray(system.body.position(body_state, positions[0]), float)
         field = system.env.wind_field
         air = {} if field is None else wind_outputs(field, tow.position, body_position, tow.time)
@@ -240,7 +240,7 @@ class Run(StepLadder):
             azimuth=y[1].copy(),
             depression=y[2].copy(),
             velocity_tnb=y[3:6].T.copy(),
-            velocity=node_velocities(y),
+            velocity=velocities,
             cable_length=float(system.arc_length[-1]),
             body_position=body_position,
             aircraft_position=np.asarray(tow.position, float),
@@ -297,7 +297,8 @@ class Run(StepLadder):
         self.tow_forces.append(force)  # a resumed run re-flies the tow point with these
         tow_new = sim.tow_point.advance(t_new, force)
         winch_old = self.winch
-        self.winch = sim.winch.advance(t_new, float(np.linalg.norm(force)), sim.dt)
+        # |force| as np.linalg.norm takes it (sqrt of the dot product), on floats
+        self.winch = sim.winch.advance(t_new, math.sqrt(force.dot(force)), sim.dt)
         history = None if self.x_previous is None else (self.x_previous, sim.dt)
         system_before = self.system
         x_new, iterations, fell_back = self._ladder_step(

@@ -30,7 +30,11 @@ import numpy as np
 
 from towflight.body.base import TowedBody
 from towflight.cable import kernels
-from towflight.cable.box_scheme import node_positions, prepare_cells
+from towflight.cable.box_scheme import (
+    node_positions,
+    node_positions_and_velocities,
+    prepare_cells,
+)
 from towflight.cable.damping import strain_update
 from towflight.cable.history import CableHistory
 from towflight.cable.properties import CableProperties
@@ -296,14 +300,25 @@ class StepSystem:
 
     def strain(self, x: np.ndarray) -> np.ndarray:
         """The material strain at the nodes of the current level."""
+        return self._strain(self.split(x)[1])
+
+    def _strain(self, y: np.ndarray) -> np.ndarray:
         if self.history is not None and self.cable.axial_damping > 0.0:
             return self.history.strain
-        return self.cable.compliance * self.split(x)[1][0]
+        return self.cable.compliance * y[0]
 
     def node_positions(self, x: np.ndarray, aircraft_position: np.ndarray) -> np.ndarray:
         """Node positions (N, 3) of the current level from its shape and strain."""
         _, y = self.split(x)
-        return node_positions(y, self.ds, self.cable.compliance, aircraft_position, self.strain(x))
+        strain = self._strain(y)
+        return node_positions(y, self.ds, self.cable.compliance, aircraft_position, strain)
+
+    def node_positions_and_velocities(
+        self, x: np.ndarray, aircraft_position: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """Node positions and velocities (N, 3) of the current level (a record's two)."""
+        _, y = self.split(x)
+        return node_positions_and_velocities(y, self.ds, self._strain(y), aircraft_position)
 
     def body_in_air(self) -> TowedBody:
         """The body at the air density of the cable's end node and in the wind at its own
@@ -318,6 +333,8 @@ class StepSystem:
 
     def set_length(self, length: float) -> None:
         """Move the aircraft-end node to the unstretched length ``length``."""
+        if length == self.arc_length[-1]:
+            return  # a winch holding the cable: every step, nothing to move
         self.arc_length = self.arc_length.copy()
         self.arc_length[-1] = length
         self.ds = np.diff(self.arc_length)

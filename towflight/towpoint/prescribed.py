@@ -7,12 +7,25 @@ sqrt(V^2 - c^2), and the velocity in the fixed frame (z down)
     (U, V, W) = (sqrt(V^2 - c^2) cos psi, sqrt(V^2 - c^2) sin psi, -c).
 
 Positive turn rate turns right (towards +y), positive climb rate climbs. The position is the
-integral of the velocity, by 5-point Gauss-Legendre on each smooth piece of every step
-(error far below the cable's, ~(Omega dt)^10).
+integral of the velocity over each smooth piece of every step. Where speed, climb rate and
+turn rate are all constant (straight and level, a steady turn, a steady climb: most steps of
+most runs) it is exact in closed form: with h = sqrt(V^2 - c^2), psi_a the heading at the
+piece's start a and Delta = Omega (b - a) the heading turned by its end b,
+
+    int_a^b cos psi dt = (sin(psi_a + Delta) - sin psi_a) / Omega
+                       = (b - a) cos(psi_a + Delta/2) sinc(Delta/2),
+    int_a^b sin psi dt = (b - a) sin(psi_a + Delta/2) sinc(Delta/2),     sinc u = sin(u) / u,
+
+the product form (no cancellation as Omega -> 0; sinc 0 = 1 is the straight line;
+tests/unit/test_prescribed_closed_form.py checks it with sympy). Elsewhere, where a schedule
+is blended (linear or half-cosine), cos psi(t) has no elementary integral (psi is then
+quadratic in t, or t minus a sine), and a 5-point Gauss-Legendre rule is used (error far
+below the cable's, ~(Omega dt)^10).
 """
 
 from __future__ import annotations
 
+import bisect
 import math
 
 import numpy as np
@@ -70,10 +83,17 @@ class PrescribedPath:
         self._breaks = sorted(
             set(speed.breakpoints + turn_rate.breakpoints + climb_rate.breakpoints)
         )
+        #: per interval between breakpoints (before the first, between, after the last):
+        #: whether all three schedules are constant there (the closed form applies)
+        self._steady = tuple(
+            all(_constant_between(s, a, b) for s in (speed, turn_rate, climb_rate))
+            for a, b in zip([-math.inf, *self._breaks], [*self._breaks, math.inf], strict=True)
+        )
         self._time = 0.0
         self._position = (
             np.zeros(3) if start_position is None else np.asarray(start_position, float)
         )
+        self._velocity_now = self._velocity(self._time)  # at self._time, for state()
         # the start of the last step, for state_at (the loop's substeps)
         self._step_start = (self._time, self._position.copy())
 
@@ -107,9 +127,17 @@ class PrescribedPath:
         return horizontal * math.cos(psi), horizontal * math.sin(psi), 0.0 - climb
 
     def _displacement(self, t0: float, t1: float) -> np.ndarray:
-        edges = [t0, *[b for b in self._breaks if t0 < b < t1], t1]
+        breaks = self._breaks
+        first, last = bisect.bisect_right(breaks, t0), bisect.bisect_left(breaks, t1)
+        if first == last and self._steady[first]:  # most steps: one steady piece
+            return np.array(self._steady_displacement(t0, t1))
+        edges = [t0, *breaks[first:last], t1]  # the breakpoints strictly inside the step
         x = y = z = 0.0
-        for a, b in zip(edges, edges[1:], strict=False):
+        for k, (a, b) in enumerate(zip(edges, edges[1:], strict=False)):
+            if self._steady[first + k]:
+                u, v, w = self._steady_displacement(a, b)
+                x, y, z = x + u, y + v, z + w
+                continue
             half = 0.5 * (b - a)
             for node, weight in _GAUSS_RULE:
                 u, v, w = self._velocity(a + half * (node + 1.0))
@@ -117,8 +145,25 @@ class PrescribedPath:
                 x, y, z = x + factor * u, y + factor * v, z + factor * w
         return np.array([x, y, z])
 
+    def _steady_displacement(self, a: float, b: float) -> tuple[float, float, float]:
+        """The displacement from a to b where speed, climb and turn rate are constant: the
+        closed form of the module's docstring (their values taken inside the piece, clear of
+        a jump at either end)."""
+        middle = a + 0.5 * (b - a)
+        speed, climb = self.speed(middle), self.climb_rate(middle)
+        self._check_speeds(speed, climb, middle)
+        horizontal = math.sqrt(speed * speed - climb * climb)
+        half_turn = 0.5 * self.turn_rate(middle) * (b - a)
+        psi = self.heading(a) + half_turn  # the heading at the piece's middle
+        along = horizontal * (b - a) * (math.sin(half_turn) / half_turn if half_turn else 1.0)
+        return along * math.cos(psi), along * math.sin(psi), (0.0 - climb) * (b - a)
+
     def state(self) -> TowPointState:
-        return self._state(self._time, self._position.copy())
+        return TowPointState(
+            time=self._time,
+            position=self._position.copy(),
+            velocity=np.array(self._velocity_now),
+        )
 
     def _state(self, time: float, position: np.ndarray) -> TowPointState:
         return TowPointState(
@@ -142,7 +187,18 @@ class PrescribedPath:
         return self.state()
 
     def advance(self, time: float, tow_force: np.ndarray) -> TowPointState:
-        self._step_start = (self._time, self._position.copy())
+        self._step_start = (self._time, self._position)  # replaced below, never modified
         self._position = self._position + self._displacement(self._time, time)
         self._time = time
+        self._velocity_now = self._velocity(time)  # once: the state's and the next step's
         return self.state()
+
+
+def _constant_between(schedule: Schedule, a: float, b: float) -> bool:
+    """Whether ``schedule`` is constant on the open interval (a, b), which holds none of its
+    breakpoints (a, b: consecutive breakpoints of the path, or +-inf)."""
+    times, values = schedule.times, schedule.values
+    if schedule.is_constant or b <= times[0] or a >= times[-1]:
+        return True  # constant before its first breakpoint and after its last
+    k = bisect.bisect_right(times, a) - 1  # the piece (a, b) lies in
+    return values[k] == values[k + 1]  # a blend between equal values is that value

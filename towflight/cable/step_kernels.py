@@ -1,0 +1,62 @@
+"""The cable's per-step bookkeeping outside the equations, compiled: one call each instead of
+several numpy calls on arrays of a few tens of nodes.
+
+``old_level`` packs the old level for the box cells (``box_scheme.prepare_cells``): the node
+states and rates node-major, and the strain at both of their levels. ``domain_violation`` is
+the test of ``simulation.diagnosis.check_cable_state`` on a converged level: equations (1)-(6)
+divide by the tension T and, in (2), (5) and (6), by cos(phi), so a level with T <= 0
+somewhere (slack) or |cos(phi)| below a limit (vertical) is outside the model. Its answer is
+that of ``np.min`` on the nodes: a NaN anywhere makes the minimum NaN, which fails neither
+comparison (the solver itself reports non-finite iterates).
+"""
+
+from __future__ import annotations
+
+import math
+
+from numba import njit
+
+#: ``domain_violation``'s answers
+INSIDE, SLACK, VERTICAL = 0, 1, 2
+
+
+@njit(cache=True)
+def domain_violation(tension, depression, cos_limit):  # noqa: ANN001, ANN201
+    """SLACK if min(T) <= 0, else VERTICAL if min |cos(phi)| < cos_limit, else INSIDE (both
+    minima as ``np.min`` takes them: NaN if any entry is NaN)."""
+    lowest = math.inf
+    for value in tension:
+        if value != value:  # NaN: np.min is NaN, and NaN <= 0 is false
+            lowest = value
+            break
+        lowest = min(lowest, value)
+    if lowest <= 0.0:
+        return SLACK
+    flattest = math.inf
+    for phi in depression:
+        c = abs(math.cos(phi))
+        if c != c:
+            flattest = c
+            break
+        flattest = min(flattest, c)
+    if flattest < cos_limit:
+        return VERTICAL
+    return INSIDE
+
+
+@njit(cache=True)
+def old_level(y_old, node_rates, strain, strain_rate, compliance, damped, old, strain_old):  # noqa: ANN001, ANN201, PLR0913
+    """Fill ``old`` (2, N, 6) with the old node states y_old (6, N) and their rates
+    node_rates (6, N), node-major, and ``strain_old`` (2, N) with the old strain and its rate:
+    the history's ``strain``, ``strain_rate`` with Kelvin-Voigt damping (``damped``), else eT
+    and e T_t (the strain of the paper's cable at both levels)."""
+    for j in range(y_old.shape[1]):
+        for k in range(6):
+            old[0, j, k] = y_old[k, j]
+            old[1, j, k] = node_rates[k, j]
+        if damped:
+            strain_old[0, j] = strain[j]
+            strain_old[1, j] = strain_rate[j]
+        else:
+            strain_old[0, j] = compliance * y_old[0, j]
+            strain_old[1, j] = compliance * node_rates[0, j]
