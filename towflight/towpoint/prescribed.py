@@ -84,11 +84,13 @@ class PrescribedPath:
             set(speed.breakpoints + turn_rate.breakpoints + climb_rate.breakpoints)
         )
         #: per interval between breakpoints (before the first, between, after the last):
-        #: whether all three schedules are constant there (the closed form applies)
+        #: (horizontal speed, turn rate, climb rate) where all three schedules are constant
+        #: there (the closed form applies), else None
         self._steady = tuple(
-            all(_constant_between(s, a, b) for s in (speed, turn_rate, climb_rate))
+            self._steady_flight(a, b)
             for a, b in zip([-math.inf, *self._breaks], [*self._breaks, math.inf], strict=True)
         )
+        self._last_heading = (math.nan, 0.0)  # (t, psi(t)) of the last heading asked for
         self._time = 0.0
         self._position = (
             np.zeros(3) if start_position is None else np.asarray(start_position, float)
@@ -98,7 +100,29 @@ class PrescribedPath:
         self._step_start = (self._time, self._position.copy())
 
     def heading(self, time: float) -> float:
-        return self.turn_rate.integral(0.0, time)
+        cached_time, psi = self._last_heading
+        if time == cached_time:  # a step's start is the last step's end
+            return psi
+        psi = self.turn_rate.integral(0.0, time)
+        self._last_heading = (time, psi)
+        return psi
+
+    def _steady_flight(self, a: float, b: float) -> tuple[float, float, float] | None:
+        """(horizontal speed, turn rate, climb rate) on the interval (a, b) between
+        consecutive breakpoints (or +-inf) if all three schedules are constant there; else
+        None. Their values are taken inside the interval, clear of a jump at either end."""
+        schedules = (self.speed, self.turn_rate, self.climb_rate)
+        if not all(_constant_between(s, a, b) for s in schedules):
+            return None
+        if math.isinf(a) or math.isinf(b):
+            inside = (
+                0.0 if math.isinf(a) and math.isinf(b) else (b - 1.0 if math.isinf(a) else a + 1.0)
+            )
+        else:
+            inside = a + 0.5 * (b - a)
+        speed, climb = self.speed(inside), self.climb_rate(inside)
+        self._check_speeds(speed, climb, inside)
+        return math.sqrt(speed * speed - climb * climb), self.turn_rate(inside), climb
 
     @staticmethod
     def _check_speeds(speed: float, climb: float, time: float) -> None:
@@ -129,13 +153,14 @@ class PrescribedPath:
     def _displacement(self, t0: float, t1: float) -> np.ndarray:
         breaks = self._breaks
         first, last = bisect.bisect_right(breaks, t0), bisect.bisect_left(breaks, t1)
-        if first == last and self._steady[first]:  # most steps: one steady piece
-            return np.array(self._steady_displacement(t0, t1))
+        if first == last and self._steady[first] is not None:  # most steps: one steady piece
+            return np.array(self._steady_displacement(t0, t1, self._steady[first]))
         edges = [t0, *breaks[first:last], t1]  # the breakpoints strictly inside the step
         x = y = z = 0.0
         for k, (a, b) in enumerate(zip(edges, edges[1:], strict=False)):
-            if self._steady[first + k]:
-                u, v, w = self._steady_displacement(a, b)
+            flight = self._steady[first + k]
+            if flight is not None:
+                u, v, w = self._steady_displacement(a, b, flight)
                 x, y, z = x + u, y + v, z + w
                 continue
             half = 0.5 * (b - a)
@@ -145,15 +170,14 @@ class PrescribedPath:
                 x, y, z = x + factor * u, y + factor * v, z + factor * w
         return np.array([x, y, z])
 
-    def _steady_displacement(self, a: float, b: float) -> tuple[float, float, float]:
-        """The displacement from a to b where speed, climb and turn rate are constant: the
-        closed form of the module's docstring (their values taken inside the piece, clear of
-        a jump at either end)."""
-        middle = a + 0.5 * (b - a)
-        speed, climb = self.speed(middle), self.climb_rate(middle)
-        self._check_speeds(speed, climb, middle)
-        horizontal = math.sqrt(speed * speed - climb * climb)
-        half_turn = 0.5 * self.turn_rate(middle) * (b - a)
+    def _steady_displacement(
+        self, a: float, b: float, flight: tuple[float, float, float]
+    ) -> tuple[float, float, float]:
+        """The displacement from a to b where speed, climb and turn rate are constant
+        (``flight`` = horizontal speed, turn rate, climb rate): the closed form of the module's
+        docstring."""
+        horizontal, turn_rate, climb = flight
+        half_turn = 0.5 * turn_rate * (b - a)
         psi = self.heading(a) + half_turn  # the heading at the piece's middle
         along = horizontal * (b - a) * (math.sin(half_turn) / half_turn if half_turn else 1.0)
         return along * math.cos(psi), along * math.sin(psi), (0.0 - climb) * (b - a)

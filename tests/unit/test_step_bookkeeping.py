@@ -1,0 +1,153 @@
+"""The per-step bookkeeping kernels (issue 13's round 4) against the forms they compute.
+
+The old level of the box cells (``step_kernels.old_level`` in ``prepare_cells``), the domain
+check (``step_kernels.domain_violation``), the generalised-alpha rate update
+(``level_kernels.new_rate``) and a record's positions and velocities from one triad
+(``shape_kernels.positions_and_velocities``): each equal, bit for bit, to the numpy or
+separate forms of the same quantities, in the array layouts the loop passes.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from towflight.cable import shape_kernels
+from towflight.cable.box_scheme import _cell_constants, prepare_cells
+from towflight.cable.equations import kernel_params
+from towflight.cable.history import CableHistory
+from towflight.cable.properties import CableProperties
+from towflight.cable.step_kernels import INSIDE, SLACK, VERTICAL, domain_violation
+from towflight.environment import Environment
+from towflight.errors import CableStateError
+from towflight.numerics.generalized_alpha import TimeLevels
+from towflight.simulation.diagnosis import VERTICAL_COS_LIMIT, check_cable_state
+
+NODES = 13
+
+
+def _states(seed: int = 3) -> np.ndarray:
+    """Node states (6, N) as the loop holds them: the transposed view of the unknowns."""
+    rng = np.random.default_rng(seed)
+    x = np.empty(6 * NODES)
+    y = x.reshape(NODES, 6).T
+    y[0] = rng.uniform(200.0, 1500.0, NODES)
+    y[1] = rng.uniform(-0.5, 0.5, NODES)
+    y[2] = rng.uniform(0.1, 1.2, NODES)
+    y[3:] = rng.normal(0.0, 20.0, (3, NODES))
+    return y
+
+
+def _np_min_verdict(tension: np.ndarray, depression: np.ndarray) -> int:
+    if np.min(tension) <= 0.0:
+        return SLACK
+    if np.min(np.abs(np.cos(depression))) < VERTICAL_COS_LIMIT:
+        return VERTICAL
+    return INSIDE
+
+
+@pytest.mark.parametrize("case", ["taut", "slack", "zero", "vertical", "nan", "nan and slack"])
+def test_the_domain_check_answers_as_np_min(case):
+    y = _states()
+    tension, depression = y[0].copy(), y[2].copy()
+    if case == "slack":
+        tension[5] = -3.0
+    elif case == "zero":
+        tension[-1] = 0.0
+    elif case == "vertical":
+        depression[7] = 0.5 * np.pi - 1e-4
+    elif case == "nan":
+        depression[2] = np.nan
+    elif case == "nan and slack":  # np.min is NaN, so neither test fails
+        tension[3], tension[4] = np.nan, -1.0
+    verdict = domain_violation(tension, depression, VERTICAL_COS_LIMIT)
+    assert verdict == _np_min_verdict(tension, depression)
+    assert verdict == {"taut": INSIDE, "slack": SLACK, "zero": SLACK, "vertical": VERTICAL}.get(
+        case, INSIDE
+    )
+
+
+def test_check_cable_state_names_the_node():
+    y = np.array(_states())
+    y[0, 4] = -2.0
+    with pytest.raises(CableStateError, match=r"slack at t = 1\.500 s, node 4 "):
+        check_cable_state(y, np.arange(NODES, dtype=float), 1.5)
+    y = np.array(_states())
+    y[2, 9] = -0.5 * np.pi
+    with pytest.raises(CableStateError, match=r"vertical at t = 2\.000 s, node 9 .*-90\.00 deg"):
+        check_cable_state(y, np.arange(NODES, dtype=float), 2.0)
+    check_cable_state(_states(), np.arange(NODES, dtype=float), 0.0)  # taut: no error
+
+
+@pytest.mark.parametrize("damping", [0.0, 4500.0])
+def test_prepare_cells_packs_the_old_level_as_the_numpy_forms(damping):
+    cable = CableProperties(axial_damping=damping)
+    env = Environment(wind=np.array([2.0, -1.0, 0.5]))
+    levels = TimeLevels.generalized_alpha(0.6)
+    y_old = _states()
+    rng = np.random.default_rng(4)
+    history = CableHistory(
+        strain=cable.compliance * y_old[0] * (1 + 1e-3 * rng.normal(size=NODES)),
+        strain_rate=rng.normal(size=NODES),
+        node_rates=rng.normal(size=(6, NODES)),
+    )
+    ds = np.linspace(30.0, 10.0, NODES - 1)
+    cells = prepare_cells(y_old, ds, 0.1, cable, env, levels=levels, history=history)
+    assert np.array_equal(cells.old, np.array([y_old.T, history.node_rates.T]))
+    if damping:
+        expected = np.array([history.strain, history.strain_rate])
+    else:
+        expected = cable.compliance * np.array([y_old[0], history.node_rates[0]])
+    assert np.array_equal(cells.strain_old, expected)
+    assert cells.old.flags.c_contiguous and cells.strain_old.flags.c_contiguous
+    assert np.array_equal(cells.ds, ds)  # the old level's lengths when the end stays
+    assert np.array_equal(cells.params, kernel_params(cable, env))
+    assert np.array_equal(cells.density, np.full(NODES - 1, env.air_density))
+    assert np.array_equal(cells.wind, np.tile(env.wind, (NODES - 1, 1)))
+    # a moving end: the lengths at the equations' level
+    ds_new = ds.copy()
+    ds_new[-1] += 0.7
+    moving = prepare_cells(y_old, ds, 0.1, cable, env, ds_new, 7.0, levels, history)
+    assert np.array_equal(moving.ds, levels.value(ds_new, ds))
+
+
+def test_the_cell_constants_are_built_once_per_cable_air_and_cell_count():
+    cable, env = CableProperties(), Environment(air_density=0.9)
+    first = _cell_constants(cable, env, 20)
+    assert all(a is b for a, b in zip(first, _cell_constants(cable, env, 20), strict=True))
+    other_air = _cell_constants(cable, Environment(air_density=0.9), 20)
+    assert other_air[1] is not first[1] and np.array_equal(other_air[1], first[1])
+    assert _cell_constants(cable, env, 21)[1].shape == (21,)
+
+
+@pytest.mark.parametrize("layout", ["loop", "contiguous", "vector", "scalar"])
+def test_the_rate_update_is_the_generalised_alpha_formula(layout):
+    levels = TimeLevels.generalized_alpha(0.4)
+    rng = np.random.default_rng(5)
+    if layout == "loop":  # transposed views of the unknowns, as accept passes them
+        new, old = _states(6), _states(7)
+        rate = rng.normal(size=(6, NODES))
+    elif layout == "contiguous":
+        new, old, rate = (rng.normal(size=(6, NODES)) for _ in range(3))
+    elif layout == "vector":
+        new, old, rate = (rng.normal(size=3) for _ in range(3))
+    else:
+        new, old, rate = 1.25, -0.5, 3.0
+    dt, gamma = 0.1, levels.gamma
+    expected = (new - old) / (gamma * dt) - (1.0 - gamma) / gamma * rate
+    got = levels.new_rate(new, old, rate, dt)
+    assert np.array_equal(got, expected)
+    # a state moving at a constant rate keeps it: the update is consistent
+    ramp = levels.new_rate(np.asarray(old) + 2.0 * dt, old, np.full_like(np.asarray(old), 2.0), dt)
+    assert np.allclose(ramp, 2.0, rtol=1e-12, atol=0.0)
+
+
+def test_a_records_positions_and_velocities_come_from_one_triad_bit_for_bit():
+    y = _states(8)
+    ds = np.linspace(40.0, 12.0, NODES - 1)
+    strain = 1.516e-6 * y[0]
+    aircraft = np.array([1200.0, -35.0, -3.5])
+    both = shape_kernels.positions_and_velocities(y, ds, strain, aircraft)
+    assert np.array_equal(both[0], shape_kernels.node_positions(y, ds, strain, aircraft))
+    assert np.array_equal(both[1], shape_kernels.node_velocities(y))
+    assert both[0, -1].tolist() == aircraft.tolist()  # R(L) is the tow point
