@@ -151,3 +151,10 @@ def test_a_records_positions_and_velocities_come_from_one_triad_bit_for_bit():
     assert np.array_equal(both[0], shape_kernels.node_positions(y, ds, strain, aircraft))
     assert np.array_equal(both[1], shape_kernels.node_velocities(y))
     assert both[0, -1].tolist() == aircraft.tolist()  # R(L) is the tow point
+
+
+def test_a_history_of_another_mesh_is_refused_before_the_compiled_packing():
+    cable, y_old = CableProperties(), _states()
+    stale = CableHistory.steady(y_old[:, :-1], cable)  # one node short: a missed remesh
+    with pytest.raises(ValueError, match="history must follow the mesh"):
+        prepare_cells(y_old, np.ones(NODES - 1), 0.1, cable, Environment(), history=stale)

@@ -75,6 +75,12 @@ def prepare_cells(
         cable, levels, dt, y_old[0], history.strain, history.strain_rate
     )
     nodes = y_old.shape[1]
+    if history.node_rates.shape != y_old.shape or history.strain.shape != (nodes,):
+        # the compiled packing below reads node by node, without bounds checks
+        raise ValueError(
+            f"the history holds {history.strain.shape} nodes, the old level {nodes}: the "
+            "history must follow the mesh (CableHistory.inserted/removed)"
+        )
     # the old states and rates node-major (2, N, 6), the old strain and its rate (2, N):
     # without damping, eT at both levels, so the history's strain is the old tension's
     old, strain_old = np.empty((2, nodes, 6)), np.empty((2, nodes))
@@ -211,11 +217,12 @@ def node_positions_and_velocities(
 ) -> tuple[np.ndarray, np.ndarray]:
     """``node_positions`` and ``node_velocities`` of one level from one evaluation of each
     node's triad (what a record needs); ``strain`` at every node."""
+    y, ds = np.asarray(y, dtype=float), np.asarray(ds, dtype=float)
+    strain = np.ascontiguousarray(strain, dtype=float)
+    if strain.shape != y.shape[1:] or ds.shape != (y.shape[1] - 1,):  # no bounds checks there
+        raise ValueError(f"{y.shape[1]} nodes, {strain.shape} strains, {ds.shape} lengths")
     both = shape_kernels.positions_and_velocities(
-        np.asarray(y, dtype=float),
-        np.asarray(ds, dtype=float),
-        np.ascontiguousarray(strain, dtype=float),
-        np.asarray(aircraft_position, dtype=float),
+        y, ds, strain, np.asarray(aircraft_position, dtype=float)
     )
     return both[0], both[1]
 
