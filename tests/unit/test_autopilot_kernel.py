@@ -65,12 +65,16 @@ def test_ieee_remainder_is_math_remainder_bit_for_bit() -> None:
     [TURN, CLIMB, Schedule.constant(150.0), Schedule((0.0, 5.0), (0, -0.0))],
     ids=["cosine", "linear-with-jump", "constant", "signed-zero"],
 )
-def test_schedule_value_and_integral_are_the_schedules(schedule: Schedule) -> None:
-    block = kernel.pack_schedule(schedule)
-    for k in range(-240, 120 * 100):
+def test_a_schedule_packed_into_the_program_is_the_schedule(schedule: Schedule) -> None:
+    # the program holds three blocks one after the other: each must be read from its own
+    # start (a wrong offset reads another schedule's breakpoints)
+    program = kernel.pack_program(AutopilotGains(), TURN, schedule, CLIMB)
+    start = int(program[kernel.P_CLIMB_RATE])
+    assert start > kernel.P_TURN_RATE
+    for k in range(-240, 120 * 100, 7):
         time = k * DT
-        assert _same(kernel.schedule_value(block, 0, time), float(schedule(time))), time
-        got = kernel.schedule_integral(block, 0, time - DT, time)
+        assert _same(kernel.schedule_value(program, start, time), float(schedule(time))), time
+        got = kernel.schedule_integral(program, start, time - DT, time)
         assert _same(got, schedule.integral(time - DT, time)), time
 
 

@@ -74,3 +74,23 @@ def test_integral_matches_quadrature(interp):
 def test_invalid_schedules_are_refused(times, values, interp, message):
     with pytest.raises(ValueError, match=message):
         Schedule(times, values, interp)
+
+
+@pytest.mark.parametrize("interp", ["linear", "cosine"])
+def test_piece_integral_is_the_integral_of_the_piece_sympy(interp):
+    """schedule_kernels.piece_integral against sympy's integral of the piece's value formula."""
+    import sympy as sp
+
+    from towflight.schedule_kernels import piece_integral
+
+    t, t0, t1, v0, v1, x = sp.symbols("t t0 t1 v0 v1 x", real=True)
+    w = (t - t0) / (t1 - t0)
+    if interp == "cosine":
+        w = (1 - sp.cos(sp.pi * w)) / 2
+    exact = sp.lambdify((t0, t1, v0, v1, x), sp.integrate(v0 + (v1 - v0) * w, (t, t0, x)))
+    code = 1.0 if interp == "cosine" else 0.0
+    for a, b, va, vb, at in [(10.0, 12.0, 0.0, 0.0748, 11.3), (0.0, 30.0, 5.0, -2.0, 29.0),
+                             (-4.0, 7.5, -15.0, 15.0, 0.25)]:  # fmt: skip
+        assert piece_integral(code, a, b, va, vb, at) == pytest.approx(
+            exact(a, b, va, vb, at), rel=1e-13, abs=1e-13
+        )

@@ -27,6 +27,8 @@ import numpy as np
 from numba import njit
 
 from towflight.schedule import Schedule
+from towflight.schedule_kernels import integral as schedule_integral
+from towflight.schedule_kernels import value as schedule_value
 
 STANDARD_GRAVITY = 9.80665  # m/s^2
 
@@ -103,26 +105,10 @@ P_CLIMB_RATE = GAIN_COUNT + 1
 P_TURN_RATE = GAIN_COUNT + 2
 _HEADER = GAIN_COUNT + 3
 
-# a schedule's block: interpolation (0 linear, 1 cosine), constant (1: every value the same
-# float, sign of zero included), the antiderivative from the first breakpoint to t = 0, the
-# breakpoint count n, then the n times, the n values and the n antiderivatives from the first
-# breakpoint to each breakpoint
-_INTERP, _CONSTANT, _AT_ZERO, _COUNT, _TIMES = 0, 1, 2, 3, 4
-
 
 def pack_schedule(schedule: Schedule) -> np.ndarray:
-    """A schedule as the kernel reads it (see the block layout above)."""
-    values = [float(v) for v in schedule.values]
-    constant = len({v.hex() for v in values}) == 1
-    head = [
-        1.0 if schedule.interp == "cosine" else 0.0,
-        1.0 if constant else 0.0,
-        float(schedule._from_first_breakpoint(0.0)),
-        float(len(values)),
-    ]
-    times = [float(t) for t in schedule.times]
-    at_breaks = [float(a) for a in schedule._at_breakpoints]
-    return np.array(head + times + values + at_breaks, dtype=np.float64)
+    """A schedule as the kernel reads it: ``Schedule.block`` (towflight/schedule_kernels.py)."""
+    return schedule.block
 
 
 def pack_program(
@@ -170,72 +156,6 @@ def ieee_remainder(x: float, y: float) -> float:
     else:  # half-way: the nearest even multiple decides
         r = m - 2.0 * np.fmod(0.5 * (absx - m), absy)
     return math.copysign(1.0, x) * r
-
-
-@njit(cache=True)
-def _piece(program: np.ndarray, start: int, t: float) -> int:
-    """Index k of the last breakpoint at or before t (bisect_right - 1), for
-    times[0] <= t < times[-1]."""
-    n = int(program[start + _COUNT])
-    times = start + _TIMES
-    k = 0
-    while k + 1 < n and program[times + k + 1] <= t:
-        k += 1
-    return k
-
-
-@njit(cache=True)
-def schedule_value(program: np.ndarray, start: int, t: float) -> float:
-    """The schedule whose block starts at ``start``, at time t (``Schedule.__call__``)."""
-    n = int(program[start + _COUNT])
-    times = start + _TIMES
-    values = times + n
-    if program[start + _CONSTANT] != 0.0:
-        return program[values]
-    if t < program[times]:
-        return program[values]
-    if t >= program[times + n - 1]:
-        return program[values + n - 1]
-    k = _piece(program, start, t)
-    t0, t1 = program[times + k], program[times + k + 1]
-    v0, v1 = program[values + k], program[values + k + 1]
-    w = (t - t0) / (t1 - t0)
-    if program[start + _INTERP] != 0.0:
-        w = 0.5 * (1.0 - math.cos(math.pi * w))
-    return v0 + (v1 - v0) * w
-
-
-@njit(cache=True)
-def _from_first_breakpoint(program: np.ndarray, start: int, t: float) -> float:
-    """The schedule's integral from its first breakpoint to t."""
-    n = int(program[start + _COUNT])
-    times = start + _TIMES
-    values = times + n
-    at_breaks = values + n
-    if t < program[times]:
-        return program[values] * (t - program[times])
-    if t >= program[times + n - 1]:
-        return program[at_breaks + n - 1] + program[values + n - 1] * (t - program[times + n - 1])
-    k = _piece(program, start, t)
-    t0, t1 = program[times + k], program[times + k + 1]
-    v0, v1 = program[values + k], program[values + k + 1]
-    span = t1 - t0
-    x = t - t0
-    if program[start + _INTERP] == 0.0:
-        piece = v0 * x + (v1 - v0) * 0.5 * x * x / span
-    else:
-        piece = v0 * x + (v1 - v0) * 0.5 * (x - span / math.pi * math.sin(math.pi * x / span))
-    return program[at_breaks + k] + piece
-
-
-@njit(cache=True)
-def schedule_integral(program: np.ndarray, start: int, t0: float, t1: float) -> float:
-    """The schedule's exact integral from t0 to t1 (``Schedule.integral``: the difference of
-    the antiderivatives from t = 0)."""
-    at_zero = program[start + _AT_ZERO]
-    return (_from_first_breakpoint(program, start, t1) - at_zero) - (
-        _from_first_breakpoint(program, start, t0) - at_zero
-    )
 
 
 # ------------------------------------------------------------------------------ the step
