@@ -66,26 +66,33 @@ class Schedule:
     def block(self) -> np.ndarray:
         """The schedule packed for the compiled evaluation (``schedule_kernels``; made once)."""
         cached = self.__dict__.get("_block_cache")
-        if cached is None:
+        if cached is None:  # made at the first evaluation
             cached = schedule_kernels().pack(self.times, self.values, self.interp)
             object.__setattr__(self, "_block_cache", cached)
         return cached
 
     def __call__(self, t: float) -> float:
-        return schedule_kernels().value(self.block, 0, float(t))
+        return (_KERNELS or schedule_kernels()).value(self.block, 0, float(t))
 
     def integral(self, t0: float, t1: float) -> float:
         """Exact integral of the schedule from t0 to t1."""
-        return schedule_kernels().integral(self.block, 0, float(t0), float(t1))
+        return (_KERNELS or schedule_kernels()).integral(self.block, 0, float(t0), float(t1))
 
     def antiderivative(self, t: float) -> float:
         """Exact integral of the schedule from 0 to t (negative for t < 0)."""
-        return schedule_kernels().antiderivative(self.block, 0, float(t))
+        return (_KERNELS or schedule_kernels()).antiderivative(self.block, 0, float(t))
 
 
 def schedule_kernels() -> ModuleType:
     """The compiled arithmetic (``towflight.schedule_kernels``), imported on first use: building
     and checking schedules (scenario validation, ``towflight keys``) needs no numba."""
-    from towflight import schedule_kernels as kernels
+    global _KERNELS
+    if _KERNELS is None:
+        from towflight import schedule_kernels as kernels
 
-    return kernels
+        _KERNELS = kernels
+    return _KERNELS
+
+
+#: ``towflight.schedule_kernels`` once imported (every step evaluates several schedules)
+_KERNELS: ModuleType | None = None
