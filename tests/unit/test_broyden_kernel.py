@@ -7,22 +7,13 @@ from scipy.linalg import lapack
 
 from towflight.numerics import broyden_kernel as bk
 from towflight.numerics.banded import BandedPattern
-from towflight.numerics.broyden import QuasiNewtonSolver, SolverOptions
+from towflight.numerics.broyden import QuasiNewtonSolver, SolverOptions, start_iteration
 
 
 def _start(x0, *, fresh=True, newton=False, options=None):
     opts = options or SolverOptions()
     vectors, terms, counts, reals = bk.workspace(x0.size, opts.refresh_after)
-    vectors[bk.X] = x0
-    counts[bk.FRESH] = fresh
-    counts[bk.NEWTON] = newton
-    counts[bk.MAX_ITERATION_COUNT] = opts.max_iterations
-    counts[bk.MAX_JACOBIAN_COUNT] = opts.max_jacobians
-    counts[bk.REFRESH_AFTER] = opts.refresh_after
-    counts[bk.QUASI_NEWTON_TRIALS] = opts.quasi_newton_trials
-    counts[bk.NEWTON_TRIALS] = opts.newton_trials
-    reals[bk.TOLERANCE] = opts.tolerance
-    reals[bk.SAFEGUARD_SQUARED] = opts.update_safeguard**2
+    start_iteration(vectors, counts, reals, x0, opts, fresh, newton)
     return vectors, terms, counts, reals
 
 

@@ -103,6 +103,31 @@ class SolveStats:
     skipped_updates: int = 0  # rank-one updates left out by the safeguard
 
 
+def start_iteration(
+    vectors: np.ndarray,
+    counts: np.ndarray,
+    reals: np.ndarray,
+    x0: np.ndarray,
+    options: SolverOptions,
+    fresh: bool,
+    newton: bool,
+) -> None:
+    """Put a solve's start into the kernel's workspace (numerics/broyden_kernel.py): the
+    first iterate, zeroed counters, the options' limits; ``fresh``: the kept LU is the
+    Jacobian at x0 (or there is none yet), ``newton``: Newton's method instead of Broyden's."""
+    vectors[kernel.X] = x0
+    counts[:] = 0
+    counts[kernel.FRESH] = fresh
+    counts[kernel.NEWTON] = newton
+    counts[kernel.MAX_ITERATION_COUNT] = options.max_iterations
+    counts[kernel.MAX_JACOBIAN_COUNT] = options.max_jacobians
+    counts[kernel.REFRESH_AFTER] = options.refresh_after
+    counts[kernel.QUASI_NEWTON_TRIALS] = options.quasi_newton_trials
+    counts[kernel.NEWTON_TRIALS] = options.newton_trials
+    reals[kernel.TOLERANCE] = options.tolerance
+    reals[kernel.SAFEGUARD_SQUARED] = options.update_safeguard**2
+
+
 @dataclass
 class QuasiNewtonSolver:
     """Solves F(x) = 0 repeatedly (one call per time step), keeping the LU between calls.
@@ -199,17 +224,8 @@ class QuasiNewtonSolver:
         newton = (method or opts.method) == "newton"
         x0 = np.asarray(x0, dtype=float)
         vectors, terms, counts, reals = self._workspace(x0.shape[0])
-        vectors[kernel.X] = x0
-        counts[:] = 0
-        counts[kernel.FRESH] = self._stale or self._lu is None or newton
-        counts[kernel.NEWTON] = newton
-        counts[kernel.MAX_ITERATION_COUNT] = opts.max_iterations
-        counts[kernel.MAX_JACOBIAN_COUNT] = opts.max_jacobians
-        counts[kernel.REFRESH_AFTER] = opts.refresh_after
-        counts[kernel.QUASI_NEWTON_TRIALS] = opts.quasi_newton_trials
-        counts[kernel.NEWTON_TRIALS] = opts.newton_trials
-        reals[kernel.TOLERANCE] = opts.tolerance
-        reals[kernel.SAFEGUARD_SQUARED] = opts.update_safeguard**2
+        fresh = self._stale or self._lu is None or newton
+        start_iteration(vectors, counts, reals, x0, opts, fresh, newton)
         row_scales = _floats(self.row_scales)
         drive = getattr(fun, "compiled_driver", None) or kernel.advance
         lu, piv, kl, ku = self._factors()

@@ -36,7 +36,7 @@ from towflight.cable.box_scheme import (
     node_positions_and_velocities,
     prepare_cells,
 )
-from towflight.cable.damping import strain_coefficients, strain_update
+from towflight.cable.damping import strain_coefficients
 from towflight.cable.history import CableHistory
 from towflight.cable.properties import CableProperties
 from towflight.environment import Environment
@@ -183,9 +183,12 @@ class StepSystem:
             cell_density,
             cell_wind,
         )
-        end_strain = strain_update(
+        # the aircraft-end node's new strain, slope * T_new + intercept (cable/damping.py):
+        # formed once, for the Python rows and the compiled ones alike
+        end_slope, end_intercept = strain_coefficients(
             self.cable, levels, dt, y_old[0, -1], history.strain[-1], history.strain_rate[-1]
         )
+        end_intercept = float(end_intercept)
         body, n_body, nodes = self.body_in_air(), self.n_body, self.nodes
         # the body's own scheme for the centred levels; generalised-alpha otherwise
         body_levels = levels if levels.uses_rates else None
@@ -197,11 +200,8 @@ class StepSystem:
         # 6-DOF module and a drogue on generalised-alpha levels go through Python
         compiled = None
         if type(body) is Drogue and body_levels is None and not steady:
-            end = strain_coefficients(
-                self.cable, levels, dt, y_old[0, -1], history.strain[-1], history.strain_rate[-1]
-            )
             compiled = drogue_step.boundary_constants(
-                body, dt, force_old, velocity_old, tow, payout_speed, (end[0], float(end[1]))
+                body, dt, force_old, velocity_old, tow, payout_speed, (end_slope, end_intercept)
             )
 
         def body_rows(x_new: np.ndarray) -> np.ndarray:
@@ -221,7 +221,7 @@ class StepSystem:
 
         def aircraft_rows(x_new: np.ndarray, out: np.ndarray) -> None:
             top = x_new[-6:]
-            release = (1.0 + end_strain(top[0])) * payout_speed
+            release = (1.0 + (end_slope * top[0] + end_intercept)) * payout_speed
             kernels.aircraft_end_rows(top, tow, release, out)
 
         def residual(x_new: np.ndarray) -> np.ndarray:
