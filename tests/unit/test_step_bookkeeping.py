@@ -158,3 +158,39 @@ def test_a_history_of_another_mesh_is_refused_before_the_compiled_packing():
     stale = CableHistory.steady(y_old[:, :-1], cable)  # one node short: a missed remesh
     with pytest.raises(ValueError, match="history must follow the mesh"):
         prepare_cells(y_old, np.ones(NODES - 1), 0.1, cable, Environment(), history=stale)
+
+
+@pytest.mark.parametrize("damping", [0.0, 4500.0])
+@pytest.mark.parametrize("scheme", ["centred", "alpha"])
+def test_the_advanced_history_is_the_strain_law_and_the_rate_update(damping, scheme):
+    """``CableHistory.advanced`` (one compiled pass) against its separate numpy forms: the new
+    strain of damping.strain_update from the new tension, and TimeLevels.new_rate's formula
+    for the strain and every node state, bit for bit, on the loop's transposed views."""
+    from towflight.cable.damping import strain_update
+
+    cable = CableProperties(axial_damping=damping)
+    levels = TimeLevels.centred() if scheme == "centred" else TimeLevels.generalized_alpha(0.5)
+    y_old, y_new = _states(9), _states(10)
+    rng = np.random.default_rng(11)
+    history = CableHistory(
+        strain=cable.compliance * y_old[0] + rng.normal(0.0, 1e-5, NODES),
+        strain_rate=rng.normal(0.0, 1e-4, NODES),
+        node_rates=rng.normal(size=(6, NODES)),
+    )
+    dt, gamma = 0.1, levels.gamma
+    got = history.advanced(y_old, y_new, cable, levels, dt, 1.5)
+    strain = strain_update(cable, levels, dt, y_old[0], history.strain, history.strain_rate)(
+        y_new[0]
+    )
+
+    def rate(new, old, rate_old):  # noqa: ANN001, ANN202
+        return (new - old) / (gamma * dt) - (1.0 - gamma) / gamma * rate_old
+
+    assert np.array_equal(got.strain, strain)
+    assert np.array_equal(got.strain_rate, rate(strain, history.strain, history.strain_rate))
+    assert np.array_equal(got.node_rates, rate(y_new, y_old, history.node_rates))
+    assert got.end_speed == 1.5
+    if damping == 0.0:  # the paper's cable: the strain is eT
+        assert np.array_equal(got.strain, cable.compliance * y_new[0])
+    else:  # the viscous part holds the strain back from eT as the tension changes
+        assert not np.allclose(got.strain, cable.compliance * y_new[0], rtol=1e-3)

@@ -17,7 +17,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from towflight.cable.damping import strain_update
+from towflight.cable import step_kernels
+from towflight.cable.damping import strain_coefficients
 from towflight.cable.properties import CableProperties
 from towflight.numerics.generalized_alpha import TimeLevels
 
@@ -53,14 +54,29 @@ class CableHistory:
         dt: float,
         end_speed: float,
     ) -> CableHistory:
-        """The history at the new level once the step from y_old to y_new is solved."""
-        strain = strain_update(cable, levels, dt, y_old[0], self.strain, self.strain_rate)(y_new[0])
-        return CableHistory(
-            strain=strain,
-            strain_rate=levels.new_rate(strain, self.strain, self.strain_rate, dt),
-            node_rates=levels.new_rate(y_new, y_old, self.node_rates, dt),
-            end_speed=end_speed,
+        """The history at the new level once the step from y_old to y_new is solved: the
+        strain from the new tension (``damping.strain_update``), the rates by
+        ``TimeLevels.new_rate``; one compiled pass (``step_kernels.advanced_history``)."""
+        if cable.axial_damping > 0.0:
+            slope, intercept = strain_coefficients(
+                cable, levels, dt, y_old[0], self.strain, self.strain_rate
+            )
+            damped = True
+        else:
+            slope, intercept, damped = cable.compliance, _NO_INTERCEPT, False
+        strain, strain_rate, node_rates = step_kernels.advanced_history(
+            y_old,
+            y_new,
+            self.strain,
+            self.strain_rate,
+            self.node_rates,
+            float(slope),
+            intercept,
+            damped,
+            levels.gamma,
+            dt,
         )
+        return CableHistory(strain, strain_rate, node_rates, end_speed)
 
     def inserted(self, y: np.ndarray, arc_length: np.ndarray, s_new: float) -> CableHistory:
         """The history with a fixed node inserted at s_new inside the last element.
@@ -97,3 +113,7 @@ class CableHistory:
             node_rates=np.delete(self.node_rates, j, axis=1),
             end_speed=self.end_speed,
         )
+
+
+#: the intercept of an undamped cable's strain (eT: none), for the compiled call's types
+_NO_INTERCEPT = np.zeros(0)

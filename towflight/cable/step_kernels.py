@@ -14,6 +14,8 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
+
 from numba import njit
 
 #: ``domain_violation``'s answers
@@ -60,3 +62,41 @@ def old_level(y_old, node_rates, strain, strain_rate, compliance, damped, old, s
         else:
             strain_old[0, j] = compliance * y_old[0, j]
             strain_old[1, j] = compliance * node_rates[0, j]
+
+
+@njit(cache=True)
+def advanced_history(  # noqa: ANN201, PLR0913
+    y_old,  # noqa: ANN001
+    y_new,  # noqa: ANN001
+    strain,  # noqa: ANN001
+    strain_rate,  # noqa: ANN001
+    node_rates,  # noqa: ANN001
+    strain_slope,  # noqa: ANN001
+    strain_intercept,  # noqa: ANN001
+    damped,  # noqa: ANN001
+    gamma,  # noqa: ANN001
+    dt,  # noqa: ANN001
+):
+    """The history at the new level (``CableHistory.advanced``) in one pass over the nodes:
+    (strain, strain rate, node rates) as new arrays (N,), (N,), (6, N).
+
+    The new strain is slope * T_new + intercept with Kelvin-Voigt damping (``damped``), else
+    slope * T_new with slope = e (cable/damping.py); every rate is generalised-alpha's
+    v_{n+1} = (y_{n+1} - y_n) / (gamma dt) - ((1 - gamma) / gamma) v_n
+    (numerics/level_kernels.py), evaluated in the same order, so the same floats as numpy's."""
+    nodes = y_old.shape[1]
+    scale = gamma * dt
+    carry = (1.0 - gamma) / gamma
+    strain_new = np.empty(nodes)
+    strain_rate_new = np.empty(nodes)
+    node_rates_new = np.empty((6, nodes))
+    for j in range(nodes):
+        if damped:
+            value = strain_slope * y_new[0, j] + strain_intercept[j]
+        else:
+            value = strain_slope * y_new[0, j]
+        strain_new[j] = value
+        strain_rate_new[j] = (value - strain[j]) / scale - carry * strain_rate[j]
+        for k in range(6):
+            node_rates_new[k, j] = (y_new[k, j] - y_old[k, j]) / scale - carry * node_rates[k, j]
+    return strain_new, strain_rate_new, node_rates_new
