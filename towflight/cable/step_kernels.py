@@ -8,6 +8,9 @@ divide by the tension T and, in (2), (5) and (6), by cos(phi), so a level with T
 somewhere (slack) or |cos(phi)| below a limit (vertical) is outside the model. Its answer is
 that of ``np.min`` on the nodes: a NaN anywhere makes the minimum NaN, which fails neither
 comparison (the solver itself reports non-finite iterates).
+
+``advanced_history`` is ``CableHistory.advanced``: the new strain and every rate of the level
+just accepted, in one pass over the nodes.
 """
 
 from __future__ import annotations
