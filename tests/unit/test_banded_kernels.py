@@ -6,7 +6,12 @@ import pytest
 from scipy.linalg import lapack
 
 from towflight.numerics.banded import BandedLU, BandedPattern
-from towflight.numerics.banded_kernels import band_solve, band_solve_transposed
+from towflight.numerics.banded_kernels import (
+    band_factor,
+    band_solve,
+    band_solve_in_place,
+    band_solve_transposed,
+)
 
 
 def _band_matrix(size: int, kl: int, ku: int, seed: int) -> tuple[np.ndarray, np.ndarray]:
@@ -64,3 +69,124 @@ def test_pattern_fields_follow_their_definition() -> None:
     clash = [np.array([0, 1]), np.array([1, 2])]
     with pytest.raises(ValueError, match="sharing a row"):
         BandedPattern.from_columns(clash, np.array([0, 0]))
+
+
+@pytest.mark.parametrize(
+    ("size", "kl", "ku"), [(1, 0, 0), (5, 0, 2), (6, 2, 0), (40, 3, 1), (195, 11, 11), (300, 8, 8)]
+)
+def test_band_factor_matches_dgbtrf(size: int, kl: int, ku: int) -> None:
+    """The compiled factorisation against LAPACK's dgbtrf (scipy): the same pivots, the
+    same factors to rounding (dgbtrf's BLAS may fuse multiply-adds), and P L U = A."""
+    ab, dense = _band_matrix(size, kl, ku, seed=size + kl)
+    reference, reference_piv, info = lapack.dgbtrf(ab, kl, ku)
+    assert info == 0
+    factors = np.array(ab, order="F")
+    piv, info = band_factor(factors, kl, ku)
+    assert info == 0
+    if size > 7 and kl > 0:
+        assert np.any(piv != np.arange(size)), "the test should exercise row interchanges"
+    assert np.array_equal(piv, reference_piv)
+    assert np.max(np.abs(factors - reference)) <= 1e-12 * np.max(np.abs(reference))
+    # P L U = A from the factors themselves (dense, dgbtrs's order of interchanges)
+    kv = kl + ku
+    upper = np.zeros((size, size))
+    for j in range(size):
+        for i in range(max(0, j - kv), j + 1):
+            upper[i, j] = factors[kv + i - j, j]
+    product = upper.copy()
+    for j in range(size - 2, -1, -1):  # apply L_j's multipliers then P_j, last first
+        lm = min(kl, size - 1 - j)
+        product[j + 1 : j + 1 + lm] += np.outer(factors[kv + 1 : kv + 1 + lm, j], product[j])
+        p = piv[j]
+        product[[j, p]] = product[[p, j]]
+    assert np.allclose(product, dense, rtol=0.0, atol=1e-10 * np.max(np.abs(dense)))
+
+
+def test_banded_lu_reports_a_zero_pivot_as_dgbtrf() -> None:
+    """A column of zeros (it stays zero through the elimination, so its pivot is exactly
+    zero): the same info as dgbtrf, reported as a singular Jacobian naming the unknown; a
+    non-finite entry is refused before factoring."""
+    size, kl, ku = 30, 2, 3
+    ab, _ = _band_matrix(size, kl, ku, seed=7)
+    column = 17
+    ab[:, column] = 0.0
+    *_, reference_info = lapack.dgbtrf(ab, kl, ku)
+    _, info = band_factor(np.array(ab, order="F"), kl, ku)
+    assert info == reference_info > 0
+    with pytest.raises(np.linalg.LinAlgError, match=f"unknown {reference_info - 1}"):
+        BandedLU(ab, kl, ku)
+    ab[0, 0] = np.nan
+    with pytest.raises(FloatingPointError):
+        BandedLU(ab, kl, ku)
+
+
+def test_banded_lu_leaves_its_input_unless_told() -> None:
+    ab, _ = _band_matrix(50, 3, 2, seed=5)
+    kept = ab.copy()
+    lu = BandedLU(ab, 3, 2)
+    assert np.array_equal(ab, kept)
+    fortran = np.array(ab, order="F")
+    again = BandedLU(fortran, 3, 2, overwrite=True)
+    assert np.shares_memory(again.lu, fortran)
+    assert np.array_equal(again.lu, lu.lu) and np.array_equal(again.piv, lu.piv)
+
+
+def test_band_factor_matches_dgbtrf_on_a_step_jacobian() -> None:
+    """A real step's Jacobian (100 nodes, a drogue, the tow point turning): the same pivots
+    as dgbtrf (there are interchanges), factors equal to rounding, and the solve through
+    them matches dgbtrs."""
+    from towflight.body.drogue import Drogue
+    from towflight.cable.mesh import graded_arc_lengths
+    from towflight.cable.properties import CableProperties
+    from towflight.environment import Environment
+    from towflight.simulation.step_system import StepSystem
+    from towflight.steady.straight import discrete_equilibrium
+
+    env = Environment()
+    nodes = 100
+    arc = graded_arc_lengths(500.0, nodes, 1.15 ** (30.0 / (nodes - 1)))
+    system = StepSystem(CableProperties(), arc, Drogue(31.0, 0.05, env), env)
+    x = discrete_equilibrium(system, np.array([150.0, 0.0, 0.0]))
+    fun = system.step_equations(x, np.array([150.0, 1.0, 0.0]), 0.0, 0.1)
+    f0 = fun(x)
+    scales, _ = system.scales(1000.0, 150.0)
+    ab = fun.banded_jacobian(x, f0, scales)
+    kl, ku = system.pattern.kl, system.pattern.ku
+    reference, reference_piv, info = lapack.dgbtrf(ab, kl, ku)
+    assert info == 0
+    lu = BandedLU(ab, kl, ku)
+    assert np.any(lu.piv != np.arange(x.size))
+    assert np.array_equal(lu.piv, reference_piv)
+    assert np.max(np.abs(lu.lu - reference)) <= 1e-13 * np.max(np.abs(reference))
+    solution, _ = lapack.dgbtrs(reference, kl, ku, f0, reference_piv)
+    assert np.allclose(lu.solve(f0), solution, rtol=1e-10, atol=1e-12 * np.abs(solution).max())
+
+
+def _dgbtrs_loops(lu: np.ndarray, piv: np.ndarray, kl: int, ku: int, rhs: np.ndarray) -> list:
+    """dgbtrs's reference loops (no transpose), plainly in Python floats: the arithmetic the
+    compiled substitutions must repeat operation for operation."""
+    n = rhs.size
+    b = [float(v) for v in rhs]
+    kd = kl + ku
+    for j in range(n - 1):
+        p = int(piv[j])
+        b[p], b[j] = b[j], b[p]
+        for i in range(1, min(kl, n - j - 1) + 1):
+            b[j + i] -= float(lu[kd + i, j]) * b[j]
+    for j in range(n - 1, -1, -1):
+        if b[j] != 0.0:
+            b[j] /= float(lu[kd, j])
+            for i in range(max(0, j - kd), j):
+                b[i] -= b[j] * float(lu[kd + i - j, j])
+    return b
+
+
+@pytest.mark.parametrize(("size", "kl", "ku"), [(3, 2, 2), (40, 3, 1), (195, 8, 8)])
+def test_band_solve_in_place_repeats_dgbtrs_operation_for_operation(size, kl, ku) -> None:
+    ab, _ = _band_matrix(size, kl, ku, seed=11 * size)
+    lu = BandedLU(ab, kl, ku)
+    rhs = np.random.default_rng(4).standard_normal(size)
+    b = rhs.copy()
+    assert band_solve_in_place(lu.lu, lu.piv, kl, ku, b) is b
+    assert np.array_equal(b, _dgbtrs_loops(lu.lu, lu.piv, kl, ku, rhs))
+    assert np.array_equal(band_solve(lu.lu, lu.piv, kl, ku, rhs), b)

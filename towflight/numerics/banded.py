@@ -13,9 +13,8 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.linalg import lapack
 
-from towflight.numerics.banded_kernels import band_solve, band_solve_transposed
+from towflight.numerics.banded_kernels import band_factor, band_solve, band_solve_transposed
 
 
 @dataclass(frozen=True)
@@ -86,7 +85,7 @@ def finite_difference_jacobian(
     |x| and the scale, which balances truncation and rounding to ~1e-8 relative.
     """
     kl, ku = pattern.kl, pattern.ku
-    ab = np.zeros((2 * kl + ku + 1, pattern.size))
+    ab = np.zeros((2 * kl + ku + 1, pattern.size), order="F")  # BandedLU's layout
     step = 1.49e-8 * np.maximum(np.abs(x), scales)
     for members, rows, cols in zip(pattern.colours, pattern.rows, pattern.cols, strict=True):
         xp = x.copy()
@@ -101,13 +100,27 @@ def finite_difference_jacobian(
 
 
 class BandedLU:
-    """LU factors of a band matrix (LAPACK dgbtrf), reusable for many right-hand sides."""
+    """LU factors of a band matrix (LAPACK dgbtrf's algorithm, compiled:
+    ``banded_kernels.band_factor``), reusable for many right-hand sides.
 
-    def __init__(self, ab: np.ndarray, kl: int, ku: int) -> None:
+    ``ab`` is LAPACK's band storage for dgbtrf (2 kl + ku + 1 rows); it is left alone unless
+    ``overwrite`` (then, if it is a Fortran-ordered float array, its storage becomes the
+    factors': no copy).
+    """
+
+    def __init__(self, ab: np.ndarray, kl: int, ku: int, overwrite: bool = False) -> None:
         if not np.all(np.isfinite(ab)):
             raise FloatingPointError("the Jacobian has non-finite entries")
+        if ab.shape[0] != 2 * kl + ku + 1:
+            raise ValueError(
+                f"band storage of {ab.shape[0]} rows: kl = {kl}, ku = {ku} need {2 * kl + ku + 1}"
+            )
         self.kl, self.ku = kl, ku
-        self.lu, self.piv, info = lapack.dgbtrf(ab, kl, ku)
+        if overwrite:
+            self.lu = np.asfortranarray(ab, dtype=np.float64)
+        else:
+            self.lu = np.array(ab, dtype=np.float64, order="F")
+        self.piv, info = band_factor(self.lu, kl, ku)
         if info > 0:
             raise np.linalg.LinAlgError(f"singular Jacobian (zero pivot at unknown {info - 1})")
 

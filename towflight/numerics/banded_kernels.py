@@ -1,4 +1,12 @@
-"""The banded substitutions of LAPACK's dgbtrs, compiled: one call, no per-column BLAS call.
+"""LAPACK's banded LU (dgbtrf) and its substitutions (dgbtrs), compiled: no per-column BLAS call.
+
+``band_factor`` is the unblocked algorithm of dgbtf2 (LAPACK 3, the reference
+implementation), which is what dgbtrf itself runs when kl is below its block size (32; the
+cable's band has kl = 8): column by column, partial pivoting on the largest |entry| (the first
+of equal ones, as idamax), the interchange applied across U's columns reached so far, the
+multipliers scaled by the reciprocal pivot, the rank-one update of the trailing band. Its
+output (factors, 0-based pivots, info) is dgbtrf's as scipy returns it, so the substitutions
+below and a checkpoint's factors work with either.
 
 The factors are dgbtrf's, in its band storage (``ab`` of 2 kl + ku + 1 rows, the diagonal of
 U in row kl + ku, U's ku + kl superdiagonals above it, L's multipliers below it) with its
@@ -8,9 +16,9 @@ column, then the upper-triangular band back substitution (dtbsv); for A^T x = b,
 then L^T with the interchanges in reverse. Same operations in the same order as the
 reference code, so the results agree with dgbtrs to rounding (tests/unit/test_banded_kernels.py).
 
-Why compiled: OpenBLAS's dgbtrs calls a level-2 BLAS routine per column; on this band (a few
-tens of entries per column) the call overhead dominates: 4-8 ms for 6000 unknowns against
-a few hundred microseconds here (docs/performance.md).
+Why compiled: OpenBLAS's dgbtrs and dgbtrf call level-1/2 BLAS routines per column; on this
+band (a few tens of entries per column) the call overhead dominates: dgbtrs took 4-8 ms for
+6000 unknowns against a few hundred microseconds here, dgbtrf ~3 ms (docs/performance.md).
 """
 
 from __future__ import annotations
@@ -20,29 +28,103 @@ from numba import njit
 
 
 @njit(cache=True)
-def band_solve(lu, piv, kl, ku, rhs):  # noqa: ANN001, ANN201
-    """x with A x = rhs, A = P L U from dgbtrf (rhs is not modified)."""
-    n = rhs.shape[0]
-    b = rhs.copy()
+def band_factor(ab, kl, ku):  # noqa: ANN001, ANN201
+    """P L U of the band matrix in ``ab`` (2 kl + ku + 1 rows, Fortran order: the matrix in
+    rows kl ... 2 kl + ku, entry (i, j) at ab[kl + ku + i - j, j]; the top kl rows are U's
+    fill-in), overwritten with the factors in dgbtf2's layout. Returns (pivots, info):
+    pivots 0-based (row j was interchanged with row pivots[j]), info 0, or k + 1 when U's
+    k-th diagonal is exactly zero (the first such k; the factorisation still completes, as
+    LAPACK's)."""
+    n = ab.shape[1]
+    kv = ku + kl  # the row of the diagonal
+    piv = np.empty(n, dtype=np.int32)
+    info = 0
+    # fill-in rows of the first kv columns that lie inside the matrix: zero (later columns
+    # are zeroed as the elimination reaches them)
+    for j in range(ku + 1, min(kv, n)):
+        for i in range(kv - j, kl):
+            ab[i, j] = 0.0
+    ju = 0  # the last column of U that the interchanges so far reach
+    for j in range(n):
+        if j + kv < n:
+            for i in range(kl):
+                ab[i, j + kv] = 0.0
+        km = min(kl, n - 1 - j)  # multipliers below the diagonal
+        # the pivot: the first of the largest |entries| on and below the diagonal
+        jp = 0
+        largest = abs(ab[kv, j])
+        for i in range(1, km + 1):
+            a = abs(ab[kv + i, j])
+            if a > largest:
+                largest = a
+                jp = i
+        piv[j] = j + jp
+        if ab[kv + jp, j] != 0.0:
+            ju = max(ju, min(j + ku + jp, n - 1))
+            if jp != 0:
+                # rows j and j + jp of the matrix, columns j ... ju (one band row up per
+                # column to the right)
+                for t in range(ju - j + 1):
+                    a = ab[kv + jp - t, j + t]
+                    ab[kv + jp - t, j + t] = ab[kv - t, j + t]
+                    ab[kv - t, j + t] = a
+            if km > 0:
+                inverse = 1.0 / ab[kv, j]
+                for i in range(kv + 1, kv + km + 1):
+                    ab[i, j] *= inverse
+                # the trailing block: row j + 1 + i, column j + 1 + t less l_i u_t
+                for t in range(ju - j):
+                    c = j + 1 + t
+                    u = ab[kv - 1 - t, c]
+                    if u != 0.0:
+                        for i in range(km):
+                            ab[kv + i - t, c] -= ab[kv + 1 + i, j] * u
+        elif info == 0:
+            info = j + 1
+    return piv, info
+
+
+@njit(cache=True)
+def band_solve_in_place(lu, piv, kl, ku, b):  # noqa: ANN001, ANN201
+    """b <- x with A x = b, A = P L U from dgbtrf: dgbtrs's operations in its order (the
+    interchange and the multipliers of each column, then U's columns from the last, each
+    element updated in the same order). The columns whose band lies wholly inside the matrix
+    (all but the last kl of L's, the first kl + ku of U's) run loops of fixed length, without
+    the bounds of the band's ends (a quarter of the time at 6000 unknowns)."""
+    n = b.shape[0]
     kd = kl + ku  # row of U's diagonal in the band storage
     if kl > 0:
         for j in range(n - 1):
-            lm = min(kl, n - j - 1)
             p = piv[j]
             if p != j:
                 b[p], b[j] = b[j], b[p]
             bj = b[j]
             if bj != 0.0:
-                for i in range(1, lm + 1):
-                    b[j + i] -= lu[kd + i, j] * bj
+                if j + kl < n:
+                    for i in range(1, kl + 1):
+                        b[j + i] -= lu[kd + i, j] * bj
+                else:
+                    for i in range(1, n - j):
+                        b[j + i] -= lu[kd + i, j] * bj
     width = kl + ku  # U's superdiagonals
     for j in range(n - 1, -1, -1):
         if b[j] != 0.0:
             b[j] /= lu[kd, j]
             temp = b[j]
-            for i in range(max(0, j - width), j):
-                b[i] -= temp * lu[kd + i - j, j]
+            if j >= width:
+                first = j - width  # lu[i, j] holds U's entry of row first + i
+                for i in range(width):
+                    b[first + i] -= temp * lu[i, j]
+            else:
+                for i in range(j):
+                    b[i] -= temp * lu[kd + i - j, j]
     return b
+
+
+@njit(cache=True)
+def band_solve(lu, piv, kl, ku, rhs):  # noqa: ANN001, ANN201
+    """x with A x = rhs, A = P L U from dgbtrf (rhs is not modified)."""
+    return band_solve_in_place(lu, piv, kl, ku, rhs.copy())
 
 
 @njit(cache=True)
@@ -71,8 +153,8 @@ def band_solve_transposed(lu, piv, kl, ku, rhs):  # noqa: ANN001, ANN201
 
 
 def warm_up() -> None:
-    """Load (or compile) both kernels on a tiny system."""
-    lu = np.ones((4, 2))
-    piv = np.zeros(2, dtype=np.int32)
+    """Load (or compile) the kernels on a tiny system."""
+    lu = np.asfortranarray(np.ones((4, 2)))
+    piv, _ = band_factor(lu, 1, 1)
     band_solve(lu, piv, 1, 1, np.ones(2))
     band_solve_transposed(lu, piv, 1, 1, np.ones(2))

@@ -180,7 +180,8 @@ class QuasiNewtonSolver:
             ab = jacobian(x, f, self.unknown_scales)
         else:
             ab = finite_difference_jacobian(fun, x, f, self.pattern, self.unknown_scales)
-        self._lu = BandedLU(ab, self.pattern.kl, self.pattern.ku)
+        # the Jacobian is this solver's own: factored in its storage
+        self._lu = BandedLU(ab, self.pattern.kl, self.pattern.ku, overwrite=True)
         self.total_jacobians += 1
         self._stale = False
 
@@ -290,6 +291,7 @@ class QuasiNewtonSolver:
             _floats(f_new),
             z,
             self.options.update_safeguard**2,
+            np.empty_like(z),
         )
         if not skipped:
             w_list.append(terms[kernel.DIRECTIONS, count].copy())

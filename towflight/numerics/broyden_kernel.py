@@ -38,7 +38,7 @@ import math
 import numpy as np
 from numba import njit
 
-from towflight.numerics.banded_kernels import band_solve
+from towflight.numerics.banded_kernels import band_solve_in_place
 from towflight.numerics.line_search import (
     EVALUATIONS,
     EXHAUSTED,
@@ -57,9 +57,10 @@ NONFINITE_START, MAX_ITERATIONS, NEWTON_DIRECTION, MAX_JACOBIANS = 1, 2, 3, 4
 START, AWAIT_START, AWAIT_JACOBIAN, AWAIT_TRIAL, DONE = 0, 1, 2, 3, 4
 
 # rows of ``vectors`` (VECTORS, n): the iterate, its residual, H F there, the search
-# direction -H F, the trial point and its residual, the step just taken
-X, F, Z, DIRECTION, X_TRIAL, F_TRIAL, STEP_TAKEN = range(7)
-VECTORS = 7
+# direction -H F, the trial point and its residual, the step just taken, the update's
+# scratch (H F at the new point before the new term)
+X, F, Z, DIRECTION, X_TRIAL, F_TRIAL, STEP_TAKEN, H_F_NEW = range(8)
+VECTORS = 8
 # rows of ``terms``: the steps s_i and the w_i of H's factors
 STEPS, DIRECTIONS = 0, 1
 
@@ -93,44 +94,58 @@ REALS = 6
 
 
 @njit(cache=True)
-def apply_inverse(lu, piv, kl, ku, terms, count, v):  # noqa: ANN001, ANN201
-    """H v = (I + w_{k-1} s_{k-1}^T) ... (I + w_0 s_0^T) H_0 v over the first k = ``count``
-    terms: one banded solve, then two dot-sized passes per term."""
-    out = band_solve(lu, piv, kl, ku, v)
+def apply_inverse_into(lu, piv, kl, ku, terms, count, v, out):  # noqa: ANN001, ANN201
+    """out <- H v = (I + w_{k-1} s_{k-1}^T) ... (I + w_0 s_0^T) H_0 v over the first
+    k = ``count`` terms: one banded solve in out's storage, then two dot-sized passes per
+    term (each term needs the dot of the last one's result). Returns out."""
+    copy_to(out, v)
+    band_solve_in_place(lu, piv, kl, ku, out)
     for i in range(count):
         add_scaled(out, terms[DIRECTIONS, i], dot(terms[STEPS, i], out))
     return out
 
 
 @njit(cache=True)
-def broyden_update(lu, piv, kl, ku, terms, count, s, f_new, z, safeguard_squared):  # noqa: ANN001, ANN201
+def apply_inverse(lu, piv, kl, ku, terms, count, v):  # noqa: ANN001, ANN201
+    """H v (``apply_inverse_into``) in a new array."""
+    return apply_inverse_into(lu, piv, kl, ku, terms, count, v, np.empty(v.shape[0]))
+
+
+@njit(cache=True)
+def broyden_update(lu, piv, kl, ku, terms, count, s, f_new, z, safeguard_squared, z_new):  # noqa: ANN001, ANN201, PLR0913
     """Broyden's good update of H for the step s just taken (any length, so damped steps
     too): H+ = H + (s - H y)(s^T H) / (s^T H y) = (I + w s^T) H with
     w = (s - H y) / (s^T H y), and H y = H F_new - H F_old.
 
     ``z`` holds H F_old on entry and H+ F_new = H F_new + w (s^T H F_new) on return: one
     banded solve per update (no transposed solve: the product form keeps the steps s, not
-    H^T s). The new term (s, w) goes to terms[:, count]; returns True (and z = H F_new, no
-    term) when the safeguard skips the update: |s^T H y|^2 <= ``safeguard_squared``
-    |s|^2 |H y|^2, where the term would blow up the inverse (its denominator).
+    H^T s); ``z_new`` is scratch (H F_new). The new term (s, w) goes to terms[:, count];
+    returns True (and z = H F_new, no term) when the safeguard skips the update:
+    |s^T H y|^2 <= ``safeguard_squared`` |s|^2 |H y|^2, where the term would blow up the
+    inverse (its denominator).
+
+    Two passes over the vectors after the solve: the four dot products (s^T H y, |s|^2,
+    |H y|^2, s^T H F_new) together, each summed in index order as ``dot`` sums, then w, the
+    term and z together.
     """
-    z_new = apply_inverse(lu, piv, kl, ku, terms, count, f_new)  # H F_new
+    apply_inverse_into(lu, piv, kl, ku, terms, count, f_new, z_new)  # H F_new
     n = z.shape[0]
-    hy = np.empty(n)
+    denom, ss, yy, factor = 0.0, 0.0, 0.0, 0.0
     for i in range(n):
-        hy[i] = z_new[i] - z[i]
-    denom = dot(s, hy)
-    # dot products only: this runs every iteration
-    limit = safeguard_squared * dot(s, s) * dot(hy, hy)
+        hy = z_new[i] - z[i]
+        denom += s[i] * hy
+        ss += s[i] * s[i]
+        yy += hy * hy
+        factor += s[i] * z_new[i]
+    limit = safeguard_squared * ss * yy
     if not (math.isfinite(denom) and denom * denom > limit):
         copy_to(z, z_new)
         return True
     steps, w = terms[STEPS, count], terms[DIRECTIONS, count]
     for i in range(n):
+        hy = z_new[i] - z[i]
         steps[i] = s[i]
-        w[i] = (s[i] - hy[i]) / denom
-    factor = dot(s, z_new)
-    for i in range(n):
+        w[i] = (s[i] - hy) / denom
         z[i] = z_new[i] + w[i] * factor
     return False
 
@@ -140,12 +155,12 @@ def _start_search(vectors, counts, reals):  # noqa: ANN001, ANN202
     """Along -H F from the current point: the full step first."""
     trials = counts[NEWTON_TRIALS] if counts[FRESH] else counts[QUASI_NEWTON_TRIALS]
     counts[TRIALS] = min(trials, counts[MAX_ITERATION_COUNT] - counts[ITERATIONS])
-    direction, z = vectors[DIRECTION], vectors[Z]
-    for i in range(z.shape[0]):
+    direction, z, x, x_trial = vectors[DIRECTION], vectors[Z], vectors[X], vectors[X_TRIAL]
+    for i in range(z.shape[0]):  # and the full step's trial point, x + direction exactly
         direction[i] = -z[i]
+        x_trial[i] = x[i] + direction[i]
     reals[SEARCH + STEP] = 1.0
     reals[SEARCH + EVALUATIONS] = 0.0
-    trial_point(vectors[X], direction, 1.0, vectors[X_TRIAL])
     counts[STATE] = AWAIT_TRIAL
     return EVALUATE
 
@@ -155,7 +170,9 @@ def _fresh_direction(vectors, lu, piv, kl, ku, counts, reals):  # noqa: ANN001, 
     """The LU is the Jacobian at x itself: no rank-one terms, z = H_0 F."""
     counts[SINCE_REFRESH] = 0
     counts[TERMS] = 0
-    copy_to(vectors[Z], band_solve(lu, piv, kl, ku, vectors[F]))
+    z = vectors[Z]
+    copy_to(z, vectors[F])
+    band_solve_in_place(lu, piv, kl, ku, z)
     return _start_search(vectors, counts, reals)
 
 
@@ -197,7 +214,7 @@ def advance(vectors, terms, lu, piv, kl, ku, row_scales, counts, reals):  # noqa
     # AWAIT_TRIAL: the residual at the trial point is in vectors[F_TRIAL]
     search = reals[SEARCH : SEARCH + 2]
     f_trial = vectors[F_TRIAL]
-    merit_trial = scaled_norms(f_trial, row_scales)[1]
+    norm_trial, merit_trial = scaled_norms(f_trial, row_scales)
     verdict = judge_trial(search, reals[MERIT], merit_trial, counts[TRIALS])
     if verdict == SHORTER:
         trial_point(x, vectors[DIRECTION], search[STEP], vectors[X_TRIAL])
@@ -222,12 +239,12 @@ def advance(vectors, terms, lu, piv, kl, ku, row_scales, counts, reals):  # noqa
         counts[STATE] = AWAIT_JACOBIAN
         return REFRESH
     x_trial, s = vectors[X_TRIAL], vectors[STEP_TAKEN]
-    for i in range(x.shape[0]):
+    for i in range(x.shape[0]):  # one pass: the step, the new point and its residual
         s[i] = x_trial[i] - x[i]
-    copy_to(x, x_trial)
-    copy_to(f, f_trial)
+        x[i] = x_trial[i]
+        f[i] = f_trial[i]
     reals[MERIT] = merit_trial
-    norm = scaled_norms(f, row_scales)[0]
+    norm = norm_trial  # f's, computed with the merit above
     reals[NORM] = norm
     counts[SINCE_REFRESH] += 1
     if norm < reals[TOLERANCE]:
@@ -244,7 +261,17 @@ def advance(vectors, terms, lu, piv, kl, ku, row_scales, counts, reals):  # noqa
         counts[STATE] = AWAIT_JACOBIAN
         return REFRESH
     skipped = broyden_update(
-        lu, piv, kl, ku, terms, counts[TERMS], s, f, vectors[Z], reals[SAFEGUARD_SQUARED]
+        lu,
+        piv,
+        kl,
+        ku,
+        terms,
+        counts[TERMS],
+        s,
+        f,
+        vectors[Z],
+        reals[SAFEGUARD_SQUARED],
+        vectors[H_F_NEW],
     )
     if skipped:
         counts[SKIPPED_UPDATES] += 1

@@ -238,7 +238,8 @@ class StepSystem:
             rows in node N-1's."""
             kl, ku = self.pattern.kl, self.pattern.ku
             diagonal = kl + ku
-            ab = np.zeros((2 * kl + ku + 1, size))
+            # Fortran order: the column-wise layout the LU works in (numerics/banded.py)
+            ab = np.zeros((2 * kl + ku + 1, size), order="F")
             steps = 1.49e-8 * np.maximum(np.abs(x), scales)
             cells.jacobian(
                 x[n_body:].reshape(nodes, 6),

@@ -1,0 +1,140 @@
+"""Where a step's solve goes at a large mesh: its parts timed one by one on a real step.
+
+    python benchmarks/solve_parts.py                  # 1000 nodes
+    python benchmarks/solve_parts.py --nodes 300 2000 --repeats 200
+
+Runs benchmarks/scaling.py's case (the turn entered over 1 s-3 s) for 5 s, keeps the system
+of the first Jacobian rebuild after 4 s (the residual function, the iterate, its residual
+and the difference scales) and times, each as the median of ``--repeats`` calls (wall and
+CPU, microseconds): the step's Jacobian (``banded_jacobian``: the cells' differences and the
+boundary rows), its LU (``BandedLU``), one banded solve, one residual (the compiled drogue
+step's), the product-form inverse with the most kept terms, and one Broyden update. Then the
+whole scaling case's solve counts: iterations and Jacobians a step.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).parent))
+
+import scaling  # noqa: E402
+
+from towflight.numerics import broyden, broyden_kernel  # noqa: E402
+from towflight.numerics.banded import BandedLU  # noqa: E402
+from towflight.numerics.banded_kernels import band_solve  # noqa: E402
+from towflight.simulation import drogue_step  # noqa: E402
+
+
+def capture(nodes: int) -> dict:
+    """The system of the first Jacobian rebuild after 4 s of the scaling case."""
+    kept: dict = {}
+    counts = {"solves": 0, "iterations": 0, "jacobians": 0}
+    original_refresh = broyden.QuasiNewtonSolver._refresh
+    original_solve = broyden.QuasiNewtonSolver.solve
+
+    def refresh(self, fun, x, f):  # noqa: ANN001, ANN202
+        if counts["solves"] >= 40 and not kept:
+            kept.update(fun=fun, x=x.copy(), f=f.copy(), scales=self.unknown_scales.copy())
+            kept["row_scales"] = np.ascontiguousarray(self.row_scales, dtype=float)
+            kept["pattern"] = self.pattern
+            kept["refresh_after"] = self.options.refresh_after
+        return original_refresh(self, fun, x, f)
+
+    def solve(self, fun, x0, method=None):  # noqa: ANN001, ANN202
+        result = original_solve(self, fun, x0, method)
+        counts["solves"] += 1
+        counts["iterations"] += result[1].iterations
+        counts["jacobians"] += result[1].jacobians
+        return result
+
+    broyden.QuasiNewtonSolver._refresh = refresh
+    broyden.QuasiNewtonSolver.solve = solve
+    try:
+        scaling.run(nodes, 5.0)
+    finally:
+        broyden.QuasiNewtonSolver._refresh = original_refresh
+        broyden.QuasiNewtonSolver.solve = original_solve
+    kept["counts"] = counts
+    return kept
+
+
+def timed(call, repeats: int) -> tuple[float, float]:  # noqa: ANN001
+    """(median wall us, median CPU us) of ``call()``."""
+    walls, cpus = [], []
+    for _ in range(repeats):
+        w, c = time.perf_counter(), time.process_time()
+        call()
+        cpus.append(time.process_time() - c)
+        walls.append(time.perf_counter() - w)
+    return 1e6 * float(np.median(walls)), 1e6 * float(np.median(cpus))
+
+
+def parts(nodes: int, repeats: int) -> None:
+    kept = capture(nodes)
+    fun, x, f, scales = kept["fun"], kept["x"], kept["f"], kept["scales"]
+    pattern = kept["pattern"]
+    kl, ku = pattern.kl, pattern.ku
+    ab = fun.banded_jacobian(x, f, scales)
+    lu = BandedLU(ab, kl, ku)
+    factors = np.asfortranarray(lu.lu)
+    n = x.shape[0]
+    rng = np.random.default_rng(0)
+    capacity = kept["refresh_after"]
+    terms = rng.standard_normal((2, capacity, n)) * 1e-3
+    k = capacity - 1
+    residual = fun.compiled_driver.__closure__  # noqa: F841 (the arrays are in the closure)
+    out = np.empty(n)
+
+    def evaluate() -> None:
+        out[:] = fun(x)
+
+    rows = [
+        ("Jacobian (cells + boundary)", lambda: fun.banded_jacobian(x, f, scales)),
+        ("LU (BandedLU)", lambda: BandedLU(ab, kl, ku)),
+        ("banded solve", lambda: band_solve(factors, lu.piv, kl, ku, f)),
+        (
+            f"H v, {k} kept terms",
+            lambda: broyden_kernel.apply_inverse(factors, lu.piv, kl, ku, terms, k, f),
+        ),
+        (
+            "Broyden update (k - 1 terms)",
+            lambda: broyden_kernel.broyden_update(
+                factors, lu.piv, kl, ku, terms, k - 1, f * 1e-3, f, f.copy(), 1e-12, out
+            ),
+        ),
+        ("residual (Python wrapper)", evaluate),
+    ]
+    print(f"{nodes} nodes, {n} unknowns, kl = {kl}, ku = {ku}; load {os.getloadavg()[0]:.2f}")
+    for name, call in rows:
+        call()
+        wall, cpu = timed(call, repeats)
+        print(f"  {name:<32}{wall:>10.1f} us wall{cpu:>10.1f} us CPU")
+    c = kept["counts"]
+    print(
+        f"  solves {c['solves']}: {c['iterations'] / c['solves']:.2f} iterations, "
+        f"{c['jacobians'] / c['solves']:.2f} Jacobians a step"
+    )
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(
+        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
+    parser.add_argument("--nodes", type=int, nargs="+", default=[1000])
+    parser.add_argument("--repeats", type=int, default=100)
+    args = parser.parse_args()
+    scaling.run(31, 0.5)  # imports, compiled kernels' load
+    drogue_step  # noqa: B018 (imported for its compiled kernels' load)
+    for nodes in args.nodes:
+        parts(nodes, args.repeats)
+
+
+if __name__ == "__main__":
+    main()
