@@ -218,14 +218,28 @@ def cell_jacobian(  # noqa: ANN201, PLR0913
     """Forward differences of every cell's residuals in its own 12 unknowns, into the LAPACK
     band storage ``ab`` (row ``diagonal`` + r - c holds entry (r, c)); cell j's rows start at
     row0 + 6 j, node n's unknowns at col0 + 6 n. ``steps`` (N, 6): the difference steps.
-    Each cell is evaluated 13 times, whatever the number of nodes: the same work as a
-    coloured difference of the whole residual, without the calls between."""
+
+    A cell's residual r = y_b - y_a - ds A(ybar) ybar_t - ds b(ybar) (``_cell``) depends on
+    its two nodes' new states through y_b - y_a and through the centre's state, rate and
+    strain, which take the two nodes' states with equal weights (alpha_f / 2, ratio / (2 dt),
+    and the strain slope for the tension) unless the cell's end moves (the last cell of a
+    paying-out cable: the rate then has -speed (y_b - y_a)). So, on a fixed cell,
+
+        d r / d y_b,k = d r / d y_a,k + 2 alpha_f e_k,
+
+    e_k the k-th unit vector (y_b - y_a at the equations' level is alpha_f (y_b - y_a) new
+    plus old terms): node b's six columns follow from node a's differences, and each cell is
+    evaluated 7 times (13 for a moving last cell, both nodes differenced). The identity is
+    checked against differences of both nodes in tests/unit/test_kernels.py."""
+    af, end_speed = levels[0], levels[4]
+    last = nodes.shape[0] - 2  # the last cell, whose end may move
     work = np.empty((3, 6))
     for j in range(nodes.shape[0] - 1):
         base = _cell(
             j, nodes, old, levels, strain_old, strain_intercept, ds, rho, wind, params, work
         )
-        for n in range(j, j + 2):
+        fixed = j != last or end_speed == 0.0
+        for n in range(j, j + 1 if fixed else j + 2):
             for k in range(6):
                 value = nodes[n, k]
                 nodes[n, k] = value + steps[n, k]
@@ -245,8 +259,13 @@ def cell_jacobian(  # noqa: ANN201, PLR0913
                 )
                 nodes[n, k] = value
                 column = col0 + 6 * n + k
+                row = diagonal + row0 + 6 * j - column
                 for i in range(6):
-                    ab[diagonal + row0 + 6 * j + i - column, column] = (r[i] - base[i]) / h
+                    ab[row + i, column] = (r[i] - base[i]) / h
+                if fixed:  # node b's column: the same but for y_b - y_a's own term
+                    for i in range(6):
+                        ab[row - 6 + i, column + 6] = ab[row + i, column]
+                    ab[row - 6 + k, column + 6] += 2.0 * af
 
 
 @njit(cache=True)
