@@ -160,6 +160,10 @@ def test_band_factor_matches_dgbtrf_on_a_step_jacobian() -> None:
     assert np.max(np.abs(lu.lu - reference)) <= 1e-13 * np.max(np.abs(reference))
     solution, _ = lapack.dgbtrs(reference, kl, ku, f0, reference_piv)
     assert np.allclose(lu.solve(f0), solution, rtol=1e-10, atol=1e-12 * np.abs(solution).max())
+    # the columns' reach: a real saving here, and the same solve as over the whole band
+    reach = lu.pivots[x.size :]
+    assert reach[: x.size - kl].mean() < kl and reach[x.size + kl + ku :].mean() < kl + ku
+    assert np.array_equal(lu.solve(f0), band_solve(lu.lu, lu.piv, kl, ku, f0))
 
 
 def _dgbtrs_loops(lu: np.ndarray, piv: np.ndarray, kl: int, ku: int, rhs: np.ndarray) -> list:
@@ -190,3 +194,30 @@ def test_band_solve_in_place_repeats_dgbtrs_operation_for_operation(size, kl, ku
     assert band_solve_in_place(lu.lu, lu.piv, kl, ku, b) is b
     assert np.array_equal(b, _dgbtrs_loops(lu.lu, lu.piv, kl, ku, rhs))
     assert np.array_equal(band_solve(lu.lu, lu.piv, kl, ku, rhs), b)
+
+
+def test_band_extents_follow_their_definition_and_leave_the_solve_unchanged() -> None:
+    """Each column's reach against a search of the factors from the band's far end, and the
+    substitutions with it equal (bitwise) to those over the whole band."""
+    from towflight.numerics.banded_kernels import band_extents
+
+    size, kl, ku = 120, 4, 3
+    ab, _ = _band_matrix(size, kl, ku, seed=9)
+    # zeros at the band's far ends of some columns, as a step Jacobian's blocks leave them
+    kd = kl + ku
+    ab[kd + kl, ::3] = 0.0
+    ab[kl, 1::4] = 0.0
+    lu = BandedLU(ab, kl, ku)
+    extents = band_extents(lu.lu, lu.piv, kl, ku)
+    assert np.array_equal(extents[:size], lu.piv)
+    for j in range(size):
+        lower = np.flatnonzero(lu.lu[kd + 1 : kd + 1 + min(kl, size - 1 - j), j])
+        assert extents[size + j] == (lower[-1] + 1 if lower.size else 0)
+        upper = np.flatnonzero(lu.lu[kd - min(kd, j) : kd, j])
+        assert extents[2 * size + j] == (min(kd, j) - upper[0] if upper.size else 0)
+    assert np.any(extents[size : 2 * size - kl] < kl) and np.any(extents[2 * size + kd :] < kd)
+    assert np.array_equal(lu.pivots, extents)
+    rhs = np.random.default_rng(8).standard_normal(size)
+    whole = band_solve(lu.lu, lu.piv, kl, ku, rhs)
+    assert np.array_equal(band_solve(lu.lu, extents, kl, ku, rhs), whole)
+    assert np.array_equal(lu.solve(rhs), whole)

@@ -14,7 +14,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from towflight.numerics.banded_kernels import band_factor, band_solve, band_solve_transposed
+from towflight.numerics.banded_kernels import (
+    all_finite,
+    band_extents,
+    band_factor,
+    band_solve,
+    band_solve_transposed,
+)
 
 
 @dataclass(frozen=True)
@@ -105,11 +111,13 @@ class BandedLU:
 
     ``ab`` is LAPACK's band storage for dgbtrf (2 kl + ku + 1 rows); it is left alone unless
     ``overwrite`` (then, if it is a Fortran-ordered float array, its storage becomes the
-    factors': no copy).
+    factors': no copy). ``lu`` and ``piv`` are dgbtrf's factors and 0-based pivots (what a
+    checkpoint keeps); ``pivots`` the pivots with each column's reach, which the compiled
+    substitutions take (``banded_kernels.band_extents``).
     """
 
     def __init__(self, ab: np.ndarray, kl: int, ku: int, overwrite: bool = False) -> None:
-        if not np.all(np.isfinite(ab)):
+        if not all_finite(ab):
             raise FloatingPointError("the Jacobian has non-finite entries")
         if ab.shape[0] != 2 * kl + ku + 1:
             raise ValueError(
@@ -123,12 +131,14 @@ class BandedLU:
         self.piv, info = band_factor(self.lu, kl, ku)
         if info > 0:
             raise np.linalg.LinAlgError(f"singular Jacobian (zero pivot at unknown {info - 1})")
+        self.pivots = band_extents(self.lu, self.piv, kl, ku)
 
     @classmethod
     def from_factors(cls, lu: np.ndarray, piv: np.ndarray, kl: int, ku: int) -> BandedLU:
         """The factors of an earlier factorisation (a checkpoint), without refactoring."""
         self = cls.__new__(cls)
-        self.kl, self.ku, self.lu, self.piv = kl, ku, lu, piv
+        self.kl, self.ku, self.lu, self.piv = kl, ku, np.asfortranarray(lu), piv
+        self.pivots = band_extents(self.lu, piv, kl, ku)
         return self
 
     def solve(self, rhs: np.ndarray, transposed: bool = False) -> np.ndarray:
@@ -137,4 +147,4 @@ class BandedLU:
         rhs = np.ascontiguousarray(rhs, dtype=float)
         if transposed:
             return band_solve_transposed(self.lu, self.piv, self.kl, self.ku, rhs)
-        return band_solve(self.lu, self.piv, self.kl, self.ku, rhs)
+        return band_solve(self.lu, self.pivots, self.kl, self.ku, rhs)

@@ -23,8 +23,21 @@ band (a few tens of entries per column) the call overhead dominates: dgbtrs took
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from numba import njit
+
+
+@njit(cache=True)
+def all_finite(ab):  # noqa: ANN001, ANN201
+    """Whether every entry of the 2-d array is finite (np.isfinite's test without its
+    boolean temporary: 6000 x 25 entries a Jacobian)."""
+    for j in range(ab.shape[1]):
+        for i in range(ab.shape[0]):
+            if not math.isfinite(ab[i, j]):
+                return False
+    return True
 
 
 @njit(cache=True)
@@ -85,14 +98,40 @@ def band_factor(ab, kl, ku):  # noqa: ANN001, ANN201
 
 
 @njit(cache=True)
+def band_extents(lu, piv, kl, ku):  # noqa: ANN001, ANN201
+    """dgbtrf's pivots followed by each column's reach in the factors (3 n, int32): the
+    pivots, then for column j the number of L's multipliers up to the last nonzero one
+    (of its min(kl, n - 1 - j)), then the number of U's superdiagonal entries from the first
+    nonzero one down to the diagonal (of its min(kl + ku, j)). The substitutions skip the
+    exact zeros beyond them: a step Jacobian's U reaches 6-10 of its 16 superdiagonals and L
+    7 of its 8 (partial pivoting within the box scheme's 12-column blocks), a quarter of a
+    solve's time at 6000 unknowns."""
+    n = lu.shape[1]
+    kd = kl + ku
+    out = np.empty(3 * n, dtype=np.int32)
+    for j in range(n):
+        out[j] = piv[j]
+        lower = min(kl, n - 1 - j)
+        while lower > 0 and lu[kd + lower, j] == 0.0:
+            lower -= 1
+        out[n + j] = lower
+        upper = min(kd, j)
+        while upper > 0 and lu[kd - upper, j] == 0.0:
+            upper -= 1
+        out[2 * n + j] = upper
+    return out
+
+
+@njit(cache=True)
 def band_solve_in_place(lu, piv, kl, ku, b):  # noqa: ANN001, ANN201
     """b <- x with A x = b, A = P L U from dgbtrf: dgbtrs's operations in its order (the
     interchange and the multipliers of each column, then U's columns from the last, each
-    element updated in the same order). The columns whose band lies wholly inside the matrix
-    (all but the last kl of L's, the first kl + ku of U's) run loops of fixed length, without
-    the bounds of the band's ends (a quarter of the time at 6000 unknowns)."""
+    element updated in the same order). ``piv``: dgbtrf's pivots (n), or ``band_extents``'
+    (3 n), whose reach per column leaves out the exact zeros at the band's far ends (their
+    products change nothing but the sign of a zero)."""
     n = b.shape[0]
     kd = kl + ku  # row of U's diagonal in the band storage
+    reach = piv.shape[0] == 3 * n
     if kl > 0:
         for j in range(n - 1):
             p = piv[j]
@@ -100,24 +139,17 @@ def band_solve_in_place(lu, piv, kl, ku, b):  # noqa: ANN001, ANN201
                 b[p], b[j] = b[j], b[p]
             bj = b[j]
             if bj != 0.0:
-                if j + kl < n:
-                    for i in range(1, kl + 1):
-                        b[j + i] -= lu[kd + i, j] * bj
-                else:
-                    for i in range(1, n - j):
-                        b[j + i] -= lu[kd + i, j] * bj
-    width = kl + ku  # U's superdiagonals
+                lower = piv[n + j] if reach else min(kl, n - 1 - j)
+                for i in range(1, lower + 1):
+                    b[j + i] -= lu[kd + i, j] * bj
     for j in range(n - 1, -1, -1):
         if b[j] != 0.0:
             b[j] /= lu[kd, j]
             temp = b[j]
-            if j >= width:
-                first = j - width  # lu[i, j] holds U's entry of row first + i
-                for i in range(width):
-                    b[first + i] -= temp * lu[i, j]
-            else:
-                for i in range(j):
-                    b[i] -= temp * lu[kd + i - j, j]
+            upper = piv[2 * n + j] if reach else min(kd, j)
+            first = j - kd  # lu[i, j] holds U's entry of row first + i
+            for i in range(kd - upper, kd):
+                b[first + i] -= temp * lu[i, j]
     return b
 
 
@@ -155,6 +187,9 @@ def band_solve_transposed(lu, piv, kl, ku, rhs):  # noqa: ANN001, ANN201
 def warm_up() -> None:
     """Load (or compile) the kernels on a tiny system."""
     lu = np.asfortranarray(np.ones((4, 2)))
+    all_finite(lu)
+    all_finite(np.ones((4, 2)))
     piv, _ = band_factor(lu, 1, 1)
     band_solve(lu, piv, 1, 1, np.ones(2))
+    band_solve(lu, band_extents(lu, piv, 1, 1), 1, 1, np.ones(2))
     band_solve_transposed(lu, piv, 1, 1, np.ones(2))

@@ -199,7 +199,8 @@ class QuasiNewtonSolver:
         lu = self._lu
         if lu is None:
             return _NO_LU, _NO_PIVOTS, 0, 0
-        return np.asfortranarray(lu.lu), lu.piv, lu.kl, lu.ku
+        # the pivots with each column's reach (``banded_kernels.band_extents``)
+        return lu.lu, lu.pivots, lu.kl, lu.ku
 
     def solve(
         self,
@@ -282,7 +283,7 @@ class QuasiNewtonSolver:
         lu = self._lu
         skipped = kernel.broyden_update(
             lu.lu,
-            lu.piv,
+            lu.pivots,
             lu.kl,
             lu.ku,
             terms,
@@ -302,7 +303,7 @@ class QuasiNewtonSolver:
         """H v for H kept as lists (``_update``)."""
         terms = _terms(w_list, s_list, v.shape[0], len(w_list))
         lu = self._lu
-        return kernel.apply_inverse(lu.lu, lu.piv, lu.kl, lu.ku, terms, len(w_list), _floats(v))
+        return kernel.apply_inverse(lu.lu, lu.pivots, lu.kl, lu.ku, terms, len(w_list), _floats(v))
 
 
 #: the kernel's placeholders for "no LU yet" (the layouts of dgbtrf's output)
