@@ -4,7 +4,9 @@
 implementation), which is what dgbtrf itself runs when kl is below its block size (32; the
 cable's band has kl = 8): column by column, partial pivoting on the largest |entry| (the first
 of equal ones, as idamax), the interchange applied across U's columns reached so far, the
-multipliers scaled by the reciprocal pivot, the rank-one update of the trailing band. Its
+multipliers scaled by the reciprocal pivot, the rank-one update of the trailing band (the
+exact zeros among the last multipliers and in U's row left out, as dger leaves out a zero
+u: they would change nothing). Its
 output (factors, 0-based pivots, info) is dgbtrf's as scipy returns it, so the substitutions
 below and a checkpoint's factors work with either.
 
@@ -85,12 +87,17 @@ def band_factor(ab, kl, ku):  # noqa: ANN001, ANN201
                 inverse = 1.0 / ab[kv, j]
                 for i in range(kv + 1, kv + km + 1):
                     ab[i, j] *= inverse
+                # the multipliers up to the last nonzero one: the exact zeros beyond it
+                # (the box scheme's blocks leave some) would change nothing below
+                reach = km
+                while reach > 0 and ab[kv + reach, j] == 0.0:
+                    reach -= 1
                 # the trailing block: row j + 1 + i, column j + 1 + t less l_i u_t
                 for t in range(ju - j):
                     c = j + 1 + t
                     u = ab[kv - 1 - t, c]
                     if u != 0.0:
-                        for i in range(km):
+                        for i in range(reach):
                             ab[kv + i - t, c] -= ab[kv + 1 + i, j] * u
         elif info == 0:
             info = j + 1
