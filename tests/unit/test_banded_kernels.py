@@ -160,9 +160,8 @@ def test_band_factor_matches_dgbtrf_on_a_step_jacobian() -> None:
     assert np.max(np.abs(lu.lu - reference)) <= 1e-13 * np.max(np.abs(reference))
     solution, _ = lapack.dgbtrs(reference, kl, ku, f0, reference_piv)
     assert np.allclose(lu.solve(f0), solution, rtol=1e-10, atol=1e-12 * np.abs(solution).max())
-    # the columns' reach: a real saving here, and the same solve as over the whole band
-    reach = lu.pivots[x.size :]
-    assert reach[: x.size - kl].mean() < kl and reach[x.size + kl + ku :].mean() < kl + ku
+    # the narrowed storage: fewer rows here, and the same solve as over the whole band
+    assert lu.narrow[0].shape[0] < lu.lu.shape[0]
     assert np.array_equal(lu.solve(f0), band_solve(lu.lu, lu.piv, kl, ku, f0))
 
 
@@ -196,28 +195,35 @@ def test_band_solve_in_place_repeats_dgbtrs_operation_for_operation(size, kl, ku
     assert np.array_equal(band_solve(lu.lu, lu.piv, kl, ku, rhs), b)
 
 
-def test_band_extents_follow_their_definition_and_leave_the_solve_unchanged() -> None:
-    """Each column's reach against a search of the factors from the band's far end, and the
-    substitutions with it equal (bitwise) to those over the whole band."""
-    from towflight.numerics.banded_kernels import band_extents
+def test_narrowed_factors_follow_their_definition_and_leave_the_solve_unchanged() -> None:
+    """The factors' reach against a search of the whole band storage, the narrowed storage
+    holding every nonzero of the factors, and the substitutions through it bitwise those
+    over the whole band."""
+    from towflight.numerics.banded_kernels import band_reach
 
     size, kl, ku = 120, 4, 3
     ab, _ = _band_matrix(size, kl, ku, seed=9)
-    # zeros at the band's far ends of some columns, as a step Jacobian's blocks leave them
     kd = kl + ku
-    ab[kd + kl, ::3] = 0.0
-    ab[kl, 1::4] = 0.0
+    # the outermost diagonals empty, as a step Jacobian's blocks leave them
+    ab[kd + kl, :] = 0.0
+    ab[kl, :] = 0.0
+    ab[kl + 1, :] = 0.0
     lu = BandedLU(ab, kl, ku)
-    extents = band_extents(lu.lu, lu.piv, kl, ku)
-    assert np.array_equal(extents[:size], lu.piv)
-    for j in range(size):
-        lower = np.flatnonzero(lu.lu[kd + 1 : kd + 1 + min(kl, size - 1 - j), j])
-        assert extents[size + j] == (lower[-1] + 1 if lower.size else 0)
-        upper = np.flatnonzero(lu.lu[kd - min(kd, j) : kd, j])
-        assert extents[2 * size + j] == (min(kd, j) - upper[0] if upper.size else 0)
-    assert np.any(extents[size : 2 * size - kl] < kl) and np.any(extents[2 * size + kd :] < kd)
-    assert np.array_equal(lu.pivots, extents)
+    rows = np.flatnonzero(np.any(lu.lu != 0.0, axis=1))
+    lower, upper = band_reach(lu.lu, kl, ku)
+    assert (lower, upper) == (rows.max() - kd, kd - rows.min())
+    assert lower < kl and upper < kd, "the test should narrow the band"
+    narrow, piv, narrow_kl, narrow_ku = lu.narrow
+    assert np.array_equal(piv, lu.piv)
+    assert narrow.shape[0] == 2 * narrow_kl + narrow_ku + 1 < lu.lu.shape[0]
+    assert narrow_kl == lower and narrow_kl + narrow_ku == max(upper, lower)
+    # the same entries in the same diagonals: (i, j) at narrow[narrow_kd + i - j, j]
+    offset = kd - (narrow_kl + narrow_ku)
+    assert np.array_equal(narrow, lu.lu[offset : offset + narrow.shape[0]])
+    assert not np.any(np.delete(lu.lu, range(offset, offset + narrow.shape[0]), axis=0))
     rhs = np.random.default_rng(8).standard_normal(size)
     whole = band_solve(lu.lu, lu.piv, kl, ku, rhs)
-    assert np.array_equal(band_solve(lu.lu, extents, kl, ku, rhs), whole)
+    assert np.array_equal(band_solve(*lu.narrow, rhs), whole)
     assert np.array_equal(lu.solve(rhs), whole)
+    restored = BandedLU.from_factors(lu.lu, lu.piv, kl, ku)
+    assert np.array_equal(restored.narrow[0], narrow) and restored.narrow[2:] == lu.narrow[2:]

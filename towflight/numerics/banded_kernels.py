@@ -105,40 +105,34 @@ def band_factor(ab, kl, ku):  # noqa: ANN001, ANN201
 
 
 @njit(cache=True)
-def band_extents(lu, piv, kl, ku):  # noqa: ANN001, ANN201
-    """dgbtrf's pivots followed by each column's reach in the factors (3 n, int32): the
-    pivots, then for column j the number of L's multipliers up to the last nonzero one
-    (of its min(kl, n - 1 - j)), then the number of U's superdiagonal entries from the first
-    nonzero one down to the diagonal (of its min(kl + ku, j)). The substitutions skip the
-    exact zeros beyond them: a step Jacobian's U reaches 6-10 of its 16 superdiagonals and L
-    7 of its 8 (partial pivoting within the box scheme's 12-column blocks), a quarter of a
-    solve's time at 6000 unknowns."""
+def band_reach(lu, kl, ku):  # noqa: ANN001, ANN201
+    """(lower, upper): how far the factors reach below and above the diagonal, the largest
+    row offsets of a nonzero multiplier of L (<= kl) and of a nonzero entry of U (<= kl + ku)
+    over all columns. Outside them the band storage holds exact zeros."""
     n = lu.shape[1]
     kd = kl + ku
-    out = np.empty(3 * n, dtype=np.int32)
+    lower, upper = 0, 0
     for j in range(n):
-        out[j] = piv[j]
-        lower = min(kl, n - 1 - j)
-        while lower > 0 and lu[kd + lower, j] == 0.0:
-            lower -= 1
-        out[n + j] = lower
-        upper = min(kd, j)
-        while upper > 0 and lu[kd - upper, j] == 0.0:
-            upper -= 1
-        out[2 * n + j] = upper
-    return out
+        for i in range(min(kl, n - 1 - j), lower, -1):
+            if lu[kd + i, j] != 0.0:
+                lower = i
+                break
+        for i in range(min(kd, j), upper, -1):
+            if lu[kd - i, j] != 0.0:
+                upper = i
+                break
+    return lower, upper
 
 
 @njit(cache=True)
 def band_solve_in_place(lu, piv, kl, ku, b):  # noqa: ANN001, ANN201
     """b <- x with A x = b, A = P L U from dgbtrf: dgbtrs's operations in its order (the
     interchange and the multipliers of each column, then U's columns from the last, each
-    element updated in the same order). ``piv``: dgbtrf's pivots (n), or ``band_extents``'
-    (3 n), whose reach per column leaves out the exact zeros at the band's far ends (their
-    products change nothing but the sign of a zero)."""
+    element updated in the same order). The columns whose band lies wholly inside the matrix
+    (all but the last kl of L's, the first kl + ku of U's) run loops of fixed length, without
+    the bounds of the band's ends (a quarter of the time at 6000 unknowns)."""
     n = b.shape[0]
     kd = kl + ku  # row of U's diagonal in the band storage
-    reach = piv.shape[0] == 3 * n
     if kl > 0:
         for j in range(n - 1):
             p = piv[j]
@@ -146,17 +140,24 @@ def band_solve_in_place(lu, piv, kl, ku, b):  # noqa: ANN001, ANN201
                 b[p], b[j] = b[j], b[p]
             bj = b[j]
             if bj != 0.0:
-                lower = piv[n + j] if reach else min(kl, n - 1 - j)
-                for i in range(1, lower + 1):
-                    b[j + i] -= lu[kd + i, j] * bj
+                if j + kl < n:
+                    for i in range(1, kl + 1):
+                        b[j + i] -= lu[kd + i, j] * bj
+                else:
+                    for i in range(1, n - j):
+                        b[j + i] -= lu[kd + i, j] * bj
+    width = kl + ku  # U's superdiagonals
     for j in range(n - 1, -1, -1):
         if b[j] != 0.0:
             b[j] /= lu[kd, j]
             temp = b[j]
-            upper = piv[2 * n + j] if reach else min(kd, j)
-            first = j - kd  # lu[i, j] holds U's entry of row first + i
-            for i in range(kd - upper, kd):
-                b[first + i] -= temp * lu[i, j]
+            if j >= width:
+                first = j - width  # lu[i, j] holds U's entry of row first + i
+                for i in range(width):
+                    b[first + i] -= temp * lu[i, j]
+            else:
+                for i in range(j):
+                    b[i] -= temp * lu[kd + i - j, j]
     return b
 
 
@@ -198,5 +199,5 @@ def warm_up() -> None:
     all_finite(np.ones((4, 2)))
     piv, _ = band_factor(lu, 1, 1)
     band_solve(lu, piv, 1, 1, np.ones(2))
-    band_solve(lu, band_extents(lu, piv, 1, 1), 1, 1, np.ones(2))
+    band_reach(lu, 1, 1)
     band_solve_transposed(lu, piv, 1, 1, np.ones(2))

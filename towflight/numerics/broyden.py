@@ -199,8 +199,7 @@ class QuasiNewtonSolver:
         lu = self._lu
         if lu is None:
             return _NO_LU, _NO_PIVOTS, 0, 0
-        # the pivots with each column's reach (``banded_kernels.band_extents``)
-        return lu.lu, lu.pivots, lu.kl, lu.ku
+        return lu.narrow  # the factors in the fewest rows (numerics/banded.py)
 
     def solve(
         self,
@@ -282,10 +281,7 @@ class QuasiNewtonSolver:
         z = _floats(z_old).copy()
         lu = self._lu
         skipped = kernel.broyden_update(
-            lu.lu,
-            lu.pivots,
-            lu.kl,
-            lu.ku,
+            *lu.narrow,
             terms,
             count,
             _floats(s),
@@ -303,7 +299,7 @@ class QuasiNewtonSolver:
         """H v for H kept as lists (``_update``)."""
         terms = _terms(w_list, s_list, v.shape[0], len(w_list))
         lu = self._lu
-        return kernel.apply_inverse(lu.lu, lu.pivots, lu.kl, lu.ku, terms, len(w_list), _floats(v))
+        return kernel.apply_inverse(*lu.narrow, terms, len(w_list), _floats(v))
 
 
 #: the kernel's placeholders for "no LU yet" (the layouts of dgbtrf's output)
