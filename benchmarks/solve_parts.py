@@ -7,9 +7,10 @@ Runs benchmarks/scaling.py's case (the turn entered over 1 s-3 s) for 5 s, keeps
 of the first Jacobian rebuild after 4 s (the residual function, the iterate, its residual
 and the difference scales) and times, each as the median of ``--repeats`` calls (wall and
 CPU, microseconds): the step's Jacobian (``banded_jacobian``: the cells' differences and the
-boundary rows), its LU (``BandedLU``), one banded solve, one residual (the compiled drogue
-step's), the product-form inverse with the most kept terms, and one Broyden update. Then the
-whole scaling case's solve counts: iterations and Jacobians a step.
+boundary rows), its LU (``BandedLU``), one banded solve (on the narrowed factors and on the
+whole band), one residual, the product-form inverse with two kept terms, and one Broyden
+update; and a whole step's solve (the 46th, repeated from its start). Then the scaling case's
+solve counts: iterations and Jacobians a step.
 """
 
 from __future__ import annotations
@@ -40,7 +41,7 @@ def capture(nodes: int) -> dict:
     original_solve = broyden.QuasiNewtonSolver.solve
 
     def refresh(self, fun, x, f):  # noqa: ANN001, ANN202
-        if counts["solves"] >= 40 and not kept:
+        if counts["solves"] >= 40 and "fun" not in kept:
             kept.update(fun=fun, x=x.copy(), f=f.copy(), scales=self.unknown_scales.copy())
             kept["row_scales"] = np.ascontiguousarray(self.row_scales, dtype=float)
             kept["pattern"] = self.pattern
@@ -48,6 +49,8 @@ def capture(nodes: int) -> dict:
         return original_refresh(self, fun, x, f)
 
     def solve(self, fun, x0, method=None):  # noqa: ANN001, ANN202
+        if counts["solves"] == 45:  # a step's whole solve, to be repeated
+            kept["step"] = (self, fun, np.array(x0, dtype=float), method, self.save_state())
         result = original_solve(self, fun, x0, method)
         counts["solves"] += 1
         counts["iterations"] += result[1].iterations
@@ -83,31 +86,34 @@ def parts(nodes: int, repeats: int) -> None:
     kl, ku = pattern.kl, pattern.ku
     ab = fun.banded_jacobian(x, f, scales)
     lu = BandedLU(ab, kl, ku)
-    factors = np.asfortranarray(lu.lu)
+    narrow = lu.narrow
     n = x.shape[0]
     rng = np.random.default_rng(0)
     capacity = kept["refresh_after"]
     terms = rng.standard_normal((2, capacity, n)) * 1e-3
-    k = capacity - 1
-    residual = fun.compiled_driver.__closure__  # noqa: F841 (the arrays are in the closure)
     out = np.empty(n)
+    z = f.copy()
 
     def evaluate() -> None:
         out[:] = fun(x)
 
+    solver, step_fun, x0, method, state = kept["step"]
+    step_stats = []
+
+    def whole_solve() -> None:
+        solver.restore_state(state)
+        step_stats.append(solver.solve(step_fun, x0, method)[1])
+
     rows = [
+        ("a step's whole solve", whole_solve),
         ("Jacobian (cells + boundary)", lambda: fun.banded_jacobian(x, f, scales)),
-        ("LU (BandedLU)", lambda: BandedLU(ab, kl, ku)),
-        ("banded solve", lambda: band_solve(factors, lu.piv, kl, ku, f)),
+        ("LU (BandedLU, copying)", lambda: BandedLU(ab, kl, ku)),
+        ("banded solve (narrowed)", lambda: band_solve(*narrow, f)),
+        ("banded solve (whole band)", lambda: band_solve(lu.lu, lu.piv, kl, ku, f)),
+        ("H v, 2 kept terms", lambda: broyden_kernel.apply_inverse(*narrow, terms, 2, f)),
         (
-            f"H v, {k} kept terms",
-            lambda: broyden_kernel.apply_inverse(factors, lu.piv, kl, ku, terms, k, f),
-        ),
-        (
-            "Broyden update (k - 1 terms)",
-            lambda: broyden_kernel.broyden_update(
-                factors, lu.piv, kl, ku, terms, k - 1, f * 1e-3, f, f.copy(), 1e-12, out
-            ),
+            "Broyden update (2 terms)",
+            lambda: broyden_kernel.broyden_update(*narrow, terms, 2, f * 1e-3, f, z, 1e-12, out),
         ),
         ("residual (Python wrapper)", evaluate),
     ]
@@ -116,6 +122,8 @@ def parts(nodes: int, repeats: int) -> None:
         call()
         wall, cpu = timed(call, repeats)
         print(f"  {name:<32}{wall:>10.1f} us wall{cpu:>10.1f} us CPU")
+    last = step_stats[-1]
+    print(f"  the step's solve: {last.iterations} iterations, {last.jacobians} Jacobians")
     c = kept["counts"]
     print(
         f"  solves {c['solves']}: {c['iterations'] / c['solves']:.2f} iterations, "
