@@ -9,7 +9,8 @@ and the difference scales) and times, each as the median of ``--repeats`` calls 
 CPU, microseconds): the step's Jacobian (``banded_jacobian``: the cells' differences and the
 boundary rows), its LU (``BandedLU``), one banded solve (on the narrowed factors and on the
 whole band), one residual, the product-form inverse with two kept terms, and one Broyden
-update; and a whole step's solve (the 46th, repeated from its start). Then the scaling case's
+update; and two steps' whole solves, repeated from their start (the first after 4 s that
+rebuilds the Jacobian, and the first that does not). Then the scaling case's
 solve counts: iterations and Jacobians a step.
 """
 
@@ -49,9 +50,12 @@ def capture(nodes: int) -> dict:
         return original_refresh(self, fun, x, f)
 
     def solve(self, fun, x0, method=None):  # noqa: ANN001, ANN202
-        if counts["solves"] == 45:  # a step's whole solve, to be repeated
-            kept["step"] = (self, fun, np.array(x0, dtype=float), method, self.save_state())
+        start = (self, fun, np.array(x0, dtype=float), method, self.save_state())
         result = original_solve(self, fun, x0, method)
+        # two steps' solves, to be repeated: one that rebuilds the Jacobian, one that does not
+        key = "refreshing" if result[1].jacobians else "quasi-Newton"
+        if counts["solves"] >= 40 and key not in kept:
+            kept[key] = start
         counts["solves"] += 1
         counts["iterations"] += result[1].iterations
         counts["jacobians"] += result[1].jacobians
@@ -97,15 +101,16 @@ def parts(nodes: int, repeats: int) -> None:
     def evaluate() -> None:
         out[:] = fun(x)
 
-    solver, step_fun, x0, method, state = kept["step"]
-    step_stats = []
+    step_stats = {}
 
-    def whole_solve() -> None:
+    def whole_solve(key: str) -> None:
+        solver, step_fun, x0, method, state = kept[key]
         solver.restore_state(state)
-        step_stats.append(solver.solve(step_fun, x0, method)[1])
+        step_stats[key] = solver.solve(step_fun, x0, method)[1]
 
     rows = [
-        ("a step's whole solve", whole_solve),
+        ("a step's solve, quasi-Newton", lambda: whole_solve("quasi-Newton")),
+        ("a step's solve, with a Jacobian", lambda: whole_solve("refreshing")),
         ("Jacobian (cells + boundary)", lambda: fun.banded_jacobian(x, f, scales)),
         ("LU (BandedLU, copying)", lambda: BandedLU(ab, kl, ku)),
         ("banded solve (narrowed)", lambda: band_solve(*narrow, f)),
@@ -122,8 +127,8 @@ def parts(nodes: int, repeats: int) -> None:
         call()
         wall, cpu = timed(call, repeats)
         print(f"  {name:<32}{wall:>10.1f} us wall{cpu:>10.1f} us CPU")
-    last = step_stats[-1]
-    print(f"  the step's solve: {last.iterations} iterations, {last.jacobians} Jacobians")
+    for key, stats in step_stats.items():
+        print(f"  the {key} step: {stats.iterations} iterations, {stats.jacobians} Jacobians")
     c = kept["counts"]
     print(
         f"  solves {c['solves']}: {c['iterations'] / c['solves']:.2f} iterations, "

@@ -116,7 +116,7 @@ class BandedLU:
     band storage that holds them, what the substitutions take: a step Jacobian's factors
     reach 7 of L's 8 subdiagonals and 10 of U's 16 superdiagonals (partial pivoting within
     the box scheme's blocks), so 18 of the 25 rows, and the loops of every column run over
-    those alone (a fifth to a quarter of a substitution's time at 6000 unknowns).
+    those alone (with the fixed-length loops, a third off a substitution at 6000 unknowns).
     """
 
     def __init__(self, ab: np.ndarray, kl: int, ku: int, overwrite: bool = False) -> None:
