@@ -15,6 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from towflight.numerics.banded_kernels import (
+    all_finite,
     band_factor,
     band_reach,
     band_solve,
@@ -119,6 +120,8 @@ class BandedLU:
     """
 
     def __init__(self, ab: np.ndarray, kl: int, ku: int, overwrite: bool = False) -> None:
+        if not all_finite(ab):
+            raise FloatingPointError("the Jacobian has non-finite entries")
         if ab.shape[0] != 2 * kl + ku + 1:
             raise ValueError(
                 f"band storage of {ab.shape[0]} rows: kl = {kl}, ku = {ku} need {2 * kl + ku + 1}"
@@ -128,19 +131,17 @@ class BandedLU:
             self.lu = np.asfortranarray(ab, dtype=np.float64)
         else:
             self.lu = np.array(ab, dtype=np.float64, order="F")
-        self.piv, info, lower, upper = band_factor(self.lu, kl, ku)
-        if info < 0:  # the factors hold a non-finite entry exactly when the matrix does
-            raise FloatingPointError("the Jacobian has non-finite entries")
+        self.piv, info = band_factor(self.lu, kl, ku)
         if info > 0:
             raise np.linalg.LinAlgError(f"singular Jacobian (zero pivot at unknown {info - 1})")
-        self.narrow = _narrowed(self.lu, self.piv, kl, ku, (lower, upper))
+        self.narrow = _narrowed(self.lu, self.piv, kl, ku)
 
     @classmethod
     def from_factors(cls, lu: np.ndarray, piv: np.ndarray, kl: int, ku: int) -> BandedLU:
         """The factors of an earlier factorisation (a checkpoint), without refactoring."""
         self = cls.__new__(cls)
         self.kl, self.ku, self.lu, self.piv = kl, ku, np.asfortranarray(lu), piv
-        self.narrow = _narrowed(self.lu, piv, kl, ku, band_reach(self.lu, kl, ku))
+        self.narrow = _narrowed(self.lu, piv, kl, ku)
         return self
 
     def solve(self, rhs: np.ndarray, transposed: bool = False) -> np.ndarray:
@@ -153,13 +154,12 @@ class BandedLU:
 
 
 def _narrowed(
-    lu: np.ndarray, piv: np.ndarray, kl: int, ku: int, reach: tuple[int, int]
+    lu: np.ndarray, piv: np.ndarray, kl: int, ku: int
 ) -> tuple[np.ndarray, np.ndarray, int, int]:
     """(lu, piv, kl, ku) of the same factors in the fewest rows of dgbtrf's layout: kl the
-    reach of L's multipliers, kl + ku that of U (``reach`` = (lower, upper), as
-    ``banded_kernels.band_reach`` finds them); the rows left out hold exact zeros, so the
-    substitutions give bitwise the same result."""
-    lower, upper = reach
+    reach of L's multipliers, kl + ku that of U (``banded_kernels.band_reach``); the rows
+    left out hold exact zeros, so the substitutions give bitwise the same result."""
+    lower, upper = band_reach(lu, kl, ku)
     narrow_kl, narrow_ku = lower, max(upper - lower, 0)
     diagonal = kl + ku
     rows = slice(diagonal - narrow_kl - narrow_ku, diagonal + narrow_kl + 1)

@@ -32,23 +32,28 @@ from numba import njit
 
 
 @njit(cache=True)
+def all_finite(ab):  # noqa: ANN001, ANN201
+    """Whether every entry of the 2-d array is finite (np.isfinite's test without its
+    boolean temporary: 6000 x 25 entries a Jacobian)."""
+    for j in range(ab.shape[1]):
+        for i in range(ab.shape[0]):
+            if not math.isfinite(ab[i, j]):
+                return False
+    return True
+
+
+@njit(cache=True)
 def band_factor(ab, kl, ku):  # noqa: ANN001, ANN201
     """P L U of the band matrix in ``ab`` (2 kl + ku + 1 rows, Fortran order: the matrix in
     rows kl ... 2 kl + ku, entry (i, j) at ab[kl + ku + i - j, j]; the top kl rows are U's
-    fill-in), overwritten with the factors in dgbtf2's layout. Returns (pivots, info, lower,
-    upper): pivots 0-based (row j was interchanged with row pivots[j]); info 0, or k + 1 when
-    U's k-th diagonal is exactly zero (the first such k; the factorisation still completes,
-    as LAPACK's), or -1 when the factors hold a non-finite entry, which they do exactly when
-    the matrix does (every entry ends in the factors through sums, differences and finite
-    scalings, which keep an infinity or a NaN one: LAPACK would carry it silently); lower and
-    upper the factors' reach (``band_reach``), found as each column is finished, while it is
-    in the cache."""
+    fill-in), overwritten with the factors in dgbtf2's layout. Returns (pivots, info):
+    pivots 0-based (row j was interchanged with row pivots[j]), info 0, or k + 1 when U's
+    k-th diagonal is exactly zero (the first such k; the factorisation still completes, as
+    LAPACK's)."""
     n = ab.shape[1]
     kv = ku + kl  # the row of the diagonal
     piv = np.empty(n, dtype=np.int32)
     info = 0
-    finite = True
-    lower, upper = 0, 0
     # fill-in rows of the first kv columns that lie inside the matrix: zero (later columns
     # are zeroed as the elimination reaches them)
     for j in range(ku + 1, min(kv, n)):
@@ -87,7 +92,6 @@ def band_factor(ab, kl, ku):  # noqa: ANN001, ANN201
                 reach = km
                 while reach > 0 and ab[kv + reach, j] == 0.0:
                     reach -= 1
-                lower = max(lower, reach)
                 # the trailing block: row j + 1 + i, column j + 1 + t less l_i u_t
                 for t in range(ju - j):
                     c = j + 1 + t
@@ -97,19 +101,7 @@ def band_factor(ab, kl, ku):  # noqa: ANN001, ANN201
                             ab[kv + i - t, c] -= ab[kv + 1 + i, j] * u
         elif info == 0:
             info = j + 1
-        # column j is final (later steps change only later columns): its finiteness, and
-        # U's reach in it (an exact zero pivot leaves its multipliers zero or NaN)
-        top = kv - min(kv, j)
-        for i in range(top, kv + km + 1):
-            if not math.isfinite(ab[i, j]):
-                finite = False
-        for i in range(top, kv - upper):
-            if ab[i, j] != 0.0:
-                upper = kv - i
-                break
-    if not finite:
-        info = -1
-    return piv, info, lower, upper
+    return piv, info
 
 
 @njit(cache=True)
@@ -203,7 +195,9 @@ def band_solve_transposed(lu, piv, kl, ku, rhs):  # noqa: ANN001, ANN201
 def warm_up() -> None:
     """Load (or compile) the kernels on a tiny system."""
     lu = np.asfortranarray(np.ones((4, 2)))
-    piv = band_factor(lu, 1, 1)[0]
+    all_finite(lu)
+    all_finite(np.ones((4, 2)))
+    piv, _ = band_factor(lu, 1, 1)
     band_solve(lu, piv, 1, 1, np.ones(2))
     band_reach(lu, 1, 1)
     band_solve_transposed(lu, piv, 1, 1, np.ones(2))
