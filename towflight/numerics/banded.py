@@ -13,9 +13,14 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.linalg import lapack
 
-from towflight.numerics.banded_kernels import band_solve, band_solve_transposed
+from towflight.numerics.banded_kernels import (
+    all_finite,
+    band_factor,
+    band_reach,
+    band_solve,
+    band_solve_transposed,
+)
 
 
 @dataclass(frozen=True)
@@ -86,7 +91,7 @@ def finite_difference_jacobian(
     |x| and the scale, which balances truncation and rounding to ~1e-8 relative.
     """
     kl, ku = pattern.kl, pattern.ku
-    ab = np.zeros((2 * kl + ku + 1, pattern.size))
+    ab = np.zeros((2 * kl + ku + 1, pattern.size), order="F")  # BandedLU's layout
     step = 1.49e-8 * np.maximum(np.abs(x), scales)
     for members, rows, cols in zip(pattern.colours, pattern.rows, pattern.cols, strict=True):
         xp = x.copy()
@@ -101,21 +106,42 @@ def finite_difference_jacobian(
 
 
 class BandedLU:
-    """LU factors of a band matrix (LAPACK dgbtrf), reusable for many right-hand sides."""
+    """LU factors of a band matrix (LAPACK dgbtrf's algorithm, compiled:
+    ``banded_kernels.band_factor``), reusable for many right-hand sides.
 
-    def __init__(self, ab: np.ndarray, kl: int, ku: int) -> None:
-        if not np.all(np.isfinite(ab)):
+    ``ab`` is LAPACK's band storage for dgbtrf (2 kl + ku + 1 rows); it is left alone unless
+    ``overwrite`` (then, if it is a Fortran-ordered float array, its storage becomes the
+    factors': no copy). ``lu`` and ``piv`` are dgbtrf's factors and 0-based pivots (what a
+    checkpoint keeps). ``narrow`` = (lu, piv, kl, ku) are the same factors in the narrowest
+    band storage that holds them, what the substitutions take: a step Jacobian's factors
+    reach 7 of L's 8 subdiagonals and 10 of U's 16 superdiagonals (partial pivoting within
+    the box scheme's blocks), so 18 of the 25 rows, and the loops of every column run over
+    those alone (with the fixed-length loops, a third off a substitution at 6000 unknowns).
+    """
+
+    def __init__(self, ab: np.ndarray, kl: int, ku: int, overwrite: bool = False) -> None:
+        if not all_finite(ab):
             raise FloatingPointError("the Jacobian has non-finite entries")
+        if ab.shape[0] != 2 * kl + ku + 1:
+            raise ValueError(
+                f"band storage of {ab.shape[0]} rows: kl = {kl}, ku = {ku} need {2 * kl + ku + 1}"
+            )
         self.kl, self.ku = kl, ku
-        self.lu, self.piv, info = lapack.dgbtrf(ab, kl, ku)
+        if overwrite:
+            self.lu = np.asfortranarray(ab, dtype=np.float64)
+        else:
+            self.lu = np.array(ab, dtype=np.float64, order="F")
+        self.piv, info = band_factor(self.lu, kl, ku)
         if info > 0:
             raise np.linalg.LinAlgError(f"singular Jacobian (zero pivot at unknown {info - 1})")
+        self.narrow = _narrowed(self.lu, self.piv, kl, ku)
 
     @classmethod
     def from_factors(cls, lu: np.ndarray, piv: np.ndarray, kl: int, ku: int) -> BandedLU:
         """The factors of an earlier factorisation (a checkpoint), without refactoring."""
         self = cls.__new__(cls)
-        self.kl, self.ku, self.lu, self.piv = kl, ku, lu, piv
+        self.kl, self.ku, self.lu, self.piv = kl, ku, np.asfortranarray(lu), piv
+        self.narrow = _narrowed(self.lu, piv, kl, ku)
         return self
 
     def solve(self, rhs: np.ndarray, transposed: bool = False) -> np.ndarray:
@@ -124,4 +150,17 @@ class BandedLU:
         rhs = np.ascontiguousarray(rhs, dtype=float)
         if transposed:
             return band_solve_transposed(self.lu, self.piv, self.kl, self.ku, rhs)
-        return band_solve(self.lu, self.piv, self.kl, self.ku, rhs)
+        return band_solve(*self.narrow, rhs)
+
+
+def _narrowed(
+    lu: np.ndarray, piv: np.ndarray, kl: int, ku: int
+) -> tuple[np.ndarray, np.ndarray, int, int]:
+    """(lu, piv, kl, ku) of the same factors in the fewest rows of dgbtrf's layout: kl the
+    reach of L's multipliers, kl + ku that of U (``banded_kernels.band_reach``); the rows
+    left out hold exact zeros, so the substitutions give bitwise the same result."""
+    lower, upper = band_reach(lu, kl, ku)
+    narrow_kl, narrow_ku = lower, max(upper - lower, 0)
+    diagonal = kl + ku
+    rows = slice(diagonal - narrow_kl - narrow_ku, diagonal + narrow_kl + 1)
+    return np.asfortranarray(lu[rows]), piv, narrow_kl, narrow_ku

@@ -180,7 +180,8 @@ class QuasiNewtonSolver:
             ab = jacobian(x, f, self.unknown_scales)
         else:
             ab = finite_difference_jacobian(fun, x, f, self.pattern, self.unknown_scales)
-        self._lu = BandedLU(ab, self.pattern.kl, self.pattern.ku)
+        # the Jacobian is this solver's own: factored in its storage
+        self._lu = BandedLU(ab, self.pattern.kl, self.pattern.ku, overwrite=True)
         self.total_jacobians += 1
         self._stale = False
 
@@ -198,7 +199,7 @@ class QuasiNewtonSolver:
         lu = self._lu
         if lu is None:
             return _NO_LU, _NO_PIVOTS, 0, 0
-        return np.asfortranarray(lu.lu), lu.piv, lu.kl, lu.ku
+        return lu.narrow  # the factors in the fewest rows (numerics/banded.py)
 
     def solve(
         self,
@@ -280,16 +281,14 @@ class QuasiNewtonSolver:
         z = _floats(z_old).copy()
         lu = self._lu
         skipped = kernel.broyden_update(
-            lu.lu,
-            lu.piv,
-            lu.kl,
-            lu.ku,
+            *lu.narrow,
             terms,
             count,
             _floats(s),
             _floats(f_new),
             z,
             self.options.update_safeguard**2,
+            np.empty_like(z),
         )
         if not skipped:
             w_list.append(terms[kernel.DIRECTIONS, count].copy())
@@ -300,7 +299,7 @@ class QuasiNewtonSolver:
         """H v for H kept as lists (``_update``)."""
         terms = _terms(w_list, s_list, v.shape[0], len(w_list))
         lu = self._lu
-        return kernel.apply_inverse(lu.lu, lu.piv, lu.kl, lu.ku, terms, len(w_list), _floats(v))
+        return kernel.apply_inverse(*lu.narrow, terms, len(w_list), _floats(v))
 
 
 #: the kernel's placeholders for "no LU yet" (the layouts of dgbtrf's output)
