@@ -283,14 +283,14 @@ class JSBSimTowPoint:
         flight = self._flight
         if flight is None:
             raise RuntimeError("call start() before advance()")
-        self._write_force(np.asarray(tow_force, dtype=float))
         target_steps = round(time / self.dt)
         if target_steps < flight.steps:
             raise ValueError(
                 f"time {time} s is before the tow point's time {flight.steps * self.dt} s"
             )
+        flight.write_force(tow_force)
         flight.fly_to_step(target_steps)
-        return self._state(time)
+        return flight.state(time)
 
     # ---------------------------------------------------------------- helpers
     def _write_force(self, force_fixed_n: np.ndarray) -> None:

@@ -18,6 +18,8 @@ the vertical) is below what the cable model resolves.
 from __future__ import annotations
 
 import math
+import operator
+from collections.abc import Sequence
 
 import jsbsim
 import numpy as np
@@ -29,6 +31,9 @@ from towflight.towpoint.autopilot_kernel import autopilot_step
 from towflight.towpoint.base import TowPointState
 from towflight.towpoint.jsbsim_nodes import PropertyNodes
 from towflight.weather.field import WindField
+
+#: the number of ``PropertyNodes.STATE`` properties, read before the measurement's
+STATE_SIZE = len(PropertyNodes.STATE)
 
 
 def write_tow_force(nodes: PropertyNodes, force_fixed_n: np.ndarray) -> None:
@@ -44,7 +49,9 @@ def write_tow_force(nodes: PropertyNodes, force_fixed_n: np.ndarray) -> None:
 
 
 def tow_point_motion(
-    state: list[float], measurement: list[float], tow_point_body_m: tuple[float, float, float]
+    state: Sequence[float],
+    measurement: Sequence[float],
+    tow_point_body_m: tuple[float, float, float],
 ) -> tuple[tuple[float, float, float], float, tuple[float, float, float]]:
     """The tow point's ECEF position (m), its offset below the CG along the local down (m),
     and its velocity relative to the earth in the local NED axes (m/s), from the properties
@@ -107,7 +114,9 @@ class Flight:
         self.steps = 0
         self.wind_field = wind_field
         self._tow_point = tuple(float(v) for v in tow_point_body_m)
-        self.force_fixed = np.zeros(3)
+        self._getters = nodes.state + nodes.measurement
+        #: the cable force held over the step (N, fixed frame), as floats
+        self._force = (0.0, 0.0, 0.0)
         # the fixed frame: the start's local NED axes, origin at the tow point now
         state, measurement = self._read()
         lat0, lon0 = state[0], state[1]
@@ -119,10 +128,26 @@ class Flight:
         #: the last state's (time, position, velocity), for the wind within a cable step
         self.last_fix: tuple[float, np.ndarray, np.ndarray] | None = None
 
+    @property
+    def force_fixed(self) -> np.ndarray:
+        """The cable force held over the step, N, fixed frame."""
+        return np.array(self._force)
+
+    @force_fixed.setter
+    def force_fixed(self, force_fixed_n: np.ndarray) -> None:
+        """Record the force JSBSim already has (the trim's), without writing it again."""
+        self._force = (float(force_fixed_n[0]), float(force_fixed_n[1]), float(force_fixed_n[2]))
+
     def write_force(self, force_fixed_n: np.ndarray) -> None:
-        """The cable force (N, fixed frame), held until the next call (``write_tow_force``)."""
-        self.force_fixed = np.array(force_fixed_n, dtype=float)
-        write_tow_force(self.nodes, self.force_fixed)
+        """The cable force (N, fixed frame), held until the next call: its three components
+        in lbf (``write_tow_force``'s arithmetic; the magnitude 1 it wrote at the trim stays)."""
+        self.force_fixed = force_fixed_n
+        fx, fy, fz = self._force
+        _, x, y, z = self.nodes.force
+        to_pounds = units.newtons_to_pounds
+        x(to_pounds(fx))
+        y(to_pounds(fy))
+        z(to_pounds(fz))
 
     def fly_to_step(self, target_steps: int) -> None:
         """JSBSim's steps up to step number ``target_steps``, the autopilot before each one.
@@ -143,36 +168,38 @@ class Flight:
         dt = self.dt
         steps = self.steps
         set_wind = self._set_wind if self.wind_field is not None else None
-        while steps < target_steps:
-            if set_wind is not None:  # the field's wind at the aircraft, mid-step
-                set_wind((steps + 0.5) * dt)
-            time = steps * dt
-            throttle, elevator_cmd, aileron_cmd, rudder_cmd, changed = autopilot_step(
-                state,
-                program,
-                time,
-                vt() * metres_per_foot,
-                h_sl(),
-                -v_down() * metres_per_foot,
-                phi(),
-                p(),
-                q(),
-                r(),
-                psidot(),
-                beta(),
-                # the start heads north: the track angle from north is the one from the start
-                atan2(v_east(), v_north()),
-                True,
-            )
-            if changed:
-                autopilot.note_saturations(time, changed)
-            for set_throttle in throttles:
-                set_throttle(throttle)
-            elevator(elevator_cmd)
-            aileron(aileron_cmd)
-            rudder(rudder_cmd)
-            run()
-            steps += 1
+        try:
+            while steps < target_steps:
+                if set_wind is not None:  # the field's wind at the aircraft, mid-step
+                    set_wind((steps + 0.5) * dt)
+                time = steps * dt
+                throttle, elevator_cmd, aileron_cmd, rudder_cmd, changed = autopilot_step(
+                    state,
+                    program,
+                    time,
+                    vt() * metres_per_foot,
+                    h_sl(),
+                    -v_down() * metres_per_foot,
+                    phi(),
+                    p(),
+                    q(),
+                    r(),
+                    psidot(),
+                    beta(),
+                    # the start heads north: the track angle from north is the one from the start
+                    atan2(v_east(), v_north()),
+                    True,
+                )
+                if changed:
+                    autopilot.note_saturations(time, changed)
+                for set_throttle in throttles:
+                    set_throttle(throttle)
+                elevator(elevator_cmd)
+                aileron(aileron_cmd)
+                rudder(rudder_cmd)
+                run()
+                steps += 1
+        finally:
             self.steps = steps
 
     def _set_wind(self, time: float) -> None:
@@ -186,10 +213,10 @@ class Flight:
         east(float(wind_fps[1]))
         down(float(wind_fps[2]))
 
-    def _read(self) -> tuple[list[float], list[float]]:
-        """The state's and the measurement's properties, now."""
-        nodes = self.nodes
-        return [get() for get in nodes.state], [get() for get in nodes.measurement]
+    def _read(self) -> tuple[tuple[float, ...], tuple[float, ...]]:
+        """The state's and the measurement's properties, now (one pass over the getters)."""
+        values = tuple(map(operator.call, self._getters))
+        return values[:STATE_SIZE], values[STATE_SIZE:]
 
     def state(self, time: float) -> TowPointState:
         """The tow point's state now, labelled ``time`` (s)."""
@@ -200,11 +227,12 @@ class Flight:
         f0, f1, f2, f3, f4, f5, _, _, _ = self._ecef_to_fixed
         altitude = measurement[1] - offset_down
         position = np.array(
-            [f0 * x + f1 * y + f2 * z, f3 * x + f4 * y + f5 * z, self._origin_altitude_m - altitude]
+            (f0 * x + f1 * y + f2 * z, f3 * x + f4 * y + f5 * z, self._origin_altitude_m - altitude)
         )
         velocity_array = np.array(velocity)
-        self.last_fix = (float(time), position.copy(), velocity_array.copy())
-        force = self.force_fixed
+        if self.wind_field is not None:  # only the wind within the next step uses the fix
+            self.last_fix = (float(time), position.copy(), velocity_array.copy())
+        fx, fy, fz = self._force
         outputs = {
             "aircraft_roll_rad": measurement[3],
             "aircraft_pitch_rad": state[3],
@@ -212,9 +240,9 @@ class Flight:
             "aircraft_yaw_rad": math.remainder(state[2], 2.0 * math.pi),
             "aircraft_airspeed_m_s": measurement[0] * units.METRES_PER_FOOT,
             "aircraft_throttle": state[7],
-            "tow_force_x_N": float(force[0]),
-            "tow_force_y_N": float(force[1]),
-            "tow_force_z_N": float(force[2]),
+            "tow_force_x_N": fx,
+            "tow_force_y_N": fy,
+            "tow_force_z_N": fz,
         }
         return TowPointState(
             time=float(time), position=position, velocity=velocity_array, outputs=outputs
