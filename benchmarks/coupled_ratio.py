@@ -1,4 +1,4 @@
-"""The coupled run against the prescribed run of the same scenario, and the JSBSim step's parts.
+"""The coupled run against the prescribed run of the same scenario, and where the difference goes.
 
     python benchmarks/coupled_ratio.py              # 30 s, median of 3
     python benchmarks/coupled_ratio.py --duration 150 --repeats 5
@@ -6,11 +6,26 @@
 Scenario: ``benchmarks/run.py``'s straight-then-turn (the paper's cable, a drogue, 31 nodes,
 20 s straight then a 0.0748 rad/s level turn entered over 2 s, dt = 0.1 s) in the standard
 atmosphere at 3000 m, flown prescribed and by JSBSim's learjet35 (12 JSBSim steps of 1/120 s a
-cable step). The prescribed and coupled runs alternate within each repeat; figures are medians.
-The flight without a cable (the tow point advanced with zero force), a cable step's cost, is
+cable step). Each repeat runs, alternately:
+
+- ``prescribed``: the schedules as the path (the CPU time of its ``start`` and ``advance``
+  timed inside the run);
+- ``coupled``: JSBSim flies them and feels the cable force; the CPU time spent in the tow
+  point's ``start`` and ``advance`` (the trim, the flight, its state) is timed inside the run;
+- ``replay``: the coupled run's cable again, its tow point the states that run recorded (the
+  same objects: the cable sees the same boundary values bit for bit, so the solve takes the
+  same iterations), with no flight (a dictionary look-up a step).
+
+Inside the runs, the tow point's part is its timed ``start`` and ``advance``, the cable's part
+the rest: the replay's cable part minus the prescribed one is what the coupled cable solve costs
+beyond the prescribed one (its iterations); the coupled run's cable part minus the replay's is
+what the flight costs the cable's code by sharing the caches with JSBSim's.
+
+Then the flight without a cable (the tow point advanced with zero force), a cable step's cost,
 split into ``fdm.run()`` alone (12 a cable step), the tow point's state (``_state``, once a
 cable step) and the rest: the autopilot with its property reads and writes, and the force.
-Every figure in wall and CPU time (``time.process_time``: the machine is shared).
+Every figure in wall and CPU time (``time.process_time``: the machine is shared); figures are
+medians over the repeats.
 """
 
 from __future__ import annotations
@@ -21,19 +36,74 @@ import statistics
 import time
 
 import numpy as np
-from run import jsbsim_tow_point, straight_then_turn  # benchmarks/run.py, beside this file
+from run import TURN, jsbsim_tow_point, straight_then_turn  # benchmarks/run.py, beside this file
 
 from towflight.environment import Environment
+from towflight.schedule import Schedule
+from towflight.towpoint.base import TowPointState
+from towflight.towpoint.prescribed import PrescribedPath
 
 CABLE_DT_S = 0.1
 JSBSIM_STEPS_PER_CABLE_STEP = 12
 
 
-def timed(function, *args, **kwargs) -> tuple[float, float]:
-    """(wall, CPU) seconds of one call."""
+class TimedTowPoint:
+    """A tow point whose ``start`` and ``advance`` are timed (CPU) and whose states are kept;
+    anything else is the tow point's own (the prescribed path's schedules, ``state_at``)."""
+
+    def __init__(self, tow) -> None:
+        self.tow = tow
+        self.cpu = 0.0
+        self.states: dict[float, TowPointState] = {}
+
+    def __getattr__(self, name: str):
+        return getattr(self.tow, name)
+
+    def initial_velocity(self) -> np.ndarray:
+        return self.tow.initial_velocity()
+
+    def start(self, tow_force: np.ndarray) -> TowPointState:
+        started = time.process_time()
+        state = self.tow.start(tow_force)
+        self.cpu += time.process_time() - started
+        self.states[0.0] = state
+        return state
+
+    def advance(self, t: float, tow_force: np.ndarray) -> TowPointState:
+        started = time.process_time()
+        state = self.tow.advance(t, tow_force)
+        self.cpu += time.process_time() - started
+        self.states[t] = state
+        return state
+
+
+class RecordedTowPoint:
+    """The states a ``TimedTowPoint`` recorded, handed back at the same times (no flight)."""
+
+    def __init__(self, recorded: TimedTowPoint) -> None:
+        self.states = recorded.states
+        self.velocity = recorded.tow.initial_velocity()
+
+    def initial_velocity(self) -> np.ndarray:
+        return self.velocity
+
+    def start(self, tow_force: np.ndarray) -> TowPointState:
+        return self.states[0.0]
+
+    def advance(self, t: float, tow_force: np.ndarray) -> TowPointState:
+        return self.states[t]
+
+
+def prescribed_path() -> PrescribedPath:
+    """The benchmark's prescribed straight-then-turn (``run.straight_then_turn``'s default)."""
+    return PrescribedPath(Schedule.constant(150.0), TURN, Schedule.constant(0.0))
+
+
+def timed(function, *args, **kwargs) -> tuple[float, float, object]:
+    """(wall, CPU) seconds of one call, and what it returned."""
     wall, cpu = time.perf_counter(), time.process_time()
-    function(*args, **kwargs)
-    return time.perf_counter() - wall, time.process_time() - cpu
+    result = function(*args, **kwargs)
+    return time.perf_counter() - wall, time.process_time() - cpu, result
 
 
 def flight_alone(duration: float) -> tuple[float, float, int, int]:
@@ -48,7 +118,7 @@ def flight_alone(duration: float) -> tuple[float, float, int, int]:
         for n in range(1, steps + 1):
             tow.advance(n * CABLE_DT_S, zero)
 
-    wall, cpu = timed(fly)
+    wall, cpu, _ = timed(fly)
     return wall, cpu, steps, tow._steps
 
 
@@ -62,7 +132,7 @@ def fdm_run_alone(steps: int) -> tuple[float, float]:
         for _ in range(steps):
             run()
 
-    return timed(fly)
+    return timed(fly)[:2]
 
 
 def state_alone(calls: int) -> tuple[float, float]:
@@ -76,7 +146,7 @@ def state_alone(calls: int) -> tuple[float, float]:
         for _ in range(calls):
             state(1.0)
 
-    return timed(read)
+    return timed(read)[:2]
 
 
 def main() -> None:
@@ -87,13 +157,28 @@ def main() -> None:
     env = Environment.standard(3000.0)
     straight_then_turn(31, 2.0, env=env)  # warm-up: numba's cache, imports
     straight_then_turn(31, 2.0, tow=jsbsim_tow_point(), env=env)
-    runs: dict[str, list[tuple[float, float]]] = {
-        k: [] for k in ("prescribed", "coupled", "flight", "fdm.run", "_state")
-    }
+    names = ("prescribed", "coupled", "replay", "flight", "fdm.run", "_state")
+    runs: dict[str, list[tuple[float, float]]] = {k: [] for k in names}
+    tow_cpu: dict[str, list[float]] = {"prescribed": [], "coupled": []}
+    solves: dict[str, dict] = {}
     for _ in range(args.repeats):
-        runs["prescribed"].append(timed(straight_then_turn, 31, args.duration, env=env))
-        tow = jsbsim_tow_point()
-        runs["coupled"].append(timed(straight_then_turn, 31, args.duration, tow=tow, env=env))
+        path = TimedTowPoint(prescribed_path())
+        wall, cpu, solves["prescribed"] = timed(
+            straight_then_turn, 31, args.duration, tow=path, env=env
+        )
+        runs["prescribed"].append((wall, cpu))
+        tow_cpu["prescribed"].append(path.cpu)
+        tow = TimedTowPoint(jsbsim_tow_point())
+        wall, cpu, solves["coupled"] = timed(
+            straight_then_turn, 31, args.duration, tow=tow, env=env
+        )
+        runs["coupled"].append((wall, cpu))
+        tow_cpu["coupled"].append(tow.cpu)
+        recorded = RecordedTowPoint(tow)
+        wall, cpu, solves["replay"] = timed(
+            straight_then_turn, 31, args.duration, tow=recorded, env=env
+        )
+        runs["replay"].append((wall, cpu))
         wall, cpu, cable_steps, jsbsim_steps = flight_alone(args.duration)
         runs["flight"].append((wall, cpu))
         runs["fdm.run"].append(fdm_run_alone(jsbsim_steps))
@@ -103,13 +188,41 @@ def main() -> None:
         f"{args.duration:g} s, median of {args.repeats}, load "
         f"{', '.join(f'{x:.1f}' for x in os.getloadavg())}"
     )
+    print(
+        "iterations a step (Jacobians): "
+        + ", ".join(
+            f"{k} {solves[k]['iterations']:.2f} ({solves[k]['jacobians']})"
+            for k in ("prescribed", "coupled", "replay")
+        )
+    )
     for i, clock in enumerate(("wall", "CPU")):
-        p, c = median["prescribed"][i], median["coupled"][i]
+        p, c, r = median["prescribed"][i], median["coupled"][i], median["replay"][i]
         per_cable_step = {k: 1e3 * median[k][i] / cable_steps for k in median}
         rest = per_cable_step["flight"] - per_cable_step["fdm.run"] - per_cable_step["_state"]
         print(
             f"{clock}: prescribed {p:.3f} s, coupled {c:.3f} s: coupled / prescribed "
-            f"{c / p:.2f}; flight without a cable {per_cable_step['flight']:.3f} ms a cable step "
+            f"{c / p:.2f}; replay of the coupled cable {r:.3f} s"
+        )
+        if clock == "CPU":  # the tow points were timed in CPU time only
+            path, flown = (statistics.median(tow_cpu[k]) for k in ("prescribed", "coupled"))
+            ms = {
+                "path": path,
+                "flown": flown,
+                "prescribed": p - path,
+                "coupled": c - flown,
+                "replay": r,
+            }
+            ms = {k: 1e3 * v / cable_steps for k, v in ms.items()}
+            print(
+                f"     ms a step inside the runs: the tow point (start, advance) prescribed "
+                f"{ms['path']:.3f}, JSBSim's flight {ms['flown']:.3f}; the rest, the cable's "
+                f"part: prescribed {ms['prescribed']:.3f}, coupled {ms['coupled']:.3f}, replay "
+                f"{ms['replay']:.3f}: the coupled cable's own extra (replay - prescribed) "
+                f"{ms['replay'] - ms['prescribed']:.3f}, what the flight costs the cable's code "
+                f"(coupled - replay) {ms['coupled'] - ms['replay']:.3f}"
+            )
+        print(
+            f"     flight without a cable {per_cable_step['flight']:.3f} ms a cable step "
             f"({JSBSIM_STEPS_PER_CABLE_STEP} JSBSim steps): fdm.run() "
             f"{per_cable_step['fdm.run']:.3f}, _state {per_cable_step['_state']:.3f}, the "
             f"autopilot with its property traffic and the force {rest:.3f} ms "
