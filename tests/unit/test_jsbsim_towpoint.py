@@ -105,6 +105,21 @@ def test_tow_force_decelerates_the_aircraft_by_force_over_mass() -> None:
     assert speeds[1] - speeds[0] == pytest.approx(expected, rel=0.02)
 
 
+def test_each_step_hands_jsbsim_the_new_cable_force_and_reports_it() -> None:
+    # the trim writes the force with magnitude 1; each step then writes only the three
+    # components (lbf, local NED): the magnitude must still be 1, the components the new
+    # force's, and the state's outputs the force the step was flown with
+    tow_point = JSBSimTowPoint()
+    tow_point.start(TOW_FORCE)
+    for k, force in enumerate(([-1234.5, 67.8, 321.0], [-880.25, -12.5, 402.0]), start=1):
+        state = tow_point.advance(0.1 * k, np.array(force))
+        assert tow_point.fdm["external_reactions/tow/magnitude"] == 1.0
+        for axis, value in zip("xyz", force, strict=True):
+            lbf = tow_point.fdm[f"external_reactions/tow/{axis}"]
+            assert lbf == pytest.approx(value / 4.4482216, rel=1e-12)
+            assert state.outputs[f"tow_force_{axis}_N"] == value
+
+
 def test_tow_point_velocity_is_the_derivative_of_its_position() -> None:
     # in the roll-in and the turn the pitch and yaw rates reach 0.05-0.08 rad/s, so omega x r at
     # the tail, 7.24 m behind the CG, is ~ 0.5 m/s: an error in that term (sign, frame, lever
