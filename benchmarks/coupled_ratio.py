@@ -2,6 +2,7 @@
 
     python benchmarks/coupled_ratio.py              # 30 s, median of 3
     python benchmarks/coupled_ratio.py --duration 150 --repeats 5
+    python benchmarks/coupled_ratio.py --run-positions   # each fdm.run() of a cable step
 
 Scenario: ``benchmarks/run.py``'s straight-then-turn (the paper's cable, a drogue, 31 nodes,
 20 s straight then a 0.0748 rad/s level turn entered over 2 s, dt = 0.1 s) in the standard
@@ -26,6 +27,10 @@ split into ``fdm.run()`` alone (12 a cable step), the tow point's state (``_stat
 cable step) and the rest: the autopilot with its property reads and writes, and the force.
 Every figure in wall and CPU time (``time.process_time``: the machine is shared); figures are
 medians over the repeats.
+
+``--run-positions``: each of a cable step's 12 ``fdm.run()`` calls in thread CPU, by its
+place in the step, inside the coupled run, alone, and alone with 8 MB of memory swept between
+cable steps: the first JSBSim step after the cable's work finds its caches cold.
 """
 
 from __future__ import annotations
@@ -99,6 +104,55 @@ def prescribed_path() -> PrescribedPath:
     return PrescribedPath(Schedule.constant(150.0), TURN, Schedule.constant(0.0))
 
 
+class TimedRuns:
+    """Stands in for a flight's model (``Flight.fdm``, of which ``fly_to_step`` uses ``run``
+    only): each ``run()``'s thread CPU, summed by its place within a cable step."""
+
+    def __init__(self, fdm) -> None:
+        self._run = fdm.run
+        self.ns = np.zeros(JSBSIM_STEPS_PER_CABLE_STEP)
+        self.calls = 0
+
+    def run(self) -> bool:
+        started = time.thread_time_ns()
+        done = self._run()
+        self.ns[self.calls % JSBSIM_STEPS_PER_CABLE_STEP] += time.thread_time_ns() - started
+        self.calls += 1
+        return done
+
+    def us_a_call(self) -> str:
+        cable_steps = max(self.calls // JSBSIM_STEPS_PER_CABLE_STEP, 1)
+        return " ".join(f"{1e-3 * ns / cable_steps:.0f}" for ns in self.ns)
+
+
+def run_positions(duration: float, env: Environment) -> None:
+    """Each ``fdm.run()`` of a cable step in thread CPU (us), by its place in the step:
+    inside the coupled run, alone (zero force), and alone with 8 MB swept between cable steps
+    (what the cable's work between two cable steps does to JSBSim's caches)."""
+    tow = jsbsim_tow_point()
+    original_start = tow.start
+
+    def start(tow_force: np.ndarray) -> TowPointState:
+        state = original_start(tow_force)
+        tow._flight.fdm = runs  # the flight's model, timed (the tow point keeps its own)
+        return state
+
+    runs = TimedRuns(tow.fdm)
+    tow.start = start
+    straight_then_turn(31, duration, tow=tow, env=env)
+    print(f"fdm.run() by place in the cable step, us: in the coupled run {runs.us_a_call()}")
+    swept = np.ones(1_000_000)
+    for label, sweep in (("alone", False), ("alone, 8 MB swept between cable steps", True)):
+        tow = jsbsim_tow_point()
+        tow.start(np.zeros(3))
+        runs = tow._flight.fdm = TimedRuns(tow._flight.fdm)
+        for n in range(1, int(round(duration / CABLE_DT_S)) + 1):
+            if sweep:
+                swept.sum()
+            tow.advance(n * CABLE_DT_S, np.zeros(3))
+        print(f"    {label} {runs.us_a_call()}")
+
+
 def timed(function, *args, **kwargs) -> tuple[float, float, object]:
     """(wall, CPU) seconds of one call, and what it returned."""
     wall, cpu = time.perf_counter(), time.process_time()
@@ -153,10 +207,18 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--duration", type=float, default=30.0, help="simulated s (default 30)")
     parser.add_argument("--repeats", type=int, default=3)
+    parser.add_argument(
+        "--run-positions",
+        action="store_true",
+        help="only: each fdm.run() of a cable step by its place in the step (thread CPU)",
+    )
     args = parser.parse_args()
     env = Environment.standard(3000.0)
     straight_then_turn(31, 2.0, env=env)  # warm-up: numba's cache, imports
     straight_then_turn(31, 2.0, tow=jsbsim_tow_point(), env=env)
+    if args.run_positions:
+        run_positions(args.duration, env)
+        return
     names = ("prescribed", "coupled", "replay", "flight", "fdm.run", "_state")
     runs: dict[str, list[tuple[float, float]]] = {k: [] for k in names}
     tow_cpu: dict[str, list[float]] = {"prescribed": [], "coupled": []}
