@@ -27,7 +27,7 @@ MAX_STEPS = 10**9
 BYTES_PER_NODE = 16_000
 #: a timeseries.csv row of the widest run (JSBSim and module outputs), bytes
 ROW_BYTES = 700
-#: per-node float64 values a level writes to the chunks (results.writer.VALUES_PER_NODE)
+#: per-node float64 values a level writes to the chunks (results.records.VALUES_PER_NODE)
 NODE_BYTES = 13 * 8
 
 

@@ -49,7 +49,7 @@ def record_from(values: np.ndarray, outputs: tuple[dict, dict, dict], nodes: int
     tension = np.array([next(v)] + [1.0] * (nodes - 2) + [next(v)])
     velocity = np.ones((nodes, 3))
     velocity[0] = [next(v), next(v), next(v)]
-    return StepRecord(
+    return StepRecord.from_arrays(
         time=next(v),
         arc_length=np.linspace(0.0, 1.0, nodes),
         position=np.zeros((nodes, 3)),

@@ -11,9 +11,9 @@ import pytest
 from towflight.results import load_cable
 from towflight.results import writer as results_writer
 from towflight.results.layout import CABLE_DIR, chunk_path, part_path, part_paths
-from towflight.results.reader import concatenate_levels, read_chunk
+from towflight.results.reader import read_chunk
 from towflight.results.records import StepRecord
-from towflight.results.writer import ResultsWriter, stack_records, write_chunk, write_npz
+from towflight.results.writer import ResultsWriter, stack_records, write_npz
 
 NODES = 31
 
@@ -21,7 +21,7 @@ NODES = 31
 def record(level: int, nodes: int = NODES) -> StepRecord:
     """A synthetic output level whose every value depends on ``level`` (deterministic)."""
     rng = np.random.default_rng(level)
-    return StepRecord(
+    return StepRecord.from_arrays(
         time=0.1 * level,
         arc_length=np.linspace(0.0, 500.0, nodes),
         position=rng.normal(size=(nodes, 3)),
@@ -54,13 +54,7 @@ def cable_writes(monkeypatch):
         write_npz(path, arrays)
         writes.append((path.name, int(arrays["time_s"].size), path.stat().st_size))
 
-    def counting_chunk(path: Path, blocks: list[dict[str, np.ndarray]]) -> None:
-        write_chunk(path, blocks)
-        levels = sum(int(block["time_s"].size) for block in blocks)
-        writes.append((path.name, levels, path.stat().st_size))
-
     monkeypatch.setattr(results_writer, "write_npz", counting)
-    monkeypatch.setattr(results_writer, "write_chunk", counting_chunk)
     return writes
 
 
@@ -153,18 +147,53 @@ def test_the_reader_joins_overlapping_parts_and_prefers_the_whole_chunk(tmp_path
     np.testing.assert_array_equal(load_cable(tmp_path)["time_s"], times[:4])
 
 
-@pytest.mark.parametrize("widths", [(NODES, NODES, NODES), (NODES, NODES + 2, NODES + 1)])
-def test_a_whole_chunk_written_from_its_parts_is_the_npz_of_its_levels_joined(tmp_path, widths):
-    """The closing chunk's file, streamed from the blocks of its parts (no join in memory),
-    has the bytes of the joined levels written by ``write_npz`` (the format of round 3)."""
-    blocks, level = [], 0
-    for count, width in zip((5, 1, 7), widths, strict=True):
-        blocks.append(stack_records([record(level + k, width) for k in range(count)]))
-        level += count
-    write_chunk(tmp_path / "streamed.npz", blocks)
-    write_npz(tmp_path / "joined.npz", concatenate_levels(blocks))
-    assert (tmp_path / "streamed.npz").read_bytes() == (tmp_path / "joined.npz").read_bytes()
-    cable = read_chunk(tmp_path / "streamed.npz")
-    np.testing.assert_array_equal(
-        cable["position_m"][12, : widths[2]], record(12, widths[2]).position
-    )
+def reference_arrays(levels: list[StepRecord]) -> dict[str, np.ndarray]:
+    """cable/'s arrays of ``levels`` built from each record's seven per-node arrays, NaN past
+    each level's node count (independent of the writer's node tables)."""
+    width = max(r.node_count for r in levels)
+    arrays = {
+        "time_s": np.array([r.time for r in levels]),
+        "node_count": np.array([r.node_count for r in levels], dtype=np.int64),
+    }
+    for name, field in (
+        ("arc_length_m", "arc_length"),
+        ("position_m", "position"),
+        ("tension_N", "tension"),
+        ("azimuth_rad", "azimuth"),
+        ("depression_rad", "depression"),
+        ("velocity_tnb_m_s", "velocity_tnb"),
+        ("velocity_m_s", "velocity"),
+    ):
+        trailing = getattr(levels[0], field).shape[1:]
+        values = np.full((len(levels), width, *trailing), np.nan)
+        for k, r in enumerate(levels):
+            values[k, : r.node_count] = getattr(r, field)
+        arrays[name] = values
+    return arrays
+
+
+def test_chunk_files_and_parts_hold_each_levels_values_and_nan_past_its_node_count(tmp_path):
+    """Node counts that grow and shrink within and across chunks (payout, then reel-in, with
+    flushes between): every part and chunk file has the bytes of ``write_npz`` of its levels
+    laid out from the records one by one (the format of round 3); a narrower level after a
+    wider one, in the same slot of the writer's tables, is NaN past its nodes."""
+    counts = [NODES] * 5 + [NODES + 3] * 4 + [NODES - 2] * 9 + [NODES + 1] * 3 + [NODES - 4] * 6
+    levels = [record(k, n) for k, n in enumerate(counts)]
+    out = tmp_path / "run"
+    writer = fresh_writer(out, 10)
+    for k, level in enumerate(levels):
+        writer(level)
+        if k in (3, 6, 12, 15):
+            writer.flush()
+            if k == 12:  # the open chunk (levels 10-19) as parts: 10-12
+                part = part_path(out, 1, 0)
+                write_npz(tmp_path / "expected.npz", reference_arrays(levels[10:13]))
+                assert part.read_bytes() == (tmp_path / "expected.npz").read_bytes()
+    writer.finish({"status": "completed"})
+    for index in range(3):
+        write_npz(tmp_path / "expected.npz", reference_arrays(levels[10 * index : 10 * index + 10]))
+        got = chunk_path(out, index).read_bytes()
+        assert got == (tmp_path / "expected.npz").read_bytes()
+    cable = load_cable(out)
+    assert np.isnan(cable["tension_N"][9, NODES - 2 :]).all()  # after 4 wider levels
+    np.testing.assert_array_equal(cable["velocity_m_s"][26, : NODES - 4], levels[26].velocity)

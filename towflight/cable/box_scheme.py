@@ -212,19 +212,29 @@ def node_positions(
     )
 
 
-def node_positions_and_velocities(
-    y: np.ndarray, ds: np.ndarray, strain: np.ndarray, aircraft_position: np.ndarray
-) -> tuple[np.ndarray, np.ndarray]:
-    """``node_positions`` and ``node_velocities`` of one level from one evaluation of each
-    node's triad (what a record needs); ``strain`` at every node."""
+def node_table(
+    arc_length: np.ndarray,
+    y: np.ndarray,
+    ds: np.ndarray,
+    strain: np.ndarray,
+    aircraft_position: np.ndarray,
+) -> np.ndarray:
+    """A level's per-node values as one (N, 13) array (a record's node table): s, the
+    ``node_positions``, the states and the ``node_velocities``, from one evaluation of each
+    node's triad; ``strain`` at every node."""
     y, ds = np.asarray(y, dtype=float), np.asarray(ds, dtype=float)
     strain = np.ascontiguousarray(strain, dtype=float)
-    if strain.shape != y.shape[1:] or ds.shape != (y.shape[1] - 1,):  # no bounds checks there
-        raise ValueError(f"{y.shape[1]} nodes, {strain.shape} strains, {ds.shape} lengths")
-    both = shape_kernels.positions_and_velocities(
-        y, ds, strain, np.asarray(aircraft_position, dtype=float)
+    arc_length = np.asarray(arc_length, dtype=float)
+    nodes = y.shape[1]
+    if strain.shape != (nodes,) or ds.shape != (nodes - 1,) or arc_length.shape != (nodes,):
+        # no bounds checks in the compiled call
+        raise ValueError(
+            f"{nodes} nodes, {strain.shape} strains, {ds.shape} lengths, "
+            f"{arc_length.shape} arc lengths"
+        )
+    return shape_kernels.node_table(
+        arc_length, y, ds, strain, np.asarray(aircraft_position, dtype=float)
     )
-    return both[0], both[1]
 
 
 def node_velocities(y: np.ndarray) -> np.ndarray:

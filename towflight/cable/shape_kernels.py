@@ -5,8 +5,8 @@ bitwise those of before): the triad of cable/equations.py, t = (-cos th cos ph, 
 sin ph), n = (cos th sin ph, sin th sin ph, cos ph), b = (-sin th, cos th, 0); positions by
 dR/ds = -(1 + strain) t integrated from the aircraft end with the trapezoidal rule; velocities
 V = u_t t + u_n n + u_b b. One call per record instead of some twenty numpy calls on arrays of
-a few tens of nodes; ``positions_and_velocities`` gives both from one evaluation of each
-node's triad (a record needs both).
+a few tens of nodes; ``node_table`` gives both from one evaluation of each node's triad,
+with the states, as the one per-node array a record holds.
 """
 
 from __future__ import annotations
@@ -74,15 +74,21 @@ def node_velocities(y):  # noqa: ANN001, ANN201
 
 
 @njit(cache=True)
-def positions_and_velocities(y, ds, strain, aircraft_position):  # noqa: ANN001, ANN201
-    """``node_positions`` and ``node_velocities`` at once, as one (2, N, 3) array."""
+def node_table(arc_length, y, ds, strain, aircraft_position):  # noqa: ANN001, ANN201
+    """A level's per-node values as one (N, 13) array, a row per node: s, the position (3),
+    T, theta, phi, u_t, u_n, u_b and the velocity (3) (the columns of
+    ``results.records.NODE_COLUMNS``); positions and velocities as ``node_positions`` and
+    ``node_velocities`` make them, from one evaluation of each node's triad."""
     nodes = y.shape[1]
     stretched = np.empty((3, nodes))
-    both = np.empty((2, nodes, 3))
+    table = np.empty((nodes, 13))
     for j in range(nodes):
         ct, st = math.cos(y[1, j]), math.sin(y[1, j])
         cp, sp = math.cos(y[2, j]), math.sin(y[2, j])
         _stretched_tangent(1.0 + strain[j], ct, st, cp, sp, stretched, j)
-        _velocity(y[3, j], y[4, j], y[5, j], ct, st, cp, sp, both[1], j)
-    _integrated(stretched, ds, aircraft_position, both[0])
-    return both
+        table[j, 0] = arc_length[j]
+        for k in range(6):
+            table[j, 4 + k] = y[k, j]
+        _velocity(y[3, j], y[4, j], y[5, j], ct, st, cp, sp, table[:, 10:13], j)
+    _integrated(stretched, ds, aircraft_position, table[:, 1:4])
+    return table

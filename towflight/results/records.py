@@ -21,21 +21,36 @@ from towflight.results.layout import PAYOUT_SPEED
 ATTITUDE = ("roll_rad", "pitch_rad", "yaw_rad")
 
 
-@dataclass(frozen=True)
+#: the columns of a level's node table (``StepRecord.nodes``, one row per node), by the
+#: StepRecord property that views them: the order of cable/'s per-node arrays
+#: (layout.CABLE_ARRAYS), 13 values a node
+NODE_COLUMNS = {
+    "arc_length": 0,
+    "position": slice(1, 4),
+    "tension": 4,
+    "azimuth": 5,
+    "depression": 6,
+    "velocity_tnb": slice(7, 10),
+    "velocity": slice(10, 13),
+}
+#: per-node float64 values of one level
+VALUES_PER_NODE = 13
+
+
+@dataclass
 class StepRecord:
     """The whole system at one time level (fixed frame, SI units).
 
-    Node 0 is the body end (s = 0), the last node the aircraft end (s = L).
+    Node 0 is the body end (s = 0), the last node the aircraft end (s = L). The per-node
+    values are one (N, 13) array, ``nodes`` (columns ``NODE_COLUMNS``), which the properties
+    ``arc_length``, ``position``, ``tension``, ``azimuth``, ``depression``, ``velocity_tnb``
+    and ``velocity`` view: a level's per-node data is one array, gathered by the results
+    writer with one copy. A record and its arrays are never changed once made (observers
+    keep them by reference); ``from_arrays`` makes one from the seven arrays.
     """
 
     time: float
-    arc_length: np.ndarray  # (N,) unstretched s from the body end, m
-    position: np.ndarray  # (N, 3) node positions, m
-    tension: np.ndarray  # (N,) T, N
-    azimuth: np.ndarray  # (N,) theta, rad
-    depression: np.ndarray  # (N,) phi, rad
-    velocity_tnb: np.ndarray  # (N, 3) u_t, u_n, u_b, m/s
-    velocity: np.ndarray  # (N, 3) node velocity in the fixed frame, m/s
+    nodes: np.ndarray  # (N, 13) the per-node values, columns NODE_COLUMNS
     cable_length: float  # unstretched length L, m
     body_position: np.ndarray  # (3,) centre of mass of the body, m
     aircraft_position: np.ndarray  # (3,) tow point, m
@@ -47,9 +62,72 @@ class StepRecord:
     #: the wind at the aircraft and at the body (a wind field only; towflight/node_wind.py)
     air_outputs: dict[str, float] = field(default_factory=dict)
 
+    @classmethod
+    def from_arrays(
+        cls,
+        *,
+        arc_length: np.ndarray,
+        position: np.ndarray,
+        tension: np.ndarray,
+        azimuth: np.ndarray,
+        depression: np.ndarray,
+        velocity_tnb: np.ndarray,
+        velocity: np.ndarray,
+        **scalars: object,
+    ) -> StepRecord:
+        """A record from its seven per-node arrays (each copied into the node table) and the
+        other fields by name."""
+        nodes = np.empty((np.shape(arc_length)[0], VALUES_PER_NODE))
+        for name, value in (
+            ("arc_length", arc_length),
+            ("position", position),
+            ("tension", tension),
+            ("azimuth", azimuth),
+            ("depression", depression),
+            ("velocity_tnb", velocity_tnb),
+            ("velocity", velocity),
+        ):
+            nodes[:, NODE_COLUMNS[name]] = value
+        return cls(nodes=nodes, **scalars)  # type: ignore[arg-type]
+
+    @property
+    def arc_length(self) -> np.ndarray:
+        """(N,) unstretched s from the body end, m."""
+        return self.nodes[:, 0]
+
+    @property
+    def position(self) -> np.ndarray:
+        """(N, 3) node positions, m."""
+        return self.nodes[:, 1:4]
+
+    @property
+    def tension(self) -> np.ndarray:
+        """(N,) T, N."""
+        return self.nodes[:, 4]
+
+    @property
+    def azimuth(self) -> np.ndarray:
+        """(N,) theta, rad."""
+        return self.nodes[:, 5]
+
+    @property
+    def depression(self) -> np.ndarray:
+        """(N,) phi, rad."""
+        return self.nodes[:, 6]
+
+    @property
+    def velocity_tnb(self) -> np.ndarray:
+        """(N, 3) u_t, u_n, u_b, m/s."""
+        return self.nodes[:, 7:10]
+
+    @property
+    def velocity(self) -> np.ndarray:
+        """(N, 3) node velocity in the fixed frame, m/s."""
+        return self.nodes[:, 10:13]
+
     @property
     def node_count(self) -> int:
-        return int(self.arc_length.shape[0])
+        return int(self.nodes.shape[0])
 
     def output(self, prefix: str, name: str) -> float:
         """The body's (``prefix`` "body") or aircraft's ("aircraft") output ``name``, looked

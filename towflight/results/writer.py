@@ -25,7 +25,6 @@ import os
 import shutil
 import time
 import zipfile
-from operator import attrgetter
 from pathlib import Path
 from typing import Any
 
@@ -40,7 +39,6 @@ from towflight.results.layout import (
     CONTRACT_COLUMNS,
     OPEN_DIR,
     RUN_FILES,
-    VECTOR_ARRAYS,
     chunk_path,
     chunk_paths,
     part_path,
@@ -48,17 +46,12 @@ from towflight.results.layout import (
     part_position,
 )
 from towflight.results.reader import read_chunk_levels
-from towflight.results.records import StepRecord
+from towflight.results.records import NODE_COLUMNS, VALUES_PER_NODE, StepRecord
 
 #: wall time between flushes, s
 FLUSH_SECONDS = 1.0
 #: bytes of per-node data a chunk aims at (a few MB: one chunk in memory at a time)
 CHUNK_BYTES = 4_000_000
-#: the per-level arrays of a chunk besides the per-node ones
-CHUNK_COUNTS = ("time_s", "node_count")
-#: per-node float64 values of one level: arc length, position (3), tension, azimuth,
-#: depression, velocity_tnb (3), velocity (3)
-VALUES_PER_NODE = 13
 
 
 def chunk_levels_for(nodes: int) -> int:
@@ -94,71 +87,42 @@ def write_npz(path: Path, arrays: dict[str, np.ndarray]) -> None:
         for name, value in arrays.items():
             info = zipfile.ZipInfo(f"{name}.npy", date_time=(1980, 1, 1, 0, 0, 0))
             with archive.open(info, "w", force_zip64=True) as member:
-                np.lib.format.write_array(member, np.asanyarray(value), allow_pickle=False)
+                # contiguous first: a view of the chunk's tables gives the same bytes
+                np.lib.format.write_array(member, np.ascontiguousarray(value), allow_pickle=False)
     os.replace(tmp, path)
 
 
-def write_chunk(path: Path, blocks: list[dict[str, np.ndarray]]) -> None:
-    """The levels of ``blocks`` one after the other as one .npz, NaN-padded to the widest:
-    the bytes of ``write_npz(path, concatenate_levels(blocks))``, written block by block
-    without joining the levels in memory first (a narrower block is padded alone)."""
-    width = max(block["tension_N"].shape[1] for block in blocks)
-    tmp = path.with_name(path.name + ".tmp")
-    with zipfile.ZipFile(tmp, "w", compression=zipfile.ZIP_STORED) as archive:
-        for name in blocks[0]:
-            parts = []
-            for block in blocks:
-                part = np.ascontiguousarray(block[name])
-                if part.ndim > 1 and part.shape[1] < width:
-                    padded = np.full((part.shape[0], width, *part.shape[2:]), np.nan)
-                    padded[:, : part.shape[1]] = part
-                    part = padded
-                parts.append(part)
-            header = {
-                "descr": np.lib.format.dtype_to_descr(parts[0].dtype),
-                "fortran_order": False,
-                "shape": (sum(part.shape[0] for part in parts), *parts[0].shape[1:]),
-            }
-            info = zipfile.ZipInfo(f"{name}.npy", date_time=(1980, 1, 1, 0, 0, 0))
-            with archive.open(info, "w", force_zip64=True) as member:
-                np.lib.format.write_array_header_1_0(member, header)
-                for part in parts:
-                    member.write(part.data)
-    os.replace(tmp, path)
-
-
-#: the StepRecord field of each per-node array of cable/
-RECORD_FIELDS = {
-    "arc_length_m": "arc_length",
-    "position_m": "position",
-    "tension_N": "tension",
-    "azimuth_rad": "azimuth",
-    "depression_rad": "depression",
-    "velocity_tnb_m_s": "velocity_tnb",
-    "velocity_m_s": "velocity",
+#: the node-table columns (records.NODE_COLUMNS) of each per-node array of cable/
+TABLE_COLUMNS = {
+    "arc_length_m": NODE_COLUMNS["arc_length"],
+    "position_m": NODE_COLUMNS["position"],
+    "tension_N": NODE_COLUMNS["tension"],
+    "azimuth_rad": NODE_COLUMNS["azimuth"],
+    "depression_rad": NODE_COLUMNS["depression"],
+    "velocity_tnb_m_s": NODE_COLUMNS["velocity_tnb"],
+    "velocity_m_s": NODE_COLUMNS["velocity"],
 }
+
+
+def table_arrays(
+    time: np.ndarray, counts: np.ndarray, tables: np.ndarray
+) -> dict[str, np.ndarray]:
+    """cable/'s arrays of levels whose node tables are ``tables`` (S, N, 13), NaN past each
+    level's node count: views of ``tables``, by their cable/ names."""
+    arrays = {"time_s": time, "node_count": counts}
+    for name in CABLE_ARRAYS:
+        arrays[name] = tables[:, :, TABLE_COLUMNS[name]]
+    return arrays
 
 
 def stack_records(records: list[StepRecord]) -> dict[str, np.ndarray]:
     """Levels' arrays stacked, by their cable/ names, NaN-padded to the largest node count."""
-    # map and attrgetter: the per-level work in C (a list comprehension costs twice as much)
-    counts = list(map(len, map(attrgetter("arc_length"), records)))
-    width = max(counts, default=0)
-    out: dict[str, np.ndarray] = {
-        "time_s": np.array(list(map(attrgetter("time"), records)), dtype=float),
-        "node_count": np.array(counts, dtype=np.int64),
-    }
-    for name in CABLE_ARRAYS:
-        values = list(map(attrgetter(RECORD_FIELDS[name]), records))
-        if records and min(counts) == width:  # no padding: one call, not one per level
-            out[name] = np.array(values, dtype=float)
-            continue
-        trailing = (3,) if name in VECTOR_ARRAYS else ()
-        block = np.full((len(records), width, *trailing), np.nan)
-        for k, value in enumerate(values):
-            block[k, : value.shape[0]] = value
-        out[name] = block
-    return out
+    counts = np.array([r.node_count for r in records], dtype=np.int64)
+    width = int(counts.max(initial=0))
+    tables = np.full((len(records), width, VALUES_PER_NODE), np.nan)
+    for k, r in enumerate(records):
+        tables[k, : r.node_count] = r.nodes
+    return table_arrays(np.array([r.time for r in records], dtype=float), counts, tables)
 
 
 class ResultsWriter:
@@ -179,10 +143,17 @@ class ResultsWriter:
         self.levels = 0
         self.csv_bytes = 0
         self._header = b""  # the header line, until the first flush writes it
-        self._rows: list[bytes] = []  # rows of stacked levels not yet in timeseries.csv
+        self._rows: list[bytes] = []  # rows of levels in a part or chunk, not yet in the csv
         self._unwritten: list[StepRecord] = []  # levels of the open chunk in no part yet
-        self._blocks: list[dict[str, np.ndarray]] = []  # the open chunk's parts, as written
-        self._written = 0  # levels of the open chunk already on disk (in its parts)
+        # the open chunk's levels: each level's node table copied in once, as it comes (NaN
+        # past its node count), and its time and node count; parts and the chunk file are
+        # written from these (allocated at the first level, as wide as its nodes; widened
+        # when a level has more)
+        self._tables = np.empty((0, 0, VALUES_PER_NODE))
+        self._time = np.empty(self.chunk_levels)
+        self._counts = np.zeros(self.chunk_levels, dtype=np.int64)
+        self._filled = 0  # levels of the open chunk held
+        self._written = 0  # of them, on disk (in its parts)
         self._last_flush = time.monotonic()
 
     # --- starting -----------------------------------------------------------------------
@@ -209,17 +180,19 @@ class ResultsWriter:
         if kept:
             chunk = read_chunk_levels(self.out, index)
             assert chunk is not None and chunk["time_s"].size >= kept, "checkpoint past cable/"
-            # the kept levels as one block, as wide as they need (parts a kill left may
-            # hold wider levels after the checkpoint)
+            # the kept levels, as wide as they need (parts a kill left may hold wider levels
+            # after the checkpoint)
             width = int(chunk["node_count"][:kept].max())
-            block = {name: np.ascontiguousarray(chunk[name][:kept]) for name in CHUNK_COUNTS}
+            tables = self._widened(width)
             for name in CABLE_ARRAYS:
-                block[name] = np.ascontiguousarray(chunk[name][:kept, :width])
-            self._blocks = [block]
+                tables[:kept, :, TABLE_COLUMNS[name]] = chunk[name][:kept, :width]
+            self._time[:kept] = chunk["time_s"][:kept]
+            self._counts[:kept] = chunk["node_count"][:kept]
+            self._filled = kept
             whole = chunk_path(self.out, index)
             if whole.is_file():  # closed by the failed run's end, or filled after the checkpoint
                 # first: a kill in between keeps the whole file
-                self._write_block(part_path(self.out, index, 0), block)
+                self._write_block(part_path(self.out, index, 0), self._block(0, kept))
                 whole.unlink()
             self._written = kept
         for path in chunk_paths(self.out):
@@ -232,15 +205,35 @@ class ResultsWriter:
 
     # --- the observer -------------------------------------------------------------------
     def __call__(self, record: StepRecord) -> None:
-        # kept, not copied: a StepRecord and its arrays are never changed once made (the
-        # loop makes fresh ones each level; simulate()'s kept records rely on it too)
+        # the node table copied into the open chunk's (one copy); the record kept for its
+        # row, not copied: a StepRecord and its arrays are never changed once made
         if self.columns is None:
             self.columns = row_columns(record)
             self._header = (",".join(self.columns) + "\n").encode()
+        nodes = record.nodes
+        count = nodes.shape[0]
+        tables = self._tables
+        if count > tables.shape[1]:
+            tables = self._widened(count)
+        level = self._filled
+        tables[level, :count] = nodes
+        if count < tables.shape[1]:
+            tables[level, count:] = np.nan
+        self._time[level] = record.time
+        self._counts[level] = count
+        self._filled = level + 1
         self._unwritten.append(record)
         self.levels += 1
-        if self.levels % self.chunk_levels == 0:
+        if self._filled == self.chunk_levels:
             self._close_chunk()
+
+    def _widened(self, width: int) -> np.ndarray:
+        """The open chunk's node tables widened to ``width`` nodes (NaN-padded)."""
+        tables = np.full((self.chunk_levels, width, VALUES_PER_NODE), np.nan)
+        old = self._tables
+        tables[: self._filled, : old.shape[1]] = old[: self._filled]
+        self._tables = tables
+        return tables
 
     def due(self) -> bool:
         """Is a flush due (a second since the last, a chunk just filled, or the first level)?"""
@@ -252,39 +245,44 @@ class ResultsWriter:
 
     # --- flushing -----------------------------------------------------------------------
     def _open_index(self) -> int:
-        return (self.levels - self._written - len(self._unwritten)) // self.chunk_levels
+        return (self.levels - self._filled) // self.chunk_levels
+
+    def _block(self, start: int, stop: int) -> dict[str, np.ndarray]:
+        """The open chunk's levels [start, stop) as cable/'s arrays, as wide as their
+        largest node count (views of the chunk's tables)."""
+        counts = self._counts[start:stop]
+        width = int(counts.max())
+        return table_arrays(self._time[start:stop], counts, self._tables[start:stop, :width])
 
     def _write_block(self, path: Path, block: dict[str, np.ndarray]) -> None:
         path.parent.mkdir(exist_ok=True)
         write_npz(path, block)
 
-    def _stack_unwritten(self) -> dict[str, np.ndarray]:
-        """The levels in no part yet, stacked (their rows of timeseries.csv made from them)."""
+    def _unwritten_block(self) -> dict[str, np.ndarray]:
+        """The levels in no part yet (their rows of timeseries.csv made from them)."""
         assert self.columns is not None
-        block = stack_records(self._unwritten)
+        block = self._block(self._written, self._filled)
         self._rows.append(format_rows(self._unwritten, self.columns[FIXED_COLUMNS:], block))
+        self._unwritten = []
         return block
 
     def _write_part(self) -> None:
-        """The open chunk's levels in no part yet, as one part file (kept in memory for the
-        chunk's whole file)."""
-        block = self._stack_unwritten()
-        self._write_block(part_path(self.out, self._open_index(), self._written), block)
-        self._blocks.append(block)
-        self._written += len(self._unwritten)
-        self._unwritten = []
+        """The open chunk's levels in no part yet, as one part file."""
+        start = self._written
+        block = self._unwritten_block()
+        self._write_block(part_path(self.out, self._open_index(), start), block)
+        self._written = self._filled
 
     def _close_chunk(self) -> None:
         """Write the open chunk whole (once), remove its parts and let its levels go."""
         index = self._open_index()
-        blocks = self._blocks
         if self._unwritten:
-            blocks = [*blocks, self._stack_unwritten()]
-        write_chunk(chunk_path(self.out, index), blocks)
+            self._unwritten_block()
+        write_npz(chunk_path(self.out, index), self._block(0, self._filled))
         for path in part_paths(self.out):  # after the whole file: a kill keeps one or the other
             if part_position(path)[0] == index:
                 path.unlink()
-        self._unwritten, self._blocks, self._written = [], [], 0
+        self._filled = self._written = 0
 
     def flush(self) -> None:
         """Write the open chunk's new levels and append the pending rows (one write, whole
@@ -311,7 +309,7 @@ class ResultsWriter:
             self._header = (",".join(CONTRACT_COLUMNS) + "\n").encode()
             (self.out / "timeseries.csv").unlink(missing_ok=True)
             self.csv_bytes = 0
-        if self._unwritten or self._blocks:
+        if self._filled:
             self._close_chunk()  # the last chunk, short: whole, like the others
         with contextlib.suppress(OSError):
             (self.out / CABLE_DIR / OPEN_DIR).rmdir()  # empty now

@@ -228,20 +228,16 @@ class Run(StepLadder):
         self, x: np.ndarray, tow: TowPointState, winch: WinchState, iterations: int
     ) -> StepRecord:
         system = self.system
-        body_state, y = system.split(x)
-        positions, velocities = system.node_positions_and_velocities(x, tow.position)
-        body_position = np.asarray(system.body.position(body_state, positions[0]), float)
+        body_state = x[: system.n_body]
+        # the level's per-node values as one array, made by one compiled call (the writer
+        # gathers it with one copy)
+        nodes = system.node_table(x, tow.position)
+        body_position = np.asarray(system.body.position(body_state, nodes[0, 1:4]), float)
         field = system.env.wind_field
         air = {} if field is None else wind_outputs(field, tow.position, body_position, tow.time)
         record = StepRecord(
             time=tow.time,
-            arc_length=system.arc_length.copy(),
-            position=positions,
-            tension=y[0].copy(),
-            azimuth=y[1].copy(),
-            depression=y[2].copy(),
-            velocity_tnb=y[3:6].T.copy(),
-            velocity=velocities,
+            nodes=nodes,
             cable_length=float(system.arc_length[-1]),
             body_position=body_position,
             aircraft_position=np.asarray(tow.position, float),

@@ -33,7 +33,7 @@ from towflight.body.drogue import Drogue
 from towflight.cable import kernels
 from towflight.cable.box_scheme import (
     node_positions,
-    node_positions_and_velocities,
+    node_table,
     prepare_cells,
 )
 from towflight.cable.damping import strain_coefficients
@@ -333,12 +333,10 @@ class StepSystem:
         strain = self._strain(y)
         return node_positions(y, self.ds, self.cable.compliance, aircraft_position, strain)
 
-    def node_positions_and_velocities(
-        self, x: np.ndarray, aircraft_position: np.ndarray
-    ) -> tuple[np.ndarray, np.ndarray]:
-        """Node positions and velocities (N, 3) of the current level (a record's two)."""
+    def node_table(self, x: np.ndarray, aircraft_position: np.ndarray) -> np.ndarray:
+        """The current level's per-node values, (N, 13) (a record's ``nodes``)."""
         _, y = self.split(x)
-        return node_positions_and_velocities(y, self.ds, self._strain(y), aircraft_position)
+        return node_table(self.arc_length, y, self.ds, self._strain(y), aircraft_position)
 
     def body_in_air(self) -> TowedBody:
         """The body at the air density of the cable's end node and in the wind at its own
