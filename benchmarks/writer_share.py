@@ -1,26 +1,34 @@
-"""What writing the results costs: a run into a results folder against the same run in memory.
+"""What writing the results costs in a run into a results folder, as ``towflight run`` does it.
 
     python benchmarks/writer_share.py                       # 31 nodes, 3 repeats
-    python benchmarks/writer_share.py --nodes 31 81 --repeats 3
-    python benchmarks/writer_share.py --nodes 1000 --duration 10
+    python benchmarks/writer_share.py --nodes 31 81 --repeats 5
+    python benchmarks/writer_share.py --nodes 1000 --duration 10 --ratio-map
     python benchmarks/writer_share.py --profile             # cProfile of one run to a folder
     python benchmarks/writer_share.py --replay              # the writer alone, on real levels
 
 The case is benchmarks/vs_moordyn.toml (150 s, a turn entered over 5 s, dt = 0.1 s: 1501
-output levels) at the given node count. Per node count, alternately: ``Run(...).run()`` with no
-observer and no records kept (what ``simulate()`` computes, a ``StepRecord`` made at every
-level but nothing written) and ``runner.run_scenario`` into a fresh folder (the results
-writer, its flushes once a wall-clock second and at every full chunk, and the checkpoints);
-the median wall and CPU (``time.process_time``) of each over the repeats, their difference,
-and the CPU time spent in the writer's code during the folder runs (timed around its calls:
-``WriterClock``) against the run's CPU. Under load the differences of whole runs are noisy
-(two 2.5 s runs differ by 0.1-0.3 s of CPU at load 4); the timed writer is the steadier
-figure.
+output levels) at the given node count. Per node count, alternately:
+
+- the **bare** run: ``Run(...).run()`` with no observer, no checkpoint and the loop's record of
+  each output level (``Run._record``: the node table's positions and velocities, the
+  outputs, the ``StepRecord``) not made: only what the run computes;
+- the **folder** run: ``runner.run_scenario`` into a fresh folder, what ``towflight run
+  --quiet`` does after assembling: the record of every level, the results writer, its flushes
+  (once a wall-clock second, at every full chunk) and the checkpoints.
+
+Printed: the medians over the repeats of the wall and CPU (``time.process_time``, all
+threads) of each; their difference as a share of the folder run (the whole cost of writing,
+as the user sees it: noisy under load, two 2.5 s runs differ by 0.1-0.3 s of CPU at load 4);
+and the timed share, steadier: the CPU spent inside the record and the writer's calls during
+the folder runs (``WriterClock``: ``Run._record``, the observer call, the flush-and-checkpoint
+hook, the start and the finish) against the folder run's CPU, with the record's and the rest's
+cost a level and the number of flushes.
 
 ``--profile``: one run to a folder under cProfile; the cumulative time of the writer's parts
 against ``Run.run``'s. ``--replay``: the levels of one run recorded in memory, then fed to a
-``ResultsWriter`` alone with a given number of flushes (CPU, median of the repeats): the
-writer's cost without the loop's noise.
+``ResultsWriter`` alone with a given number of flushes (CPU, median of the repeats; no
+checkpoints): the writer's cost without the loop's noise, and from the flush counts a fit of
+its cost a level and a flush.
 """
 
 from __future__ import annotations
@@ -52,28 +60,37 @@ def load(nodes: int, duration: float | None, ratio_map: bool = False) -> dict:
     return scenario.load(CASE, overrides)
 
 
-def in_memory(sc: dict) -> tuple[float, float]:
-    """(wall, CPU) s of the run with nothing written (the equilibrium start included)."""
+def bare(sc: dict) -> tuple[float, float]:
+    """(wall, CPU) s of the run computing only: no observer, no checkpoint, no record made
+    (the equilibrium start included)."""
     sim = assemble.simulation(sc)
-    wall, cpu = time.perf_counter(), time.process_time()
-    outcome = Run(sim, keep_records=False).run()
-    wall, cpu = time.perf_counter() - wall, time.process_time() - cpu
+    original = Run._record
+    Run._record = lambda *_args: None  # type: ignore[method-assign]
+    try:
+        wall, cpu = time.perf_counter(), time.process_time()
+        outcome = Run(sim, keep_records=False).run()
+        wall, cpu = time.perf_counter() - wall, time.process_time() - cpu
+    finally:
+        Run._record = original  # type: ignore[method-assign]
     assert outcome.status == "completed", outcome.message
     return wall, cpu
 
 
 class WriterClock:
-    """CPU time spent in the writer's code during a run to a folder: the observer call at
-    every level, the flush-and-checkpoint hook, the start and the finish, and the loop's
-    state when the loop copies it for the hook outside the hook (round 3's loop did, at
-    every level). Two ``process_time`` calls per timed call: about 1 us a level."""
+    """CPU time spent making the records and in the writer's code during a run to a folder:
+    ``Run._record`` (the record of each output level, which the observers receive), the
+    writer's observer call, the flush-and-checkpoint hook, the start and the finish. Two
+    ``process_time`` calls per timed call, about 1.5 us (counted in). ``record`` is the
+    records' part, ``flushes`` the writer's flushes."""
 
     def __init__(self) -> None:
         self.cpu = 0.0
+        self.record = 0.0
+        self.flushes = 0
         self.inside = False
         self.saved: list[tuple[type, str, object]] = []
 
-    def timed(self, function):
+    def timed(self, function, part: str = "cpu"):
         clock = self
 
         def wrapper(*args, **kwargs):
@@ -84,7 +101,10 @@ class WriterClock:
             try:
                 return function(*args, **kwargs)
             finally:
-                clock.cpu += time.process_time() - started
+                spent = time.process_time() - started
+                clock.cpu += spent
+                if part == "record":
+                    clock.record += spent
                 clock.inside = False
 
         return wrapper
@@ -92,7 +112,6 @@ class WriterClock:
     def __enter__(self) -> WriterClock:
         clock = self
         for owner, name in (
-            (ResultsWriter, "__call__"),
             (ResultsWriter, "finish"),
             (ResultsWriter, "start_fresh"),
             (Run, "loop_state"),
@@ -100,6 +119,34 @@ class WriterClock:
             original = getattr(owner, name)
             self.saved.append((owner, name, original))
             setattr(owner, name, self.timed(original))
+        # the record's own time apart from the observers it calls (the writer's included)
+        original_record = Run._record
+
+        def record(run, *args):
+            observers, run.observers = run.observers, []
+            try:
+                made = clock.timed(original_record, "record")(run, *args)
+            finally:
+                run.observers = observers
+            for observer in observers:
+                observer(made)
+            return made
+
+        original_call = ResultsWriter.__call__
+        original_flush = ResultsWriter.flush
+
+        def flush(writer):
+            clock.flushes += 1
+            return original_flush(writer)
+
+        self.saved += [
+            (Run, "_record", original_record),
+            (ResultsWriter, "__call__", original_call),
+            (ResultsWriter, "flush", original_flush),
+        ]
+        Run._record = record
+        ResultsWriter.__call__ = self.timed(original_call)
+        ResultsWriter.flush = flush
         original_init = Run.__init__
 
         def init(run, *args, on_output=None, **kwargs):
@@ -116,32 +163,43 @@ class WriterClock:
             setattr(owner, name, original)
 
 
-def to_folder(sc: dict, folder: Path) -> tuple[float, float, float]:
-    """(wall, CPU, the writer's CPU) s of the same run streamed into ``folder`` (writer,
-    flushes, checkpoints)."""
+def to_folder(sc: dict, folder: Path) -> tuple[float, float, float, float, int, int]:
+    """(wall, CPU, the timed CPU, of it the records', flushes, levels) of the same run
+    streamed into ``folder`` (records, writer, flushes, checkpoints)."""
     sim = assemble.simulation(sc)
     with WriterClock() as clock:
         wall, cpu = time.perf_counter(), time.process_time()
         outcome = run_scenario(sim, sc, folder, quiet=True)
         wall, cpu = time.perf_counter() - wall, time.process_time() - cpu
     assert outcome.status == "completed", outcome.message
-    return wall, cpu, clock.cpu
+    levels = outcome.steps // max(int(sim.output_every), 1) + 1
+    return wall, cpu, clock.cpu, clock.record, clock.flushes, levels
+
+
+HEADER = (
+    " nodes | bare wall  CPU s | folder wall  CPU s | difference wall CPU s, % of folder CPU |"
+    " timed CPU s, % of folder CPU | record us/level, rest us/level | flushes"
+)
 
 
 def share(sc: dict, repeats: int) -> None:
-    memory, folder = [], []
+    runs, folder = [], []
     with tempfile.TemporaryDirectory(prefix="writer-share-") as tmp:
-        in_memory(sc)  # warm: numba's caches loaded, the first call's costs paid
+        bare(sc)  # warm: numba's caches loaded, the first call's costs paid
         for k in range(repeats):
-            memory.append(in_memory(sc))
+            runs.append(bare(sc))
             folder.append(to_folder(sc, Path(tmp) / f"run{k}"))
-    mw, mc = (statistics.median(v) for v in zip(*memory, strict=True))
-    fw, fc, writer = (statistics.median(v) for v in zip(*folder, strict=True))
+    bw, bc = (statistics.median(v) for v in zip(*runs, strict=True))
+    fw, fc, timed, record, flushes, levels = (
+        statistics.median(v) for v in zip(*folder, strict=True)
+    )
     nodes = sc["cable"]["nodes"]
+    rest = timed - record
     print(
-        f"{nodes:>6} | {mw:8.3f} {mc:8.3f} | {fw:8.3f} {fc:8.3f} | "
-        f"{fw - mw:7.3f} {fc - mc:7.3f} {100 * (fc - mc) / fc:6.1f} | "
-        f"{writer:7.4f} {100 * writer / fc:6.2f} {100 * writer / mc:6.2f}",
+        f"{nodes:>6} | {bw:8.3f} {bc:8.3f} | {fw:8.3f} {fc:8.3f} | "
+        f"{fw - bw:7.3f} {fc - bc:7.3f} {100 * (fc - bc) / fc:6.1f} | "
+        f"{timed:7.4f} {100 * timed / fc:6.2f} | "
+        f"{1e6 * record / levels:7.1f} {1e6 * rest / levels:7.1f} | {flushes:5.0f}",
         flush=True,
     )
 
@@ -155,12 +213,13 @@ WRITER_PARTS = (
     ("towflight/checkpoint.py", "save"),
     ("towflight/runner.py", "on_output"),
     ("simulation/loop.py", "loop_state"),
+    ("simulation/loop.py", "_record"),
 )
 
 
 def profile(sc: dict) -> None:
     with tempfile.TemporaryDirectory(prefix="writer-share-") as tmp:
-        in_memory(sc)
+        bare(sc)
         sim = assemble.simulation(sc)
         profiler = cProfile.Profile()
         profiler.enable()
@@ -184,14 +243,18 @@ def profile(sc: dict) -> None:
         calls, cumulative = find(fragment, name)
         print(f"  {fragment}:{name:<12} {calls:>6} calls {cumulative:8.4f} s")
     # on_output holds the flush and the checkpoint; __call__ and finish the rest
+    # _record's cumulative time holds the observer calls (the writer's __call__): its own
+    # part is _record minus __call__
+    writer -= find("results/writer.py", "__call__")[1]
     for fragment, name in (
+        ("simulation/loop.py", "_record"),
         ("results/writer.py", "__call__"),
         ("results/writer.py", "finish"),
         ("results/writer.py", "start_fresh"),
         ("towflight/runner.py", "on_output"),
     ):
         writer += find(fragment, name)[1]
-    print(f"writer (__call__ + on_output + finish + start_fresh): {writer:.3f} s = "
+    print(f"writing (_record + __call__ + on_output + finish + start_fresh): {writer:.3f} s = "
           f"{100 * writer / run:.1f} % of Run.run")  # fmt: skip
     pstats.Stats(profiler).sort_stats("cumulative").print_stats(r"results|checkpoint|runner", 25)
 
@@ -204,6 +267,7 @@ def replay(sc: dict, repeats: int, flush_counts: list[int]) -> None:
     chunk = chunk_levels_for(len(sim.arc_length))
     print(f"{len(records)} levels of {sim.arc_length.size} nodes, {chunk} levels per chunk")
     print(" flushes | CPU s (median) | per level us")
+    made, costs = [], []
     with tempfile.TemporaryDirectory(prefix="writer-replay-") as tmp:
         for flushes in flush_counts:
             every = max(len(records) // max(flushes, 1), 1)
@@ -212,15 +276,23 @@ def replay(sc: dict, repeats: int, flush_counts: list[int]) -> None:
                 folder = Path(tmp) / f"f{flushes}-{k}"
                 writer = ResultsWriter(folder, chunk, flush_seconds=1e9)
                 writer.start_fresh(sc, {"status": "running"})
+                done = 0
                 cpu = time.process_time()
                 for n, record in enumerate(records):
                     writer(record)
                     if writer.due() or (n + 1) % every == 0:
                         writer.flush()
+                        done += 1
                 writer.finish({"status": "completed"})
                 cpus.append(time.process_time() - cpu)
             cpu = statistics.median(cpus)
-            print(f"{flushes:>8} | {cpu:14.4f} | {1e6 * cpu / len(records):11.1f}", flush=True)
+            made.append(done + 1)  # finish flushes once more
+            costs.append(cpu)
+            print(f"{done + 1:>8} | {cpu:14.4f} | {1e6 * cpu / len(records):11.1f}", flush=True)
+    if len(made) > 1:  # cost = levels * a + flushes * b, least squares over the flush counts
+        slope = statistics.linear_regression(made, costs)
+        per_level = slope.intercept / len(records)
+        print(f"fit: {1e6 * per_level:.1f} us a level, {1e3 * slope.slope:.2f} ms a flush")
 
 
 def main() -> None:
@@ -247,8 +319,7 @@ def main() -> None:
             replay(sc, args.repeats, args.flushes)
         else:
             if nodes == args.nodes[0]:
-                print(" nodes | memory wall  CPU s | folder wall  CPU s |"
-                      " difference wall CPU s, CPU % | writer CPU s, % of folder, % of memory")  # fmt: skip
+                print(HEADER)
             share(sc, args.repeats)
     print(f"load {os.getloadavg()[0]:.1f}")
 
