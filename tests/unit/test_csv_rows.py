@@ -113,8 +113,8 @@ def test_an_orjson_spelling_nan_otherwise_falls_back_to_repr(monkeypatch):
 
     class OtherNull:
         @staticmethod
-        def dumps(value):
-            return orjson.dumps(value).replace(b"null", b"NaN")
+        def dumps(value, option=None):
+            return orjson.dumps(value, option=option).replace(b"null", b"NaN")
 
     values = np.array([math.nan, 1e-7, 2.5, 1e300] * 5)
     rolled = [np.roll(values, k) for k in range(4)]

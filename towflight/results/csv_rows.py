@@ -25,9 +25,26 @@ from towflight.results.layout import CONTRACT_COLUMNS
 from towflight.results.records import StepRecord
 
 #: the scalars of a level read from its record (map and attrgetter: the per-level work in C)
-_SCALARS = attrgetter("cable_length", "payout_speed", "iterations")
+_SCALARS = ("cable_length", "payout_speed", "iterations")
+#: the three vectors of a level's row, in their columns' order
+_VECTORS = ("aircraft_position", "body_position", "aircraft_velocity")
 #: the columns before the optional ones: the contract's, six velocities, payout, iterations
 FIXED_COLUMNS = len(CONTRACT_COLUMNS) + 8
+#: the integer columns (node count, solver iterations), written by str, not as floats
+COUNT_COLUMN, ITERATIONS_COLUMN = 4, 18
+#: orjson writes a C-contiguous float64 array directly (no Python float per value)
+_NUMPY = orjson.OPT_SERIALIZE_NUMPY
+#: the spelling of the integers 0, 1, ... (bytes objects), extended when a larger one comes
+_integers = np.array([b"%d" % k for k in range(1024)], dtype=object)
+
+
+def _spelled_integers(values: np.ndarray) -> np.ndarray:
+    """The decimal spelling (bytes) of each of the non-negative integers ``values``."""
+    global _integers
+    largest = int(values.max(initial=0))
+    if largest >= _integers.size:
+        _integers = np.array([b"%d" % k for k in range(2 * largest + 1)], dtype=object)
+    return _integers[values]
 
 
 def row_columns(record: StepRecord) -> list[str]:
@@ -48,74 +65,69 @@ def format_rows(
 ) -> bytes:
     """The lines of timeseries.csv (each with its newline) of ``records``, in order; the
     optional columns ``extra`` from the levels' outputs (NaN where a level has none).
-    ``stacked``: the same levels' cable/ arrays (``writer.stack_records``), if made already:
-    the time, node count, end tensions and the body end's velocity are read from them."""
+    ``stacked``: the same levels' cable/ arrays (``writer.stack_records``, or views of the
+    writer's tables), if made already: the time, node count, end tensions and the body end's
+    velocity are read from them."""
     if not records:
         return b""
     nan = float("nan")
+    levels = len(records)
+    values = np.empty((levels, FIXED_COLUMNS + len(extra)))
     if stacked is None:
-        counts = np.array([r.node_count for r in records])
-        ends = np.array([(r.time, r.tension[-1], r.tension[0]) for r in records], dtype=float)
-        body_velocity = np.array([r.velocity[0] for r in records], dtype=float)
+        counts = np.array([r.node_count for r in records], dtype=np.int64)
+        values[:, :3] = [(r.time, r.tension[-1], r.tension[0]) for r in records]
+        values[:, 14:17] = [r.velocity[0] for r in records]
     else:
-        counts = stacked["node_count"]
+        counts = np.asarray(stacked["node_count"], dtype=np.int64)
         tension = stacked["tension_N"]  # NaN-padded past each level's node count
-        aircraft_end = tension[np.arange(len(records)), counts - 1]
-        ends = np.column_stack((stacked["time_s"], aircraft_end, tension[:, 0]))
-        body_velocity = stacked["velocity_m_s"][:, 0]
-    scalars = np.array(list(map(_SCALARS, records)), dtype=float)
-    optional = np.empty((len(records), 0))
-    if extra:
-        optional = np.array(
-            [
-                [
-                    r.body_outputs.get(
-                        key, r.aircraft_outputs.get(key, r.air_outputs.get(key, nan))
-                    )
-                    for key in extra
-                ]
-                for r in records
-            ],
-            dtype=float,
-        ).reshape(len(records), len(extra))
-    floats = np.concatenate(
-        (
-            ends,
-            scalars[:, :1],
-            np.array(list(map(attrgetter("aircraft_position"), records)), dtype=float),
-            np.array(list(map(attrgetter("body_position"), records)), dtype=float),
-            np.array(list(map(attrgetter("aircraft_velocity"), records)), dtype=float),
-            body_velocity,
-            scalars[:, 1:2],
-            optional,
-        ),
-        axis=1,
+        values[:, 0] = stacked["time_s"]
+        values[:, 1] = tension[np.arange(levels), counts - 1]
+        values[:, 2] = tension[:, 0]
+        values[:, 14:17] = stacked["velocity_m_s"][:, 0]
+    length, payout, iterations = (
+        np.fromiter(map(attrgetter(name), records), float, levels) for name in _SCALARS
     )
-    magnitude = np.abs(floats)
-    # spelled otherwise by orjson (NaN fails both comparisons, so it is among them)
+    values[:, 3] = length
+    for k, name in enumerate(_VECTORS):  # one call each: a list of (3,) arrays
+        values[:, 5 + 3 * k : 8 + 3 * k] = np.array(list(map(attrgetter(name), records)))
+    values[:, 17] = payout
+    if extra:
+        values[:, FIXED_COLUMNS:] = [
+            [
+                r.body_outputs.get(key, r.aircraft_outputs.get(key, r.air_outputs.get(key, nan)))
+                for key in extra
+            ]
+            for r in records
+        ]
+    values[:, (COUNT_COLUMN, ITERATIONS_COLUMN)] = nan  # spelled as integers below
+    magnitude = np.abs(values)
+    # spelled otherwise by orjson (NaN fails both comparisons, so it is among them, and so
+    # are the integer columns)
     respell = ~(magnitude >= 1e-4) | (magnitude >= 1e16)
-    respell &= floats != 0.0
-    columns = np.where(respell, nan, floats).T.tolist()
-    columns.insert(4, counts.tolist())  # after cable_length_m
-    columns.insert(18, scalars[:, 2].astype(np.int64).tolist())  # after payout_speed_m_s
-    text = orjson.dumps(list(zip(*columns, strict=True)))[2:-2].replace(b"],[", b"\n") + b"\n"
-    spelled = [repr(value).encode() for value in floats[respell].tolist()]  # in row order
-    if not spelled:
-        return text
+    respell &= values != 0.0
+    spelling = np.empty(values.shape, dtype=object)
+    spelling[:, COUNT_COLUMN] = _spelled_integers(counts)
+    spelling[:, ITERATIONS_COLUMN] = _spelled_integers(iterations.astype(np.int64))
+    floats = respell.copy()
+    floats[:, (COUNT_COLUMN, ITERATIONS_COLUMN)] = False
+    spelling[floats] = [repr(value).encode() for value in values[floats].tolist()]
+    spelled = spelling[respell].tolist()  # in row order
+    text = orjson.dumps(np.where(respell, nan, values), option=_NUMPY)
+    text = text[2:-2].replace(b"],[", b"\n") + b"\n"
     pieces = text.split(b"null")
     if len(pieces) != len(spelled) + 1:  # an orjson that spells otherwise: repr, slowly
-        return _repr_lines(floats, columns[4], columns[18])
+        return _repr_lines(values, counts.tolist(), iterations.astype(np.int64).tolist())
     joined: list[bytes] = [b""] * (2 * len(pieces) - 1)
     joined[0::2], joined[1::2] = pieces, spelled
     return b"".join(joined)
 
 
-def _repr_lines(floats: np.ndarray, counts: list[int], iterations: list[int]) -> bytes:
+def _repr_lines(values: np.ndarray, counts: list[int], iterations: list[int]) -> bytes:
     """The same lines, each value by ``repr`` (ints by ``str``): the reference spelling."""
     lines = []
-    for values, count, iteration in zip(floats.tolist(), counts, iterations, strict=True):
-        cells = list(map(repr, values))
-        cells.insert(4, str(count))  # after cable_length_m
-        cells.insert(18, str(iteration))  # after payout_speed_m_s
+    for row, count, iteration in zip(values.tolist(), counts, iterations, strict=True):
+        cells = list(map(repr, row))
+        cells[COUNT_COLUMN] = str(count)
+        cells[ITERATIONS_COLUMN] = str(iteration)
         lines.append(",".join(cells) + "\n")
     return "".join(lines).encode()
