@@ -2,8 +2,8 @@
 
 The old level of the box cells (``step_kernels.old_level`` in ``prepare_cells``), the domain
 check (``step_kernels.domain_violation``), the generalised-alpha rate update
-(``level_kernels.new_rate``) and a record's positions and velocities from one triad
-(``shape_kernels.positions_and_velocities``): each equal, bit for bit, to the numpy or
+(``level_kernels.new_rate``) and a record's node table, positions and velocities from one triad
+(``shape_kernels.node_table``): each equal, bit for bit, to the numpy or
 separate forms of the same quantities, in the array layouts the loop passes.
 """
 
@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 from towflight.cable import shape_kernels
-from towflight.cable.box_scheme import _cell_constants, prepare_cells
+from towflight.cable.box_scheme import _cell_constants, node_table, prepare_cells
 from towflight.cable.equations import kernel_params
 from towflight.cable.history import CableHistory
 from towflight.cable.properties import CableProperties
@@ -142,15 +142,29 @@ def test_the_rate_update_is_the_generalised_alpha_formula(layout):
     assert np.allclose(ramp, 2.0, rtol=1e-12, atol=0.0)
 
 
-def test_a_records_positions_and_velocities_come_from_one_triad_bit_for_bit():
+@pytest.mark.parametrize("damped", [False, True])
+def test_a_records_node_table_is_its_states_positions_and_velocities_bit_for_bit(damped):
+    """The record's (N, 13) node table from the unknowns' node-major states: the states as
+    they are, the positions and velocities of ``node_positions`` and ``node_velocities``
+    (one triad a node), the strain eT or the history's."""
     y = _states(8)
     ds = np.linspace(40.0, 12.0, NODES - 1)
-    strain = 1.516e-6 * y[0]
+    arc = np.concatenate([[0.0], np.cumsum(ds)])
+    compliance = 1.516e-6
+    strain = np.random.default_rng(2).normal(1e-3, 1e-4, NODES) if damped else None
     aircraft = np.array([1200.0, -35.0, -3.5])
-    both = shape_kernels.positions_and_velocities(y, ds, strain, aircraft)
-    assert np.array_equal(both[0], shape_kernels.node_positions(y, ds, strain, aircraft))
-    assert np.array_equal(both[1], shape_kernels.node_velocities(y))
-    assert both[0, -1].tolist() == aircraft.tolist()  # R(L) is the tow point
+    states = np.ascontiguousarray(y.T).ravel()  # node-major, as the unknowns hold them
+    table = node_table(arc, states, ds, compliance, aircraft, strain)
+    expected_strain = compliance * y[0] if strain is None else strain
+    assert table.shape == (NODES, 13)
+    assert np.array_equal(table[:, 0], arc)
+    assert np.array_equal(table[:, 4:10], y.T)
+    positions = shape_kernels.node_positions(y, ds, expected_strain, aircraft)
+    assert np.array_equal(table[:, 1:4], positions)
+    assert np.array_equal(table[:, 10:13], shape_kernels.node_velocities(y))
+    assert table[-1, 1:4].tolist() == aircraft.tolist()  # R(L) is the tow point
+    with pytest.raises(ValueError, match="states"):
+        node_table(arc, states[:-6], ds, compliance, aircraft, strain)
 
 
 def test_a_history_of_another_mesh_is_refused_before_the_compiled_packing():

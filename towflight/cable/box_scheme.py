@@ -212,28 +212,34 @@ def node_positions(
     )
 
 
+#: no strain array: the paper's cable, strain eT
+_NO_STRAIN = np.empty(0)
+
+
 def node_table(
     arc_length: np.ndarray,
-    y: np.ndarray,
+    states: np.ndarray,
     ds: np.ndarray,
-    strain: np.ndarray,
+    compliance: float,
     aircraft_position: np.ndarray,
+    strain: np.ndarray | None = None,
 ) -> np.ndarray:
     """A level's per-node values as one (N, 13) array (a record's node table): s, the
     ``node_positions``, the states and the ``node_velocities``, from one evaluation of each
-    node's triad; ``strain`` at every node."""
-    y, ds = np.asarray(y, dtype=float), np.asarray(ds, dtype=float)
-    strain = np.ascontiguousarray(strain, dtype=float)
-    arc_length = np.asarray(arc_length, dtype=float)
-    nodes = y.shape[1]
-    if strain.shape != (nodes,) or ds.shape != (nodes - 1,) or arc_length.shape != (nodes,):
-        # no bounds checks in the compiled call
+    node's triad. ``states``: the node states node-major, 6 a node (the unknowns' layout);
+    ``strain`` at every node, or None for eT (``compliance`` times the tension)."""
+    strain = _NO_STRAIN if strain is None else np.ascontiguousarray(strain, dtype=float)
+    nodes = arc_length.shape[0]
+    if (
+        states.shape != (6 * nodes,)
+        or ds.shape != (nodes - 1,)
+        or strain.shape not in ((0,), (nodes,))
+    ):  # no bounds checks in the compiled call
         raise ValueError(
-            f"{nodes} nodes, {strain.shape} strains, {ds.shape} lengths, "
-            f"{arc_length.shape} arc lengths"
+            f"{nodes} nodes, {states.shape} states, {strain.shape} strains, {ds.shape} lengths"
         )
     return shape_kernels.node_table(
-        arc_length, y, ds, strain, np.asarray(aircraft_position, dtype=float)
+        arc_length, states, ds, strain, float(compliance), aircraft_position
     )
 
 

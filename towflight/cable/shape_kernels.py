@@ -74,21 +74,25 @@ def node_velocities(y):  # noqa: ANN001, ANN201
 
 
 @njit(cache=True)
-def node_table(arc_length, y, ds, strain, aircraft_position):  # noqa: ANN001, ANN201
+def node_table(arc_length, states, ds, strain, compliance, aircraft_position):  # noqa: ANN001, ANN201, PLR0913
     """A level's per-node values as one (N, 13) array, a row per node: s, the position (3),
     T, theta, phi, u_t, u_n, u_b and the velocity (3) (the columns of
-    ``results.records.NODE_COLUMNS``); positions and velocities as ``node_positions`` and
-    ``node_velocities`` make them, from one evaluation of each node's triad."""
-    nodes = y.shape[1]
+    ``results.records.NODE_COLUMNS``), from the node states node-major (``states[6 j + k]``,
+    as the unknowns hold them); positions and velocities as ``node_positions`` and
+    ``node_velocities`` make them, from one evaluation of each node's triad. ``strain`` at
+    every node, or empty for the paper's cable, eT (``compliance`` times the tension)."""
+    nodes = arc_length.shape[0]
     stretched = np.empty((3, nodes))
     table = np.empty((nodes, 13))
     for j in range(nodes):
-        ct, st = math.cos(y[1, j]), math.sin(y[1, j])
-        cp, sp = math.cos(y[2, j]), math.sin(y[2, j])
-        _stretched_tangent(1.0 + strain[j], ct, st, cp, sp, stretched, j)
-        table[j, 0] = arc_length[j]
         for k in range(6):
-            table[j, 4 + k] = y[k, j]
-        _velocity(y[3, j], y[4, j], y[5, j], ct, st, cp, sp, table[:, 10:13], j)
+            table[j, 4 + k] = states[6 * j + k]
+        theta, phi = table[j, 5], table[j, 6]
+        ct, st = math.cos(theta), math.sin(theta)
+        cp, sp = math.cos(phi), math.sin(phi)
+        strain_j = compliance * table[j, 4] if strain.shape[0] == 0 else strain[j]
+        _stretched_tangent(1.0 + strain_j, ct, st, cp, sp, stretched, j)
+        table[j, 0] = arc_length[j]
+        _velocity(table[j, 7], table[j, 8], table[j, 9], ct, st, cp, sp, table[:, 10:13], j)
     _integrated(stretched, ds, aircraft_position, table[:, 1:4])
     return table

@@ -25,6 +25,7 @@ import os
 import shutil
 import time
 import zipfile
+from operator import attrgetter
 from pathlib import Path
 from typing import Any
 
@@ -104,9 +105,7 @@ TABLE_COLUMNS = {
 }
 
 
-def table_arrays(
-    time: np.ndarray, counts: np.ndarray, tables: np.ndarray
-) -> dict[str, np.ndarray]:
+def table_arrays(time: np.ndarray, counts: np.ndarray, tables: np.ndarray) -> dict[str, np.ndarray]:
     """cable/'s arrays of levels whose node tables are ``tables`` (S, N, 13), NaN past each
     level's node count: views of ``tables``, by their cable/ names."""
     arrays = {"time_s": time, "node_count": counts}
@@ -145,14 +144,13 @@ class ResultsWriter:
         self._header = b""  # the header line, until the first flush writes it
         self._rows: list[bytes] = []  # rows of levels in a part or chunk, not yet in the csv
         self._unwritten: list[StepRecord] = []  # levels of the open chunk in no part yet
-        # the open chunk's levels: each level's node table copied in once, as it comes (NaN
-        # past its node count), and its time and node count; parts and the chunk file are
-        # written from these (allocated at the first level, as wide as its nodes; widened
-        # when a level has more)
+        # the open chunk's levels: each level's node table copied in once, at the flush that
+        # writes it (NaN past its node count), and its time and node count; parts and the
+        # chunk file are written from these (widened when a level has more nodes)
         self._tables = np.empty((0, 0, VALUES_PER_NODE))
         self._time = np.empty(self.chunk_levels)
         self._counts = np.zeros(self.chunk_levels, dtype=np.int64)
-        self._filled = 0  # levels of the open chunk held
+        self._filled = 0  # levels of the open chunk in the tables
         self._written = 0  # of them, on disk (in its parts)
         self._last_flush = time.monotonic()
 
@@ -205,27 +203,39 @@ class ResultsWriter:
 
     # --- the observer -------------------------------------------------------------------
     def __call__(self, record: StepRecord) -> None:
-        # the node table copied into the open chunk's (one copy); the record kept for its
-        # row, not copied: a StepRecord and its arrays are never changed once made
+        # kept, not copied: a StepRecord and its arrays are never changed once made (the
+        # loop makes fresh ones each level); nothing else a level: in a run each level's
+        # numpy call is paid cold, between two solves, so the levels are gathered at the
+        # flush, many in one call
         if self.columns is None:
             self.columns = row_columns(record)
             self._header = (",".join(self.columns) + "\n").encode()
-        nodes = record.nodes
-        count = nodes.shape[0]
-        tables = self._tables
-        if count > tables.shape[1]:
-            tables = self._widened(count)
-        level = self._filled
-        tables[level, :count] = nodes
-        if count < tables.shape[1]:
-            tables[level, count:] = np.nan
-        self._time[level] = record.time
-        self._counts[level] = count
-        self._filled = level + 1
         self._unwritten.append(record)
         self.levels += 1
-        if self._filled == self.chunk_levels:
+        if self.levels % self.chunk_levels == 0:
             self._close_chunk()
+
+    def _gather(self) -> None:
+        """Copy the node tables, times and node counts of the levels in no part yet into the
+        open chunk's tables (one ``np.stack`` when their node counts are the tables')."""
+        records = self._unwritten
+        start, stop = self._filled, self._filled + len(records)
+        nodes = list(map(attrgetter("nodes"), records))
+        counts = np.fromiter(map(len, nodes), np.int64, len(nodes))
+        tables = self._tables
+        width = int(counts.max())
+        if width > tables.shape[1]:
+            tables = self._widened(width)
+        if int(counts.min()) == tables.shape[1]:
+            np.stack(nodes, out=tables[start:stop])
+        else:  # a payout or a reel-in within the chunk: NaN past each level's nodes
+            for level, table in enumerate(nodes, start):
+                count = table.shape[0]
+                tables[level, :count] = table
+                tables[level, count:] = np.nan
+        self._time[start:stop] = np.fromiter(map(attrgetter("time"), records), float, stop - start)
+        self._counts[start:stop] = counts
+        self._filled = stop
 
     def _widened(self, width: int) -> np.ndarray:
         """The open chunk's node tables widened to ``width`` nodes (NaN-padded)."""
@@ -245,7 +255,7 @@ class ResultsWriter:
 
     # --- flushing -----------------------------------------------------------------------
     def _open_index(self) -> int:
-        return (self.levels - self._filled) // self.chunk_levels
+        return (self.levels - self._filled - len(self._unwritten)) // self.chunk_levels
 
     def _block(self, start: int, stop: int) -> dict[str, np.ndarray]:
         """The open chunk's levels [start, stop) as cable/'s arrays, as wide as their
@@ -261,6 +271,7 @@ class ResultsWriter:
     def _unwritten_block(self) -> dict[str, np.ndarray]:
         """The levels in no part yet (their rows of timeseries.csv made from them)."""
         assert self.columns is not None
+        self._gather()
         block = self._block(self._written, self._filled)
         self._rows.append(format_rows(self._unwritten, self.columns[FIXED_COLUMNS:], block))
         self._unwritten = []
@@ -309,7 +320,7 @@ class ResultsWriter:
             self._header = (",".join(CONTRACT_COLUMNS) + "\n").encode()
             (self.out / "timeseries.csv").unlink(missing_ok=True)
             self.csv_bytes = 0
-        if self._filled:
+        if self._filled or self._unwritten:
             self._close_chunk()  # the last chunk, short: whole, like the others
         with contextlib.suppress(OSError):
             (self.out / CABLE_DIR / OPEN_DIR).rmdir()  # empty now

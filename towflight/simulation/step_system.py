@@ -323,9 +323,14 @@ class StepSystem:
         return self._strain(self.split(x)[1])
 
     def _strain(self, y: np.ndarray) -> np.ndarray:
+        damped = self._damped_strain()
+        return self.cable.compliance * y[0] if damped is None else damped
+
+    def _damped_strain(self) -> np.ndarray | None:
+        """The history's strain with axial damping; None: the paper's cable, strain eT."""
         if self.history is not None and self.cable.axial_damping > 0.0:
             return self.history.strain
-        return self.cable.compliance * y[0]
+        return None
 
     def node_positions(self, x: np.ndarray, aircraft_position: np.ndarray) -> np.ndarray:
         """Node positions (N, 3) of the current level from its shape and strain."""
@@ -334,9 +339,16 @@ class StepSystem:
         return node_positions(y, self.ds, self.cable.compliance, aircraft_position, strain)
 
     def node_table(self, x: np.ndarray, aircraft_position: np.ndarray) -> np.ndarray:
-        """The current level's per-node values, (N, 13) (a record's ``nodes``)."""
-        _, y = self.split(x)
-        return node_table(self.arc_length, y, self.ds, self._strain(y), aircraft_position)
+        """The current level's per-node values, (N, 13) (a record's ``nodes``), with the
+        strain ``node_positions`` uses."""
+        return node_table(
+            self.arc_length,
+            x[self.n_body :],
+            self.ds,
+            self.cable.compliance,
+            np.asarray(aircraft_position, dtype=float),
+            self._damped_strain(),
+        )
 
     def body_in_air(self) -> TowedBody:
         """The body at the air density of the cable's end node and in the wind at its own
