@@ -19,10 +19,12 @@ output levels) at the given node count. Per node count, alternately:
 Printed: the medians over the repeats of the wall and CPU (``time.process_time``, all
 threads) of each; their difference as a share of the folder run (the whole cost of writing,
 as the user sees it: noisy under load, two 2.5 s runs differ by 0.1-0.3 s of CPU at load 4);
-and the timed share, steadier: the CPU spent inside the record and the writer's calls during
-the folder runs (``WriterClock``: ``Run._record``, the observer call, the flush-and-checkpoint
-hook, the start and the finish) against the folder run's CPU, with the record's and the rest's
-cost a level and the number of flushes.
+and the timed share, steadier: the CPU spent inside the record and the writer's calls in
+third runs, to a folder with the record's and the writer's calls timed (``WriterClock``:
+``Run._record``, the observer call, the flush-and-checkpoint hook, the start and the finish;
+the clock's own cost, "clock s", measured and taken out of both the timed CPU and that run's
+CPU) against that run's CPU, with the record's and the rest's cost a level and the number of
+flushes.
 
 ``--profile``: one run to a folder under cProfile; the cumulative time of the writer's parts
 against ``Run.run``'s. ``--replay``: the levels of one run recorded in memory, then fed to a
@@ -87,6 +89,8 @@ class WriterClock:
         self.cpu = 0.0
         self.record = 0.0
         self.flushes = 0
+        self.calls = 0  # timed calls (each costs ``overhead()`` of CPU itself)
+        self.record_calls = 0
         self.inside = False
         self.saved: list[tuple[type, str, object]] = []
 
@@ -97,6 +101,8 @@ class WriterClock:
             if clock.inside:
                 return function(*args, **kwargs)
             clock.inside = True
+            clock.calls += 1
+            clock.record_calls += part == "record"
             started = time.process_time()
             try:
                 return function(*args, **kwargs)
@@ -108,6 +114,17 @@ class WriterClock:
                 clock.inside = False
 
         return wrapper
+
+    @staticmethod
+    def overhead(calls: int = 20000) -> float:
+        """CPU s a timed call costs by itself (the wrapper and its two ``process_time``),
+        measured hot on an empty function: subtracted from the timed figures (a cold call in
+        the run costs more, so the share printed stays on the high side)."""
+        timed = WriterClock().timed(lambda: None)
+        started = time.process_time()
+        for _ in range(calls):
+            timed()
+        return (time.process_time() - started) / calls
 
     def __enter__(self) -> WriterClock:
         clock = self
@@ -163,43 +180,62 @@ class WriterClock:
             setattr(owner, name, original)
 
 
-def to_folder(sc: dict, folder: Path) -> tuple[float, float, float, float, int, int]:
-    """(wall, CPU, the timed CPU, of it the records', flushes, levels) of the same run
-    streamed into ``folder`` (records, writer, flushes, checkpoints)."""
+def to_folder(sc: dict, folder: Path) -> tuple[float, float]:
+    """(wall, CPU) s of the same run streamed into ``folder`` (records, writer, flushes,
+    checkpoints), as ``towflight run`` does it."""
     sim = assemble.simulation(sc)
+    wall, cpu = time.perf_counter(), time.process_time()
+    outcome = run_scenario(sim, sc, folder, quiet=True)
+    wall, cpu = time.perf_counter() - wall, time.process_time() - cpu
+    assert outcome.status == "completed", outcome.message
+    return wall, cpu
+
+
+def to_folder_timed(sc: dict, folder: Path) -> tuple[float, float, float, float, int, int]:
+    """(CPU, the timed CPU, of it the records', flushes, levels, the clock's own CPU) of the
+    run to ``folder`` with the record's and the writer's calls timed; the timed figures
+    without the clock's own cost (``WriterClock.overhead``), which the run's CPU keeps."""
+    sim = assemble.simulation(sc)
+    overhead = WriterClock.overhead()
     with WriterClock() as clock:
-        wall, cpu = time.perf_counter(), time.process_time()
+        cpu = time.process_time()
         outcome = run_scenario(sim, sc, folder, quiet=True)
-        wall, cpu = time.perf_counter() - wall, time.process_time() - cpu
+        cpu = time.process_time() - cpu
     assert outcome.status == "completed", outcome.message
     levels = outcome.steps // max(int(sim.output_every), 1) + 1
-    return wall, cpu, clock.cpu, clock.record, clock.flushes, levels
+    own = clock.calls * overhead
+    timed = clock.cpu - own
+    record = clock.record - clock.record_calls * overhead
+    return cpu - own, timed, record, clock.flushes, levels, own
 
 
 HEADER = (
     " nodes | bare wall  CPU s | folder wall  CPU s | difference wall CPU s, % of folder CPU |"
-    " timed CPU s, % of folder CPU | record us/level, rest us/level | flushes"
+    " timed CPU s, % of folder CPU | record us/level, rest us/level | flushes | clock s"
 )
 
 
 def share(sc: dict, repeats: int) -> None:
-    runs, folder = [], []
+    runs, folder, timed_runs = [], [], []
     with tempfile.TemporaryDirectory(prefix="writer-share-") as tmp:
         bare(sc)  # warm: numba's caches loaded, the first call's costs paid
+        to_folder(sc, Path(tmp) / "warm")  # the record's and the writer's too
         for k in range(repeats):
             runs.append(bare(sc))
             folder.append(to_folder(sc, Path(tmp) / f"run{k}"))
+            timed_runs.append(to_folder_timed(sc, Path(tmp) / f"timed{k}"))
     bw, bc = (statistics.median(v) for v in zip(*runs, strict=True))
-    fw, fc, timed, record, flushes, levels = (
-        statistics.median(v) for v in zip(*folder, strict=True)
+    fw, fc = (statistics.median(v) for v in zip(*folder, strict=True))
+    tc, timed, record, flushes, levels, own = (
+        statistics.median(v) for v in zip(*timed_runs, strict=True)
     )
     nodes = sc["cable"]["nodes"]
     rest = timed - record
     print(
         f"{nodes:>6} | {bw:8.3f} {bc:8.3f} | {fw:8.3f} {fc:8.3f} | "
         f"{fw - bw:7.3f} {fc - bc:7.3f} {100 * (fc - bc) / fc:6.1f} | "
-        f"{timed:7.4f} {100 * timed / fc:6.2f} | "
-        f"{1e6 * record / levels:7.1f} {1e6 * rest / levels:7.1f} | {flushes:5.0f}",
+        f"{timed:7.4f} {100 * timed / tc:6.2f} | "
+        f"{1e6 * record / levels:7.1f} {1e6 * rest / levels:7.1f} | {flushes:5.0f} | {own:6.3f}",
         flush=True,
     )
 

@@ -24,7 +24,6 @@ import json
 import os
 import shutil
 import time
-import zipfile
 from operator import attrgetter
 from pathlib import Path
 from typing import Any
@@ -46,6 +45,7 @@ from towflight.results.layout import (
     part_paths,
     part_position,
 )
+from towflight.results.npz import write_npz
 from towflight.results.reader import read_chunk_levels
 from towflight.results.records import NODE_COLUMNS, VALUES_PER_NODE, StepRecord
 
@@ -78,19 +78,6 @@ def append_bytes(path: Path, data: bytes) -> None:
             view = view[os.write(fd, view) :]
     finally:
         os.close(fd)
-
-
-def write_npz(path: Path, arrays: dict[str, np.ndarray]) -> None:
-    """An .npz (``numpy.load`` reads it) with a fixed timestamp, written atomically: the same
-    arrays give the same bytes."""
-    tmp = path.with_name(path.name + ".tmp")
-    with zipfile.ZipFile(tmp, "w", compression=zipfile.ZIP_STORED) as archive:
-        for name, value in arrays.items():
-            info = zipfile.ZipInfo(f"{name}.npy", date_time=(1980, 1, 1, 0, 0, 0))
-            with archive.open(info, "w", force_zip64=True) as member:
-                # contiguous first: a view of the chunk's tables gives the same bytes
-                np.lib.format.write_array(member, np.ascontiguousarray(value), allow_pickle=False)
-    os.replace(tmp, path)
 
 
 #: the node-table columns (records.NODE_COLUMNS) of each per-node array of cable/
