@@ -35,10 +35,15 @@ def level_arrays(levels: int, width: int, seed: int) -> dict[str, np.ndarray]:
     }
 
 
+@pytest.mark.parametrize("scratch", [None, "room", "short"])
 @pytest.mark.parametrize(("levels", "width"), [(1, 3), (7, 31), (120, 81), (0, 5), (3, 1)])
-def test_the_archive_has_zipfiles_bytes_and_reads_back(tmp_path, levels, width):
+def test_the_archive_has_zipfiles_bytes_and_reads_back(tmp_path, levels, width, scratch):
+    """With or without a scratch buffer for the strided views (room for all, or for some:
+    the rest copied into new arrays)."""
     arrays = level_arrays(levels, width, seed=levels + width)
-    npz.write_npz(tmp_path / "fast.npz", arrays)
+    room = {None: 0, "room": levels * width * 13, "short": levels * width * 4}[scratch]
+    buffer = None if scratch is None else np.full(room, np.nan)
+    npz.write_npz(tmp_path / "fast.npz", arrays, buffer)
     by_zipfile(tmp_path / "reference.npz", arrays)
     assert (tmp_path / "fast.npz").read_bytes() == (tmp_path / "reference.npz").read_bytes()
     assert not (tmp_path / "fast.npz.tmp").exists()

@@ -37,14 +37,28 @@ def npy_header(array: np.ndarray) -> bytes:
     return out.getvalue()
 
 
-def write_npz(path: Path, arrays: dict[str, np.ndarray]) -> None:
+def write_npz(path: Path, arrays: dict[str, np.ndarray], scratch: np.ndarray | None = None) -> None:
     """An .npz (``numpy.load`` reads it) with a fixed timestamp, written atomically (a
-    temporary file, then ``os.replace``): the same arrays give the same bytes."""
+    temporary file, then ``os.replace``): the same arrays give the same bytes. ``scratch``:
+    a float64 buffer the non-contiguous float arrays (views of the writer's tables) are
+    copied into, while it has room, instead of into new arrays (whose first touch of each
+    fresh page costs more than the copy)."""
     pieces: list[bytes | memoryview] = []
     members: list[zipfile.ZipInfo] = []
     offset = 0
+    used = 0
     for name, value in arrays.items():
-        array = np.ascontiguousarray(value)  # a view of the chunk's tables: the same bytes
+        array = np.asarray(value)
+        if not array.flags.c_contiguous:  # a view of the chunk's tables: the same bytes
+            room = 0 if scratch is None or array.dtype != scratch.dtype else scratch.size - used
+            if array.size <= room:
+                assert scratch is not None
+                contiguous = scratch[used : used + array.size].reshape(array.shape)
+                np.copyto(contiguous, array)
+                used += array.size
+                array = contiguous
+            else:
+                array = np.ascontiguousarray(array)
         header = npy_header(array)
         data = memoryview(array.reshape(-1)).cast("B") if array.size else memoryview(b"")
         member = zipfile.ZipInfo(f"{name}.npy", date_time=DATE_TIME)

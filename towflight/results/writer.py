@@ -135,6 +135,7 @@ class ResultsWriter:
         # writes it (NaN past its node count), and its time and node count; parts and the
         # chunk file are written from these (widened when a level has more nodes)
         self._tables = np.empty((0, 0, VALUES_PER_NODE))
+        self._scratch = np.empty(0)  # where write_npz lays out the arrays of the tables
         self._time = np.empty(self.chunk_levels)
         self._counts = np.zeros(self.chunk_levels, dtype=np.int64)
         self._filled = 0  # levels of the open chunk in the tables
@@ -230,6 +231,7 @@ class ResultsWriter:
         old = self._tables
         tables[: self._filled, : old.shape[1]] = old[: self._filled]
         self._tables = tables
+        self._scratch = np.empty(tables.size)  # the arrays of a part or chunk, laid out
         return tables
 
     def due(self) -> bool:
@@ -253,7 +255,7 @@ class ResultsWriter:
 
     def _write_block(self, path: Path, block: dict[str, np.ndarray]) -> None:
         path.parent.mkdir(exist_ok=True)
-        write_npz(path, block)
+        write_npz(path, block, self._scratch)
 
     def _unwritten_block(self) -> dict[str, np.ndarray]:
         """The levels in no part yet (their rows of timeseries.csv made from them)."""
@@ -276,7 +278,7 @@ class ResultsWriter:
         index = self._open_index()
         if self._unwritten:
             self._unwritten_block()
-        write_npz(chunk_path(self.out, index), self._block(0, self._filled))
+        write_npz(chunk_path(self.out, index), self._block(0, self._filled), self._scratch)
         for path in part_paths(self.out):  # after the whole file: a kill keeps one or the other
             if part_position(path)[0] == index:
                 path.unlink()
