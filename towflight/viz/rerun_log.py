@@ -129,8 +129,8 @@ class LiveRecording:
     def __call__(self, record: StepRecord) -> None:
         """Keep one time level; log the kept ones when ``flush_every`` have gathered."""
         started = time.perf_counter()
-        # Kept by reference: StepRecord is frozen and the loop builds fresh arrays for every
-        # level (it keeps the records itself), so nothing here changes after the call.
+        # Kept by reference: a StepRecord is never changed once made and the loop builds fresh
+        # arrays for every level, so nothing here changes after the call.
         self._pending.append(record)
         if (
             len(self._pending) >= self.flush_every

@@ -159,7 +159,8 @@ class History:
             if self.body_wxyz is not None and body_wxyz is not None:
                 self.body_wxyz[k] = body_wxyz
             self.cable.append(cable)
-            self.tension.append(np.asarray(record.tension, dtype=float))
+            # a copy: the record's tension is a view of its whole node table
+            self.tension.append(np.array(record.tension, dtype=float))
             self.tension_aircraft_end.append(float(record.tension[-1]))
             self.tension_body_end.append(float(record.tension[0]))
             self.cable_length.append(float(record.cable_length))
