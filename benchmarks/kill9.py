@@ -3,16 +3,18 @@
 One command: ``python benchmarks/kill9.py [--repeats 20]``. Each child runs the level-turn
 scenario (150 s) with one extra observer that counts the levels computed in a memory-mapped
 file (it survives the kill); once the child has computed its first level, the parent kills it
-with SIGKILL at a random moment in the next 0 to 5 s of wall time, then reads the folder back. Printed per kill: levels computed, rows kept,
-whether the kept timeseries.csv is a byte prefix of an uninterrupted run's (no torn or wrong
-row), and whether ``--resume`` then ends with the uninterrupted run's files; then the mean and
-smallest fraction kept. With a flush every second, the rows lost are at most about a second of
-computing.
+with SIGKILL at a random moment within the next 90 % of the uninterrupted run's time loop (so
+that the kill lands before the run ends), then reads the folder back. Printed per kill: levels
+computed, rows kept, whether the kept timeseries.csv is a byte prefix of an uninterrupted run's
+(no torn or wrong row), and whether ``--resume`` then ends with the uninterrupted run's files;
+then the mean and smallest fraction kept and the levels lost. With a flush every second, the
+rows lost are at most about a second of computing.
 """
 
 from __future__ import annotations
 
 import argparse
+import json
 import mmap
 import os
 import random
@@ -75,7 +77,10 @@ def main() -> None:
             env=env,
             check=True,
         )
+        # the time loop's wall time (the kill's clock starts at the child's first level)
+        window = 0.9 * json.loads((reference / "summary.json").read_text())["wall_time_s"]
         reference_csv = (reference / "timeseries.csv").read_bytes()
+        lost = []
         for k in range(args.repeats):
             out = Path(tmp) / f"killed{k}"
             counter = Path(tmp) / f"counter{k}"
@@ -88,7 +93,7 @@ def main() -> None:
             deadline = time.monotonic() + 120.0
             while counter.read_bytes() == bytes(8) and time.monotonic() < deadline:
                 time.sleep(0.01)  # the run has started: its first level is computed
-            time.sleep(rng.uniform(0.0, 5.0))
+            time.sleep(rng.uniform(0.0, window))
             child.send_signal(signal.SIGKILL)
             child.wait()
             with open(counter, "rb") as handle:
@@ -119,6 +124,7 @@ def main() -> None:
             resumed_same += same
             fraction = kept / computed if computed else 1.0
             fractions.append(fraction)
+            lost.append(computed - kept)
             print(
                 f"kill {k + 1:2d}: {computed:5d} levels computed, {kept:5d} rows kept "
                 f"({100 * fraction:5.1f} %), prefix of the uninterrupted csv: {prefix}, "
@@ -128,7 +134,8 @@ def main() -> None:
     print(
         f"rows kept after kill -9: mean {100 * sum(fractions) / len(fractions):.1f} %, "
         f"smallest {100 * min(fractions):.1f} % over {len(fractions)} kills; "
-        f"resumed identically: {resumed_same} of {len(fractions)}"
+        f"resumed identically: {resumed_same} of {len(fractions)}; levels lost: median "
+        f"{sorted(lost)[len(lost) // 2]}, largest {max(lost)}"
     )
 
 
