@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import contextlib
 import json
+import math
 import os
 import shutil
 import time
@@ -39,6 +40,7 @@ from towflight.results.layout import (
     CONTRACT_COLUMNS,
     OPEN_DIR,
     RUN_FILES,
+    VECTOR_ARRAYS,
     chunk_path,
     chunk_paths,
     part_path,
@@ -131,11 +133,13 @@ class ResultsWriter:
         self._header = b""  # the header line, until the first flush writes it
         self._rows: list[bytes] = []  # rows of levels in a part or chunk, not yet in the csv
         self._unwritten: list[StepRecord] = []  # levels of the open chunk in no part yet
-        # the open chunk's levels: each level's node table copied in once, at the flush that
-        # writes it (NaN past its node count), and its time and node count; parts and the
-        # chunk file are written from these (widened when a level has more nodes)
-        self._tables = np.empty((0, 0, VALUES_PER_NODE))
-        self._scratch = np.empty(0)  # where write_npz lays out the arrays of the tables
+        # the open chunk's levels as cable/'s arrays, (chunk levels, width[, 3]) each: a
+        # level's node table is split into them once, at the flush that writes it (NaN past
+        # its node count); its parts and its whole file are written from them, without a copy
+        # while the levels are as wide as they (widened when a level has more nodes)
+        self._width = 0
+        self._arrays: dict[str, np.ndarray] = {}
+        self._scratch = np.empty(0)  # the node tables of a flush, stacked; write_npz's copies
         self._time = np.empty(self.chunk_levels)
         self._counts = np.zeros(self.chunk_levels, dtype=np.int64)
         self._filled = 0  # levels of the open chunk in the tables
@@ -169,9 +173,9 @@ class ResultsWriter:
             # the kept levels, as wide as they need (parts a kill left may hold wider levels
             # after the checkpoint)
             width = int(chunk["node_count"][:kept].max())
-            tables = self._widened(width)
+            self._widen(width)
             for name in CABLE_ARRAYS:
-                tables[:kept, :, TABLE_COLUMNS[name]] = chunk[name][:kept, :width]
+                self._arrays[name][:kept, :width] = chunk[name][:kept, :width]
             self._time[:kept] = chunk["time_s"][:kept]
             self._counts[:kept] = chunk["node_count"][:kept]
             self._filled = kept
@@ -204,35 +208,45 @@ class ResultsWriter:
             self._close_chunk()
 
     def _gather(self) -> None:
-        """Copy the node tables, times and node counts of the levels in no part yet into the
-        open chunk's tables (one ``np.stack`` when their node counts are the tables')."""
+        """Split the node tables of the levels in no part yet into the open chunk's arrays,
+        with their times and node counts (the tables stacked by one ``np.stack``, then one
+        copy an array)."""
         records = self._unwritten
         start, stop = self._filled, self._filled + len(records)
         nodes = list(map(attrgetter("nodes"), records))
         counts = np.fromiter(map(len, nodes), np.int64, len(nodes))
-        tables = self._tables
         width = int(counts.max())
-        if width > tables.shape[1]:
-            tables = self._widened(width)
-        if int(counts.min()) == tables.shape[1]:
-            np.stack(nodes, out=tables[start:stop])
-        else:  # a payout or a reel-in within the chunk: NaN past each level's nodes
+        if width > self._width:
+            self._widen(width)
+        arrays = self._arrays
+        if int(counts.min()) == width:
+            shape = (stop - start, width, VALUES_PER_NODE)
+            # stacked in the scratch buffer (a fresh array's first touch of its pages costs)
+            tables = np.stack(nodes, out=self._scratch[: math.prod(shape)].reshape(shape))
+            for name, columns in TABLE_COLUMNS.items():
+                arrays[name][start:stop, :width] = tables[:, :, columns]
+                if width < self._width:
+                    arrays[name][start:stop, width:] = np.nan
+        else:  # a payout or a reel-in between two flushes: NaN past each level's nodes
             for level, table in enumerate(nodes, start):
                 count = table.shape[0]
-                tables[level, :count] = table
-                tables[level, count:] = np.nan
+                for name, columns in TABLE_COLUMNS.items():
+                    arrays[name][level, :count] = table[:, columns]
+                    arrays[name][level, count:] = np.nan
         self._time[start:stop] = np.fromiter(map(attrgetter("time"), records), float, stop - start)
         self._counts[start:stop] = counts
         self._filled = stop
 
-    def _widened(self, width: int) -> np.ndarray:
-        """The open chunk's node tables widened to ``width`` nodes (NaN-padded)."""
-        tables = np.full((self.chunk_levels, width, VALUES_PER_NODE), np.nan)
-        old = self._tables
-        tables[: self._filled, : old.shape[1]] = old[: self._filled]
-        self._tables = tables
-        self._scratch = np.empty(tables.size)  # the arrays of a part or chunk, laid out
-        return tables
+    def _widen(self, width: int) -> None:
+        """The open chunk's arrays widened to ``width`` nodes (NaN-padded)."""
+        for name in CABLE_ARRAYS:
+            trailing = (3,) if name in VECTOR_ARRAYS else ()
+            wider = np.full((self.chunk_levels, width, *trailing), np.nan)
+            if name in self._arrays:
+                wider[: self._filled, : self._width] = self._arrays[name][: self._filled]
+            self._arrays[name] = wider
+        self._width = width
+        self._scratch = np.empty(self.chunk_levels * width * VALUES_PER_NODE)
 
     def due(self) -> bool:
         """Is a flush due (a second since the last, a chunk just filled, or the first level)?"""
@@ -248,10 +262,13 @@ class ResultsWriter:
 
     def _block(self, start: int, stop: int) -> dict[str, np.ndarray]:
         """The open chunk's levels [start, stop) as cable/'s arrays, as wide as their
-        largest node count (views of the chunk's tables)."""
+        largest node count (views of the chunk's arrays, contiguous when as wide)."""
         counts = self._counts[start:stop]
         width = int(counts.max())
-        return table_arrays(self._time[start:stop], counts, self._tables[start:stop, :width])
+        block = {"time_s": self._time[start:stop], "node_count": counts}
+        for name in CABLE_ARRAYS:
+            block[name] = self._arrays[name][start:stop, :width]
+        return block
 
     def _write_block(self, path: Path, block: dict[str, np.ndarray]) -> None:
         path.parent.mkdir(exist_ok=True)
