@@ -21,7 +21,6 @@ from __future__ import annotations
 
 import contextlib
 import json
-import math
 import os
 import shutil
 import time
@@ -209,8 +208,8 @@ class ResultsWriter:
 
     def _gather(self) -> None:
         """Split the node tables of the levels in no part yet into the open chunk's arrays,
-        with their times and node counts (the tables stacked by one ``np.stack``, then one
-        copy an array)."""
+        with their times and node counts (the tables joined by one ``np.concatenate``, then
+        one copy an array)."""
         records = self._unwritten
         start, stop = self._filled, self._filled + len(records)
         nodes = list(map(attrgetter("nodes"), records))
@@ -220,9 +219,11 @@ class ResultsWriter:
             self._widen(width)
         arrays = self._arrays
         if int(counts.min()) == width:
-            shape = (stop - start, width, VALUES_PER_NODE)
-            # stacked in the scratch buffer (a fresh array's first touch of its pages costs)
-            tables = np.stack(nodes, out=self._scratch[: math.prod(shape)].reshape(shape))
+            # stacked in the scratch buffer (a fresh array's first touch of its pages costs), by
+            # concatenate: no Python a level (np.stack makes a view of each)
+            rows = self._scratch[: (stop - start) * width * VALUES_PER_NODE]
+            np.concatenate(nodes, out=rows.reshape(-1, VALUES_PER_NODE))
+            tables = rows.reshape(stop - start, width, VALUES_PER_NODE)
             for name, columns in TABLE_COLUMNS.items():
                 arrays[name][start:stop, :width] = tables[:, :, columns]
                 if width < self._width:
