@@ -1,15 +1,16 @@
 """The results folder, written while the run goes (docs/results-format.md).
 
-``ResultsWriter`` is the first observer of a run. It formats each output level's row of
-``timeseries.csv`` and keeps the level's per-node arrays for the open chunk of ``cable/``;
-every second of wall time, and whenever a chunk fills, it flushes: the levels of the open
-chunk new since the last flush are written as one part, ``cable/open/chunk-K-S.npz`` (chunk K,
-from its level S on), atomically (a temporary file, then ``os.replace``); the pending rows are
-appended to ``timeseries.csv`` in one ``write``, and then the checkpoint (checkpoint.py) is
-replaced atomically. A flush's cost is that of the levels it adds, not of the chunk so far.
-When a chunk fills (or the run ends) its levels are written once as the whole chunk file
-``cable/chunk-K.npz`` and its parts removed (the reader takes a whole file over parts). Memory
-holds at most one chunk of levels, whatever the run's length.
+``ResultsWriter`` is the first observer of a run. It keeps each output level's record;
+every second of wall time, and whenever a chunk fills, it flushes: the node tables of the
+levels new since the last flush are split into the open chunk's arrays of ``cable/`` (one
+copy), their rows of ``timeseries.csv`` formatted at once, and they are written as one
+part, ``cable/open/chunk-K-S.npz`` (chunk K, from its level S on), atomically (a temporary
+file, then ``os.replace``); the pending rows are appended to ``timeseries.csv`` in one
+``write``, and then the checkpoint (checkpoint.py) is replaced atomically. A flush's cost is
+that of the levels it adds, not of the chunk so far. When a chunk fills (or the run ends)
+its levels are written once as the whole chunk file ``cable/chunk-K.npz`` and its parts
+removed (the reader takes a whole file over parts). Memory holds at most one chunk of
+levels, whatever the run's length.
 
 Chunk k holds levels ``[k * chunk_levels, (k + 1) * chunk_levels)``: the layout depends on the
 scenario only, never on the wall clock, so an interrupted and resumed run ends with the same
@@ -93,23 +94,16 @@ TABLE_COLUMNS = {
 }
 
 
-def table_arrays(time: np.ndarray, counts: np.ndarray, tables: np.ndarray) -> dict[str, np.ndarray]:
-    """cable/'s arrays of levels whose node tables are ``tables`` (S, N, 13), NaN past each
-    level's node count: views of ``tables``, by their cable/ names."""
-    arrays = {"time_s": time, "node_count": counts}
-    for name in CABLE_ARRAYS:
-        arrays[name] = tables[:, :, TABLE_COLUMNS[name]]
-    return arrays
-
-
 def stack_records(records: list[StepRecord]) -> dict[str, np.ndarray]:
     """Levels' arrays stacked, by their cable/ names, NaN-padded to the largest node count."""
     counts = np.array([r.node_count for r in records], dtype=np.int64)
-    width = int(counts.max(initial=0))
-    tables = np.full((len(records), width, VALUES_PER_NODE), np.nan)
+    tables = np.full((len(records), int(counts.max(initial=0)), VALUES_PER_NODE), np.nan)
     for k, r in enumerate(records):
         tables[k, : r.node_count] = r.nodes
-    return table_arrays(np.array([r.time for r in records], dtype=float), counts, tables)
+    arrays = {"time_s": np.array([r.time for r in records], dtype=float), "node_count": counts}
+    for name, columns in TABLE_COLUMNS.items():
+        arrays[name] = tables[:, :, columns]
+    return arrays
 
 
 class ResultsWriter:
