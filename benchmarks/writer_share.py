@@ -23,8 +23,9 @@ and the timed share, steadier: the CPU spent inside the record and the writer's 
 third runs, to a folder with the record's and the writer's calls timed (``WriterClock``:
 ``Run._record``, the observer call, the flush-and-checkpoint hook, the start and the finish;
 the clock's own cost, "clock s", measured and taken out of both the timed CPU and that run's
-CPU) against that run's CPU, with the record's and the rest's cost a level and the number of
-flushes.
+CPU) against that run's CPU, with the record's and the rest's cost a level, the number of
+flushes and the CPU of one (the part, the rows, the checkpoint; the chunk files written when
+a chunk fills are in the observer call, not here).
 
 ``--profile``: one run to a folder under cProfile; the cumulative time of the writer's parts
 against ``Run.run``'s. ``--replay``: the levels of one run recorded in memory, then fed to a
@@ -45,7 +46,7 @@ import tempfile
 import time
 from pathlib import Path
 
-from towflight import assemble, scenario
+from towflight import assemble, checkpoint, scenario
 from towflight.results.writer import ResultsWriter, chunk_levels_for
 from towflight.runner import run_scenario
 from towflight.simulation import Run
@@ -89,6 +90,7 @@ class WriterClock:
         self.cpu = 0.0
         self.record = 0.0
         self.flushes = 0
+        self.flush_cpu = 0.0  # in the flushes and their checkpoints
         self.calls = 0  # timed calls (each costs ``overhead()`` of CPU itself)
         self.record_calls = 0
         self.inside = False
@@ -154,7 +156,23 @@ class WriterClock:
 
         def flush(writer):
             clock.flushes += 1
-            return original_flush(writer)
+            started = time.process_time()
+            try:
+                return original_flush(writer)
+            finally:
+                clock.flush_cpu += time.process_time() - started
+
+        original_save = checkpoint.Checkpointer.save
+
+        def save(checkpointer, *args):
+            started = time.process_time()
+            try:
+                return original_save(checkpointer, *args)
+            finally:
+                clock.flush_cpu += time.process_time() - started
+
+        self.saved.append((checkpoint.Checkpointer, "save", original_save))
+        checkpoint.Checkpointer.save = save
 
         self.saved += [
             (Run, "_record", original_record),
@@ -191,8 +209,9 @@ def to_folder(sc: dict, folder: Path) -> tuple[float, float]:
     return wall, cpu
 
 
-def to_folder_timed(sc: dict, folder: Path) -> tuple[float, float, float, float, int, int]:
-    """(CPU, the timed CPU, of it the records', flushes, levels, the clock's own CPU) of the
+def to_folder_timed(sc: dict, folder: Path) -> tuple[float, ...]:
+    """(CPU, the timed CPU, of it the records', flushes, levels, the clock's own CPU, the CPU
+    a flush with its checkpoint) of the
     run to ``folder`` with the record's and the writer's calls timed; the timed figures
     without the clock's own cost (``WriterClock.overhead``), which the run's CPU keeps."""
     sim = assemble.simulation(sc)
@@ -206,12 +225,14 @@ def to_folder_timed(sc: dict, folder: Path) -> tuple[float, float, float, float,
     own = clock.calls * overhead
     timed = clock.cpu - own
     record = clock.record - clock.record_calls * overhead
-    return cpu - own, timed, record, clock.flushes, levels, own
+    per_flush = clock.flush_cpu / max(clock.flushes, 1)
+    return cpu - own, timed, record, clock.flushes, levels, own, per_flush
 
 
 HEADER = (
     " nodes | bare wall  CPU s | folder wall  CPU s | difference wall CPU s, % of folder CPU |"
-    " timed CPU s, % of folder CPU | record us/level, rest us/level | flushes | clock s"
+    " timed CPU s, % of folder CPU | record us/level, rest us/level | flushes, ms a flush |"
+    " clock s"
 )
 
 
@@ -226,7 +247,7 @@ def share(sc: dict, repeats: int) -> None:
             timed_runs.append(to_folder_timed(sc, Path(tmp) / f"timed{k}"))
     bw, bc = (statistics.median(v) for v in zip(*runs, strict=True))
     fw, fc = (statistics.median(v) for v in zip(*folder, strict=True))
-    tc, timed, record, flushes, levels, own = (
+    tc, timed, record, flushes, levels, own, per_flush = (
         statistics.median(v) for v in zip(*timed_runs, strict=True)
     )
     nodes = sc["cable"]["nodes"]
@@ -235,7 +256,8 @@ def share(sc: dict, repeats: int) -> None:
         f"{nodes:>6} | {bw:8.3f} {bc:8.3f} | {fw:8.3f} {fc:8.3f} | "
         f"{fw - bw:7.3f} {fc - bc:7.3f} {100 * (fc - bc) / fc:6.1f} | "
         f"{timed:7.4f} {100 * timed / tc:6.2f} | "
-        f"{1e6 * record / levels:7.1f} {1e6 * rest / levels:7.1f} | {flushes:5.0f} | {own:6.3f}",
+        f"{1e6 * record / levels:7.1f} {1e6 * rest / levels:7.1f} | "
+        f"{flushes:5.0f} {1e3 * per_flush:6.2f} | {own:6.3f}",
         flush=True,
     )
 
