@@ -3,12 +3,13 @@
 One command: ``python benchmarks/kill9.py [--repeats 20]``. Each child runs the level-turn
 scenario (150 s) with one extra observer that counts the levels computed in a memory-mapped
 file (it survives the kill); once the child has computed its first level, the parent kills it
-with SIGKILL at a random moment within the next 90 % of the uninterrupted run's time loop (so
-that the kill lands before the run ends), then reads the folder back. Printed per kill: levels
-computed, rows kept, whether the kept timeseries.csv is a byte prefix of an uninterrupted run's
-(no torn or wrong row), and whether ``--resume`` then ends with the uninterrupted run's files;
-then the mean and smallest fraction kept and the levels lost. With a flush every second, the
-rows lost are at most about a second of computing.
+with SIGKILL at a random moment within the next 80 % of the uninterrupted run's time loop (a
+run that completes before the kill is reported and not counted), then reads the folder back.
+Printed per kill: levels computed, rows kept, whether the kept timeseries.csv is a
+byte prefix of an uninterrupted run's (no torn or wrong row), and whether ``--resume`` then
+ends with the uninterrupted run's files; then the mean and smallest fraction kept and the
+levels lost. With a flush every second, the rows lost are at most about a second of
+computing.
 """
 
 from __future__ import annotations
@@ -78,7 +79,7 @@ def main() -> None:
             check=True,
         )
         # the time loop's wall time (the kill's clock starts at the child's first level)
-        window = 0.9 * json.loads((reference / "summary.json").read_text())["wall_time_s"]
+        window = 0.8 * json.loads((reference / "summary.json").read_text())["wall_time_s"]
         reference_csv = (reference / "timeseries.csv").read_bytes()
         lost = []
         for k in range(args.repeats):
@@ -100,6 +101,10 @@ def main() -> None:
                 computed = int.from_bytes(
                     mmap.mmap(handle.fileno(), 8, access=mmap.ACCESS_READ)[:8], "little"
                 )
+            summary = out / "summary.json"
+            if summary.exists() and json.loads(summary.read_text())["status"] == "completed":
+                print(f"kill {k + 1:2d}: the run completed before the kill (not counted)")
+                continue
             csv = out / "timeseries.csv"
             kept = load_timeseries(out)["time_s"].size if csv.exists() else 0
             prefix = (not csv.exists()) or reference_csv.startswith(csv.read_bytes())
