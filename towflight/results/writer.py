@@ -135,7 +135,7 @@ class ResultsWriter:
         self._scratch = np.empty(0)  # the node tables of a flush, stacked; write_npz's copies
         self._time = np.empty(self.chunk_levels)
         self._counts = np.zeros(self.chunk_levels, dtype=np.int64)
-        self._filled = 0  # levels of the open chunk in the tables
+        self._filled = 0  # levels of the open chunk in its arrays
         self._written = 0  # of them, on disk (in its parts)
         self._last_flush = time.monotonic()
 
