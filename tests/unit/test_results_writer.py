@@ -50,8 +50,8 @@ def cable_writes(monkeypatch):
     """Every npz the writer writes: (file name, levels stacked, bytes)."""
     writes: list[tuple[str, int, int]] = []
 
-    def counting(path: Path, arrays: dict[str, np.ndarray], scratch=None) -> None:
-        write_npz(path, arrays, scratch)
+    def counting(path: Path, arrays: dict[str, np.ndarray]) -> None:
+        write_npz(path, arrays)
         writes.append((path.name, int(arrays["time_s"].size), path.stat().st_size))
 
     monkeypatch.setattr(results_writer, "write_npz", counting)

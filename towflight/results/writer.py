@@ -25,6 +25,7 @@ import json
 import os
 import shutil
 import time
+import zipfile
 from operator import attrgetter
 from pathlib import Path
 from typing import Any
@@ -47,7 +48,6 @@ from towflight.results.layout import (
     part_paths,
     part_position,
 )
-from towflight.results.npz import write_npz
 from towflight.results.reader import read_chunk_levels
 from towflight.results.records import NODE_COLUMNS, VALUES_PER_NODE, StepRecord
 
@@ -80,6 +80,19 @@ def append_bytes(path: Path, data: bytes) -> None:
             view = view[os.write(fd, view) :]
     finally:
         os.close(fd)
+
+
+def write_npz(path: Path, arrays: dict[str, np.ndarray]) -> None:
+    """An .npz (``numpy.load`` reads it) with a fixed timestamp, written atomically by
+    ``zipfile``: the same arrays give the same bytes."""
+    tmp = path.with_name(path.name + ".tmp")
+    with zipfile.ZipFile(tmp, "w", compression=zipfile.ZIP_STORED) as archive:
+        for name, value in arrays.items():
+            info = zipfile.ZipInfo(f"{name}.npy", date_time=(1980, 1, 1, 0, 0, 0))
+            with archive.open(info, "w", force_zip64=True) as member:
+                # contiguous first: a view of the chunk's tables gives the same bytes
+                np.lib.format.write_array(member, np.ascontiguousarray(value), allow_pickle=False)
+    os.replace(tmp, path)
 
 
 #: the node-table columns (records.NODE_COLUMNS) of each per-node array of cable/
@@ -132,7 +145,7 @@ class ResultsWriter:
         # while the levels are as wide as they (widened when a level has more nodes)
         self._width = 0
         self._arrays: dict[str, np.ndarray] = {}
-        self._scratch = np.empty(0)  # the node tables of a flush, stacked; write_npz's copies
+        self._scratch = np.empty(0)  # the node tables of a flush, stacked
         self._time = np.empty(self.chunk_levels)
         self._counts = np.zeros(self.chunk_levels, dtype=np.int64)
         self._filled = 0  # levels of the open chunk in its arrays
@@ -267,7 +280,7 @@ class ResultsWriter:
 
     def _write_block(self, path: Path, block: dict[str, np.ndarray]) -> None:
         path.parent.mkdir(exist_ok=True)
-        write_npz(path, block, self._scratch)
+        write_npz(path, block)
 
     def _unwritten_block(self) -> dict[str, np.ndarray]:
         """The levels in no part yet (their rows of timeseries.csv made from them)."""
@@ -290,7 +303,7 @@ class ResultsWriter:
         index = self._open_index()
         if self._unwritten:
             self._unwritten_block()
-        write_npz(chunk_path(self.out, index), self._block(0, self._filled), self._scratch)
+        write_npz(chunk_path(self.out, index), self._block(0, self._filled))
         for path in part_paths(self.out):  # after the whole file: a kill keeps one or the other
             if part_position(path)[0] == index:
                 path.unlink()
