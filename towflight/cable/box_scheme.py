@@ -212,19 +212,35 @@ def node_positions(
     )
 
 
-def node_positions_and_velocities(
-    y: np.ndarray, ds: np.ndarray, strain: np.ndarray, aircraft_position: np.ndarray
-) -> tuple[np.ndarray, np.ndarray]:
-    """``node_positions`` and ``node_velocities`` of one level from one evaluation of each
-    node's triad (what a record needs); ``strain`` at every node."""
-    y, ds = np.asarray(y, dtype=float), np.asarray(ds, dtype=float)
-    strain = np.ascontiguousarray(strain, dtype=float)
-    if strain.shape != y.shape[1:] or ds.shape != (y.shape[1] - 1,):  # no bounds checks there
-        raise ValueError(f"{y.shape[1]} nodes, {strain.shape} strains, {ds.shape} lengths")
-    both = shape_kernels.positions_and_velocities(
-        y, ds, strain, np.asarray(aircraft_position, dtype=float)
+#: no strain array: the paper's cable, strain eT
+_NO_STRAIN = np.empty(0)
+
+
+def node_table(
+    arc_length: np.ndarray,
+    states: np.ndarray,
+    ds: np.ndarray,
+    compliance: float,
+    aircraft_position: np.ndarray,
+    strain: np.ndarray | None = None,
+) -> np.ndarray:
+    """A level's per-node values as one (N, 13) array (a record's node table): s, the
+    ``node_positions``, the states and the ``node_velocities``, from one evaluation of each
+    node's triad. ``states``: the node states node-major, 6 a node (the unknowns' layout);
+    ``strain`` at every node, or None for eT (``compliance`` times the tension)."""
+    strain = _NO_STRAIN if strain is None else np.ascontiguousarray(strain, dtype=float)
+    nodes = arc_length.shape[0]
+    if (
+        states.shape != (6 * nodes,)
+        or ds.shape != (nodes - 1,)
+        or strain.shape not in ((0,), (nodes,))
+    ):  # no bounds checks in the compiled call
+        raise ValueError(
+            f"{nodes} nodes, {states.shape} states, {strain.shape} strains, {ds.shape} lengths"
+        )
+    return shape_kernels.node_table(
+        arc_length, states, ds, strain, float(compliance), aircraft_position
     )
-    return both[0], both[1]
 
 
 def node_velocities(y: np.ndarray) -> np.ndarray:
