@@ -3,8 +3,8 @@
 A results folder's ``checkpoint/`` holds ``tow_forces.f64`` (the force on the tow point at
 every step, three float64 each, appended) and ``state.bin`` (replaced atomically after the
 flush it belongs to; one line of JSON, then the arrays' bytes: ``write_state``): the loop's
-state (``simulation.LoopState``: unknowns, the predictor's
-history, the mesh, the solver's scales, the statistics), the solver's kept LU and staleness
+state (``simulation.LoopState``: unknowns, the predictor's past
+levels, the mesh, the solver's scales, the statistics), the solver's kept LU and staleness
 (``QuasiNewtonSolver.save_state``), the cable's and body's history (strain and carried rates),
 the winch's state (``Winch.save_state``: drum speed, reference, integrals; JSON, whose floats
 round-trip exactly) and where the results files stood (levels, bytes of
@@ -34,7 +34,7 @@ FORCES = "tow_forces.f64"
 STATE = "state.bin"
 #: the state file of formats 1-3 (an .npz: 2 ms of zip members at every flush)
 OLD_STATE = "state.npz"
-FORMAT = 4  # 3: the winch's state; 4: state.bin
+FORMAT = 5  # 3: the winch's state; 4: state.bin; 5: the predictor's levels (past_level_k)
 
 
 def write_state(path: Path, arrays: dict[str, np.ndarray], header: dict[str, Any]) -> None:
@@ -108,8 +108,8 @@ class Checkpointer:
                 dtype=np.int64,
             ),
         }
-        if state.x_previous is not None:
-            arrays["x_previous"] = state.x_previous
+        for k, level in enumerate(state.past_levels):
+            arrays[f"past_level_{k}"] = level
         if state.history is not None:
             history = state.history
             arrays |= {
@@ -131,6 +131,14 @@ class Checkpointer:
 
     def remove(self) -> None:
         shutil.rmtree(self.folder, ignore_errors=True)
+
+
+def _count(arrays: dict[str, np.ndarray], prefix: str) -> int:
+    """How many of prefix0, prefix1, ... ``arrays`` holds (the first missing ends them)."""
+    count = 0
+    while f"{prefix}{count}" in arrays:
+        count += 1
+    return count
 
 
 def load(out: Path) -> tuple[LoopState, np.ndarray, dict[str, np.ndarray], dict[str, Any]]:
@@ -156,7 +164,10 @@ def load(out: Path) -> tuple[LoopState, np.ndarray, dict[str, np.ndarray], dict[
     except (OSError, ValueError, KeyError, TypeError) as exc:
         raise TowflightError(f"{path}: unreadable checkpoint ({exc})") from None
     if header.get("format") != FORMAT:
-        raise TowflightError(f"{path}: a checkpoint of another format ({header.get('format')})")
+        raise TowflightError(
+            f"{path}: a checkpoint of format {header.get('format')}, written by another "
+            f"towflight (this one reads format {FORMAT}); run again without --resume"
+        )
     step, iterations_sum, iterations_max, jacobians = (int(v) for v in arrays["counts"])
     tension_scale, speed, solver_dt = (float(v) for v in arrays["numbers"])
     history = None
@@ -170,7 +181,7 @@ def load(out: Path) -> tuple[LoopState, np.ndarray, dict[str, np.ndarray], dict[
     state = LoopState(
         step=step,
         x=arrays["x"],
-        x_previous=arrays.get("x_previous"),
+        past_levels=tuple(arrays[f"past_level_{k}"] for k in range(_count(arrays, "past_level_"))),
         arc_length=arrays["arc_length"],
         history=history,
         body_rates=arrays.get("body_rates"),

@@ -27,6 +27,7 @@ from towflight.cable.mesh import GradedMesh, PayoutTooFastError, remesh_end
 from towflight.errors import SolverError
 from towflight.node_wind import prepare_node_wind
 from towflight.numerics.broyden import ConvergenceError, QuasiNewtonSolver, SolveStats
+from towflight.simulation import predictor
 from towflight.simulation.diagnosis import (
     Attempt,
     ConvergedState,
@@ -106,6 +107,10 @@ class StepUnsolvedError(Exception):
 #: from a converged state and ends the run)
 RUNG_FAILURES = (ConvergenceError, np.linalg.LinAlgError, FloatingPointError, SolverError)
 
+#: the levels before a (sub)step's start with the steps between them, newest first:
+#: ((x_{n-1}, t_n - t_{n-1}), (x_{n-2}, t_{n-1} - t_{n-2}), ...) (simulation/predictor.py)
+Past = tuple[tuple[np.ndarray, float], ...]
+
 
 class StepLadder:
     """One step by the ladder; mixed into ``loop.Run``, whose state it reads and updates."""
@@ -160,28 +165,27 @@ class StepLadder:
         tow_new: TowPointState,
         winch_new: WinchState,
         dt: float,
-        history: tuple[np.ndarray, float] | None,
+        past: Past,
         method: str | None,
     ) -> tuple[np.ndarray, SolveStats]:
         """Solve one (sub)step from x_old (the tow point at ``tow_start``) to
         ``tow_new.time`` (the winch at ``winch_new``: u_c and the length paid out); returns
         (x_new, its stats).
 
-        ``history`` = (the level before x_old, its step) gives the linear predictor; None
-        starts from x_old. Adapts the mesh first. Raises what a rung may fail with, or
-        CableStateError if the converged state is slack or vertical.
+        ``past`` = the levels before x_old with their steps, newest first (``Past``), for the
+        predictor (simulation/predictor.py); empty starts from x_old. Adapts the mesh first.
+        Raises what a rung may fail with, or CableStateError if the converged state is slack
+        or vertical.
         """
         new_length = self.initial_length + winch_new.paid_out
         x_old, remeshed = self._adapt_mesh(x_old, new_length, tow_new.time)
         if remeshed:
             self._new_solver()
-            history = None  # the predictor's history has the old node count
+            past = ()  # the predictor's levels have the old node count
         elif dt != self._solver_dt:
             self.solver.invalidate()  # the Jacobian depends on dt through the time differences
         self._solver_dt = dt
-        guess = x_old
-        if history is not None and history[0].shape == x_old.shape:
-            guess = x_old + (dt / history[1]) * (x_old - history[0])
+        guess = predictor.extrapolate(x_old, past, dt)
         system = self.system
         prepare_node_density(system, x_old, tow_start.position, dt)  # layered atmosphere
         prepare_node_wind(system, x_old, tow_start.position, tow_start.time, dt)  # wind field
@@ -214,22 +218,22 @@ class StepLadder:
         tow_new: TowPointState,
         winch_new: WinchState,
         dt: float,
-        history: tuple[np.ndarray, float] | None,
+        past: Past,
     ) -> tuple[np.ndarray, int, int]:
         """The first two rungs: the options' method from the predictor, then (unless it was
         Newton already) Newton from a fresh Jacobian at the step's start. Returns (x_new,
         iterations, rung): rung 0 plain, 1 with backtracking, 2 the Newton restart; raises
         StepUnsolvedError when both fail."""
         opts = self.sim.solver
-        rungs = [(None, history)]
+        rungs: list[tuple[str | None, Past]] = [(None, past)]
         if opts.newton_restart and opts.method != "newton":
-            rungs.append(("newton", None))
+            rungs.append(("newton", ()))
         saved = self._save_mesh()
         attempts: list[Attempt] = []
         iterations = 0
-        for k, (method, hist) in enumerate(rungs):
+        for k, (method, levels) in enumerate(rungs):
             try:
-                x_new, stats = self._solve(x_old, tow_start, tow_new, winch_new, dt, hist, method)
+                x_new, stats = self._solve(x_old, tow_start, tow_new, winch_new, dt, levels, method)
                 rung = 2 if k > 0 else int(stats.backtracks > 0 or stats.rejected > 0)
                 return x_new, iterations + stats.iterations, rung
             except RUNG_FAILURES as exc:
@@ -268,7 +272,7 @@ class StepLadder:
         deepest = opts.max_halvings
         units = 2**deepest
         depth, position, passed = 1, 0, 0
-        x, history, tow_start = self.x, None, tow_old
+        x, past, tow_start = self.x, (), tow_old
         iterations, substeps, smallest = failed.iterations, 0, sim.dt
         last_converged = self._converged(x, tow_old.time)
         while position < units:
@@ -281,9 +285,7 @@ class StepLadder:
             winch_sub = winch_within_step(sim.winch, *winch, t_end)
             saved = self._save_mesh()
             try:
-                x_new, its, _ = self._solve_with_restart(
-                    x, tow_start, tow_sub, winch_sub, h, history
-                )
+                x_new, its, _ = self._solve_with_restart(x, tow_start, tow_sub, winch_sub, h, past)
             except StepUnsolvedError as exc:
                 iterations += exc.iterations
                 self._restore_mesh(saved)
@@ -303,7 +305,9 @@ class StepLadder:
                     )
                 ) from exc
             iterations += its
-            history, tow_start = (x, h), tow_sub
+            # the predictor's levels only on an unchanged mesh
+            past = ((x, h), *past)[: predictor.ORDER] if self.system is saved[0] else ()
+            tow_start = tow_sub
             x, position, substeps, passed = x_new, end, substeps + 1, passed + 1
             smallest = min(smallest, h)
             last_converged = self._converged(x, t_end)
@@ -316,7 +320,7 @@ class StepLadder:
         n: int,
         tow_old: TowPointState,
         tow_new: TowPointState,
-        history: tuple[np.ndarray, float] | None,
+        past: Past,
         winch: tuple[WinchState, WinchState],
     ) -> tuple[np.ndarray, int, bool]:
         """Step n from ``self.x`` (the tow point at ``tow_old``, the winch at ``winch[0]``) to
@@ -327,7 +331,7 @@ class StepLadder:
         fallbacks = self.fallbacks
         try:
             x_new, iterations, rung = self._solve_with_restart(
-                self.x, tow_old, tow_new, winch[1], sim.dt, history
+                self.x, tow_old, tow_new, winch[1], sim.dt, past
             )
             fallbacks.backtracked_steps += rung == 1
             fallbacks.newton_restarts += rung == 2

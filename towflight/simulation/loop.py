@@ -39,6 +39,7 @@ from towflight.node_wind import wind_outputs
 from towflight.numerics.broyden import QuasiNewtonSolver, SolverOptions
 from towflight.numerics.generalized_alpha import TimeLevels
 from towflight.results import StepObserver, StepRecord
+from towflight.simulation import predictor
 from towflight.simulation.diagnosis import check_cable_state
 from towflight.simulation.ladder import FallbackCounts, StepLadder
 from towflight.simulation.step_system import StepSystem
@@ -146,8 +147,10 @@ class RunOutcome:
 class LoopState:
     """Everything the next step depends on, besides the solver's kept Jacobian.
 
-    step: steps done; x: unknowns at the current level; x_previous: at the level before
-    (the predictor's history; None right after a remesh); arc_length: the mesh; history,
+    step: steps done; x: unknowns at the current level; past_levels: the levels before it,
+    newest first, one step apart (the predictor's, simulation/predictor.py; up to
+    ``predictor.ORDER`` of them on the current mesh, none right after a remesh); arc_length:
+    the mesh; history,
     body_rates: the cable's and the body's history at the current level (strain and carried
     rates; None at the start); solver_dt: the step the solver's LU was built for;
     tension_scale, speed: the solver's scales; iterations_*, fallbacks: running statistics;
@@ -156,7 +159,7 @@ class LoopState:
 
     step: int
     x: np.ndarray
-    x_previous: np.ndarray | None
+    past_levels: tuple[np.ndarray, ...]
     arc_length: np.ndarray
     history: CableHistory | None
     body_rates: np.ndarray | None
@@ -174,8 +177,8 @@ class Run(StepLadder):
     """One simulation in progress; ``run()`` drives it to the end or to a failure.
 
     The loop's state between output steps is explicit and small: ``system`` (the mesh and
-    the cable's history), ``x`` (the unknowns at the last level), ``x_previous`` (the level
-    before, for the predictor; None after a remesh), ``tow`` (the tow point at the last level)
+    the cable's history), ``x`` (the unknowns at the last level), ``past_levels`` (the levels
+    before, for the predictor; none after a remesh), ``tow`` (the tow point at the last level)
     and ``solver`` (whose LU is reused by the next step); ``loop_state`` collects it for a
     checkpoint. Solving one step, by the fallback ladder if need be, is ``StepLadder``'s.
     """
@@ -215,7 +218,8 @@ class Run(StepLadder):
         self.traceback = ""
         self.fallbacks = FallbackCounts()
         self.x: np.ndarray | None = None
-        self.x_previous: np.ndarray | None = None
+        #: the levels before ``x``, newest first, for the predictor (simulation/predictor.py)
+        self.past_levels: tuple[np.ndarray, ...] = ()
         self.tow: TowPointState | None = None
         self.winch: WinchState | None = None  # the winch at the last level
         self.tension_scale = 1.0
@@ -300,13 +304,14 @@ class Run(StepLadder):
         winch_old = self.winch
         # |force| as np.linalg.norm takes it (sqrt of the dot product), on floats
         self.winch = sim.winch.advance(t_new, math.sqrt(force.dot(force)), sim.dt)
-        history = None if self.x_previous is None else (self.x_previous, sim.dt)
+        past = tuple((level, sim.dt) for level in self.past_levels)
         system_before = self.system
         x_new, iterations, fell_back = self._ladder_step(
-            n, tow_old, tow_new, history, (winch_old, self.winch)
+            n, tow_old, tow_new, past, (winch_old, self.winch)
         )
-        # the predictor's history only on an unchanged mesh
-        self.x_previous = self.x if self.system is system_before else None
+        # the predictor's levels only on an unchanged mesh
+        same_mesh = self.system is system_before
+        self.past_levels = (self.x, *self.past_levels)[: predictor.ORDER] if same_mesh else ()
         self.x, self.tow = x_new, tow_new
         self.steps_done = n
         self.iterations_sum += iterations
@@ -326,7 +331,7 @@ class Run(StepLadder):
         return LoopState(
             step=self.steps_done,
             x=self.x.copy(),
-            x_previous=None if self.x_previous is None else self.x_previous.copy(),
+            past_levels=tuple(level.copy() for level in self.past_levels),
             arc_length=system.arc_length.copy(),
             history=system.history,
             body_rates=None if system.body_rates is None else system.body_rates.copy(),
@@ -364,7 +369,7 @@ class Run(StepLadder):
             None if state.body_rates is None else state.body_rates.copy(),
         )
         self.x = state.x.copy()
-        self.x_previous = None if state.x_previous is None else state.x_previous.copy()
+        self.past_levels = tuple(level.copy() for level in state.past_levels)
         self._solver_dt = state.solver_dt
         self.tension_scale, self.speed = state.tension_scale, state.speed
         self.iterations_sum, self.iterations_max = state.iterations_sum, state.iterations_max
