@@ -38,3 +38,14 @@ def test_an_earlier_checkpoint_format_is_refused_with_what_to_do(tmp_path):
     np.savez(tmp_path / "checkpoint" / "state.npz", x=np.zeros(3))
     with pytest.raises(TowflightError, match="earlier towflight.*without --resume"):
         checkpoint.load(tmp_path)
+
+
+def test_a_format_4_checkpoint_is_refused_with_what_to_do(tmp_path):
+    """Format 4 held one predictor level (x_previous); format 5 holds the predictor's levels
+    (past_level_k): resuming a format-4 state would not continue the run it came from."""
+    folder = tmp_path / "checkpoint"
+    folder.mkdir()
+    header = {"format": 4, "files": {}, "fallbacks": {}, "winch": {}}
+    checkpoint.write_state(folder / "state.bin", {"x": np.zeros(3)}, header)
+    with pytest.raises(TowflightError, match="format 4.*reads format 5.*without --resume"):
+        checkpoint.load(tmp_path)
