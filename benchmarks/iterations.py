@@ -10,7 +10,9 @@ Cases:
     scaling-81, -1000     the case of benchmarks/scaling.py (the turn entered over 1-3 s,
                           10 s simulated, 100 steps) at 81 and 1000 nodes;
     payout                scenarios/paper-1-circle-payout.toml (150 s, 6-DOF module, the
-                          winch paying out 1000 m: the mesh grows from 31 to 39 nodes).
+                          winch paying out 1000 m: the mesh grows from 31 to 39 nodes);
+    retrieval             scenarios/paper-3-climbing-semicircle-retrieval.toml (120 s, the
+                          module, 300 m reeled in: nodes removed).
 
 Counted around every ``QuasiNewtonSolver.solve`` of the time steps (the equilibrium start's
 solves are not steps and are left out): solves (more than one a step only on the fallback
@@ -76,6 +78,7 @@ CASES: dict[str, Callable[[], Simulation]] = {
     "scaling-81": lambda: scaling_case(81),
     "scaling-1000": lambda: scaling_case(1000),
     "payout": lambda: scenario_case("paper-1-circle-payout"),
+    "retrieval": lambda: scenario_case("paper-3-climbing-semicircle-retrieval"),
 }
 
 

@@ -1,7 +1,7 @@
 """The predictor's levels through a payout (node insertions) and through a checkpoint.
 
 The loop keeps the last levels on the current mesh for the predictor (simulation/predictor.py):
-after the winch inserts a node they start again, and they grow back to ``predictor.ORDER``.
+after the winch inserts a node they start again, and they grow back to ``predictor.LEVELS``.
 A resumed run continues bit for bit only if the checkpoint carries them: a resume from a
 checkpoint that lost the older one ends with other numbers (within the solver's tolerance).
 """
@@ -42,7 +42,7 @@ def test_the_levels_start_again_after_a_node_is_inserted():
     since = 0
     for k, (step, _, levels) in enumerate(seen[1:], start=1):
         since = 0 if k in inserted else since + 1
-        assert levels == min(since, predictor.ORDER), (step, levels)
+        assert levels == min(since, predictor.LEVELS), (step, levels)
 
 
 def test_a_resume_needs_the_levels_the_checkpoint_carries(tmp_path, monkeypatch):
@@ -52,7 +52,7 @@ def test_a_resume_needs_the_levels_the_checkpoint_carries(tmp_path, monkeypatch)
     level = 40  # past the insertions, levels full
     run_scenario(assemble.simulation(sc), sc, resumed, [stop_at(level)], flush_seconds=0.0)
     state = checkpoint.load(resumed)[0]
-    assert len(state.past_levels) == predictor.ORDER
+    assert len(state.past_levels) == predictor.LEVELS
     assert run_scenario(assemble.simulation(sc), sc, resumed, resume=True).status == "completed"
     assert folder_files(resumed) == folder_files(reference)
 

@@ -1,8 +1,9 @@
 """The step's predictor (simulation/predictor.py): Lagrange extrapolation from the last levels.
 
 It must reproduce exactly the polynomials of its degree (equal and unequal steps), converge at
-its order on a smooth solution, keep the round-4 linear predictor bit for bit, and never mix
-levels of another mesh (another node count) into the guess.
+its order on a smooth solution, keep the round-4 linear predictor bit for bit, choose the
+quadratic in hindsight only where it would have predicted the newest level better, and never
+mix levels of another mesh (another node count) into the guess.
 """
 
 from __future__ import annotations
@@ -25,8 +26,11 @@ def test_quadratics_are_extrapolated_exactly(times):
         return np.array([1.0 + 2.0 * t - 3.0 * t * t, -0.5 * t * t, 7.0])
 
     x_old, past, dt = _levels(f, 0.42, times)
-    assert predictor.ORDER == 2
     np.testing.assert_allclose(predictor.extrapolate(x_old, past, dt), f(0.42), rtol=0, atol=1e-14)
+    # with a third level the hindsight keeps the quadratic: it predicted x_n exactly
+    x_old, past, dt = _levels(f, 0.42, [*times, times[-1] - 0.07])
+    guess = predictor.extrapolate(x_old, past, dt, np.ones(3))
+    np.testing.assert_allclose(guess, f(0.42), rtol=0, atol=1e-14)
 
 
 def test_equal_steps_give_three_minus_three_plus_one():
@@ -70,3 +74,30 @@ def test_levels_of_another_mesh_are_left_out():
     np.testing.assert_array_equal(
         predictor.extrapolate(x_old, ((x1, 0.1), (x0, 0.1)), 0.1), np.full(12, 2.0)
     )
+
+
+def test_the_degree_is_chosen_in_hindsight():
+    """A smooth motion keeps the quadratic; one that alternates from step to step (what the
+    quadratic amplifies twice as much as the linear guess) gets the linear guess."""
+    dt, scales = 0.1, np.array([1.0, 2.0])
+
+    def smooth(t):
+        return np.array([np.cos(t), 3.0 * np.sin(2.0 * t)])
+
+    times = [1.0 - k * dt for k in range(4)]
+    x_old, past, _ = _levels(smooth, 1.0 + dt, times)
+    quadratic = x_old + (x_old - past[0][0]) + ((x_old - past[0][0]) - (past[0][0] - past[1][0]))
+    np.testing.assert_allclose(
+        predictor.extrapolate(x_old, past, dt, scales), quadratic, rtol=1e-14
+    )
+
+    def alternating(t):
+        return smooth(t) + 0.05 * np.cos(np.pi * round(t / dt)) * np.array([1.0, -1.0])
+
+    x_old, past, _ = _levels(alternating, 1.0 + dt, times)
+    guess = predictor.extrapolate(x_old, past, dt, scales)
+    assert guess.tobytes() == (x_old + (dt / dt) * (x_old - past[0][0])).tobytes()
+    # the chosen guess is the closer one here: the quadratic would be further off
+    new = alternating(1.0 + dt)
+    third = x_old + 2.0 * (x_old - past[0][0]) - (past[0][0] - past[1][0])
+    assert np.max(np.abs(guess - new)) < np.max(np.abs(third - new))

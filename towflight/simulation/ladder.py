@@ -185,7 +185,7 @@ class StepLadder:
         elif dt != self._solver_dt:
             self.solver.invalidate()  # the Jacobian depends on dt through the time differences
         self._solver_dt = dt
-        guess = predictor.extrapolate(x_old, past, dt)
+        guess = predictor.extrapolate(x_old, past, dt, self.solver.unknown_scales)
         system = self.system
         prepare_node_density(system, x_old, tow_start.position, dt)  # layered atmosphere
         prepare_node_wind(system, x_old, tow_start.position, tow_start.time, dt)  # wind field
@@ -306,7 +306,7 @@ class StepLadder:
                 ) from exc
             iterations += its
             # the predictor's levels only on an unchanged mesh
-            past = ((x, h), *past)[: predictor.ORDER] if self.system is saved[0] else ()
+            past = ((x, h), *past)[: predictor.LEVELS] if self.system is saved[0] else ()
             tow_start = tow_sub
             x, position, substeps, passed = x_new, end, substeps + 1, passed + 1
             smallest = min(smallest, h)

@@ -149,7 +149,7 @@ class LoopState:
 
     step: steps done; x: unknowns at the current level; past_levels: the levels before it,
     newest first, one step apart (the predictor's, simulation/predictor.py; up to
-    ``predictor.ORDER`` of them on the current mesh, none right after a remesh); arc_length:
+    ``predictor.LEVELS`` of them on the current mesh, none right after a remesh); arc_length:
     the mesh; history,
     body_rates: the cable's and the body's history at the current level (strain and carried
     rates; None at the start); solver_dt: the step the solver's LU was built for;
@@ -311,7 +311,7 @@ class Run(StepLadder):
         )
         # the predictor's levels only on an unchanged mesh
         same_mesh = self.system is system_before
-        self.past_levels = (self.x, *self.past_levels)[: predictor.ORDER] if same_mesh else ()
+        self.past_levels = (self.x, *self.past_levels)[: predictor.LEVELS] if same_mesh else ()
         self.x, self.tow = x_new, tow_new
         self.steps_done = n
         self.iterations_sum += iterations
