@@ -41,7 +41,7 @@ import numpy as np
 #: judge it in hindsight
 LEVELS = 3
 
-_kernels = None  # numerics.extrapolation_kernels, imported at the first quadratic
+_kernel = None  # numerics.extrapolation_kernels.extrapolation, imported at the first use
 
 
 def newton_coefficients(dt: float, h_1: float, h_2: float) -> tuple[float, float, float]:
@@ -73,17 +73,15 @@ def extrapolate(
     x_1, h_1 = past[0]
     if usable == 1:  # the linear predictor in its round-4 form (bit for bit)
         return x_old + (dt / h_1) * (x_old - x_1)
-    global _kernels
-    if _kernels is None:
-        from towflight.numerics import extrapolation_kernels
+    global _kernel
+    if _kernel is None:
+        from towflight.numerics.extrapolation_kernels import extrapolation
 
-        _kernels = extrapolation_kernels
+        _kernel = extrapolation
     x_2, h_2 = past[1]
+    guess = newton_coefficients(dt, h_1, h_2)
     if usable >= 3 and scales is not None:
         x_3, h_3 = past[2]
-        linear, quadratic = _kernels.hindsight_errors(
-            x_old, x_1, x_2, x_3, *newton_coefficients(h_1, h_2, h_3), scales
-        )
-        if quadratic > linear:
-            return x_old + (dt / h_1) * (x_old - x_1)
-    return _kernels.quadratic_extrapolation(x_old, x_1, x_2, *newton_coefficients(dt, h_1, h_2))
+        hindsight = newton_coefficients(h_1, h_2, h_3)
+        return _kernel(x_old, x_1, x_2, x_3, *guess, *hindsight, scales, True)
+    return _kernel(x_old, x_1, x_2, x_2, *guess, *guess, x_old, False)
