@@ -3,8 +3,8 @@
 A results folder's ``checkpoint/`` holds ``tow_forces.f64`` (the force on the tow point at
 every step, three float64 each, appended) and ``state.bin`` (replaced atomically after the
 flush it belongs to; one line of JSON, then the arrays' bytes: ``write_state``): the loop's
-state (``simulation.LoopState``: unknowns, the predictor's past
-levels, the mesh, the solver's scales, the statistics), the solver's kept LU and staleness
+state (``simulation.LoopState``: unknowns, the predictor's past levels, the mesh, the
+solver's scales, the statistics), the solver's kept LU and staleness
 (``QuasiNewtonSolver.save_state``), the cable's and body's history (strain and carried rates),
 the winch's state (``Winch.save_state``: drum speed, reference, integrals; JSON, whose floats
 round-trip exactly) and where the results files stood (levels, bytes of

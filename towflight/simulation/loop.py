@@ -150,11 +150,10 @@ class LoopState:
     step: steps done; x: unknowns at the current level; past_levels: the levels before it,
     newest first, one step apart (the predictor's, simulation/predictor.py; up to
     ``predictor.LEVELS`` of them on the current mesh, none right after a remesh); arc_length:
-    the mesh; history,
-    body_rates: the cable's and the body's history at the current level (strain and carried
-    rates; None at the start); solver_dt: the step the solver's LU was built for;
-    tension_scale, speed: the solver's scales; iterations_*, fallbacks: running statistics;
-    winch: the winch's own state (``Winch.save_state``).
+    the mesh; history, body_rates: the cable's and the body's history at the current level
+    (strain and carried rates; None at the start); solver_dt: the step the solver's LU was
+    built for; tension_scale, speed: the solver's scales; iterations_*, fallbacks: running
+    statistics; winch: the winch's own state (``Winch.save_state``).
     """
 
     step: int
