@@ -164,6 +164,11 @@ class CellEquations:
             self.params,
         )
 
+    def end_strain(self) -> tuple[float, float]:
+        """(slope, intercept) of the aircraft-end node's new strain, slope * T_new + intercept
+        (``damping.strain_coefficients`` at the last node, as the cells use it)."""
+        return float(self.levels[3]), float(self.strain_intercept[-1])
+
     def __call__(self, y_new: np.ndarray) -> np.ndarray:
         # node-major (N, 6): the layout of the unknowns, so no copy when y_new is a view
         nodes = np.ascontiguousarray(np.asarray(y_new, dtype=float).T)

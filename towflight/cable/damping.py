@@ -47,8 +47,7 @@ def strain_coefficients(
     """
     e, c = cable.compliance, cable.axial_damping
     if c == 0.0:
-        # (a float for one node: every step asks this of the aircraft-end node)
-        return e, (np.zeros(np.shape(tension_old)) if np.ndim(tension_old) else 0.0)
+        return e, np.zeros(np.shape(tension_old))
     af = levels.alpha_f
     ratio = levels.alpha_m / levels.gamma
     k = c * ratio / dt  # d(c v_m) / d(strain_new)

@@ -36,7 +36,6 @@ from towflight.cable.box_scheme import (
     node_table,
     prepare_cells,
 )
-from towflight.cable.damping import strain_coefficients
 from towflight.cable.history import CableHistory
 from towflight.cable.properties import CableProperties
 from towflight.environment import Environment
@@ -184,11 +183,9 @@ class StepSystem:
             cell_wind,
         )
         # the aircraft-end node's new strain, slope * T_new + intercept (cable/damping.py):
-        # formed once, for the Python rows and the compiled ones alike
-        end_slope, end_intercept = strain_coefficients(
-            self.cable, levels, dt, y_old[0, -1], history.strain[-1], history.strain_rate[-1]
-        )
-        end_intercept = float(end_intercept)
+        # the cells' own coefficients at the last node, for the Python rows and the compiled
+        # ones alike
+        end_slope, end_intercept = cells.end_strain()
         body, n_body, nodes = self.body_in_air(), self.n_body, self.nodes
         # the body's own scheme for the centred levels; generalised-alpha otherwise
         body_levels = levels if levels.uses_rates else None
