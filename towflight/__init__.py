@@ -14,9 +14,16 @@ those who build a simulation in code. Each name is imported when first used, so 
 from __future__ import annotations
 
 import importlib
+from pathlib import Path
 from typing import Any
 
+from towflight import kernel_cache
+
 __version__ = "0.1.0"
+
+# before any compiled kernel loads: numba's cache keyed on every kernel source, not each
+# kernel's own file only (towflight/kernel_cache.py)
+kernel_cache.ensure_fresh(Path(__file__).parent)
 
 #: public name -> the module that defines it
 _EXPORTS = {
