@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 from dataclasses import replace
 from typing import Any
 
@@ -142,29 +143,69 @@ def tow_point(sc: dict[str, Any]) -> TowPoint:
             )
         return replay
     if tow["mode"] == "jsbsim":
-        # imported here: JSBSim is needed only in this mode
-        from towflight.towpoint.jsbsim_aircraft import POD_TOW_POINTS_IN, JSBSimTowPoint
+        if not flies_in_own_process(tow["jsbsim_process"]):
+            return jsbsim_tow_point(sc)
+        from towflight.towpoint.process import Recipe, TowPointProcess
 
-        if tow["tow_point"] != "tail" and tow["aircraft"] not in POD_TOW_POINTS_IN:
-            raise ScenarioError(
-                f'[tow] tow_point = "{tow["tow_point"]}": {tow["aircraft"]!r} has no reel pods; '
-                f'use tow_point = "tail" or aircraft = {", ".join(POD_TOW_POINTS_IN)}'
-            )
-        check_speed_limits(sc)
-
-        return JSBSimTowPoint(
-            tow["aircraft"],
-            tow_point_body_m=tow["tow_point_m"] or None,
-            altitude_m=tow["altitude_m"],
-            speed_m_s=scenario_io.schedule(tow["speed_m_s"]),
-            turn_rate_rad_s=scenario_io.schedule(tow["turn_rate_rad_s"]),
-            climb_rate_m_s=scenario_io.schedule(tow["climb_rate_m_s"]),
-            dt=tow["jsbsim_dt_s"],
-            wind_m_s=environment(sc).wind,
-            tow_point=tow["tow_point"],
-            wind_field=wind_field(sc),
+        recipe = Recipe(
+            jsbsim_tow_point,
+            (sc,),
+            name=f"the JSBSim aircraft {tow['aircraft']}",
+            attributes=JSBSIM_ATTRIBUTES,
         )
+        return TowPointProcess(recipe)
     raise ScenarioError(f"[tow] mode: {tow['mode']!r} has no builder")
+
+
+#: what the outputs read of a JSBSim tow point in its own process (runner: saturations)
+JSBSIM_ATTRIBUTES = ("saturations", "frame", "mass_kg", "tow_point_body_m", "trim_report")
+
+
+def flies_in_own_process(choice: str) -> bool:
+    """[tow] jsbsim_process: separate, same, or auto (separate when the process may run on
+    two or more cores and the platform can fork: towpoint/process.py)."""
+    from towflight.towpoint import process
+
+    if choice == "same":
+        return False
+    if choice == "separate":
+        if not process.AVAILABLE:
+            raise ScenarioError(
+                '[tow] jsbsim_process = "separate" needs a platform that can fork (Linux, '
+                'macOS); use "same" or "auto"'
+            )
+        return True
+    cores = (
+        os.sched_getaffinity(0) if hasattr(os, "sched_getaffinity") else range(os.cpu_count() or 1)
+    )
+    return process.AVAILABLE and len(cores) >= 2
+
+
+def jsbsim_tow_point(sc: dict[str, Any]) -> TowPoint:
+    """The JSBSim aircraft of a jsbsim-mode scenario (built where it flies: in this process,
+    or in the child of ``towpoint.process``, which then imports jsbsim, not this one)."""
+    tow = sc["tow"]
+    # imported here: JSBSim is needed only in this mode
+    from towflight.towpoint.jsbsim_aircraft import POD_TOW_POINTS_IN, JSBSimTowPoint
+
+    if tow["tow_point"] != "tail" and tow["aircraft"] not in POD_TOW_POINTS_IN:
+        raise ScenarioError(
+            f'[tow] tow_point = "{tow["tow_point"]}": {tow["aircraft"]!r} has no reel pods; '
+            f'use tow_point = "tail" or aircraft = {", ".join(POD_TOW_POINTS_IN)}'
+        )
+    check_speed_limits(sc)
+    return JSBSimTowPoint(
+        tow["aircraft"],
+        tow_point_body_m=tow["tow_point_m"] or None,
+        altitude_m=tow["altitude_m"],
+        speed_m_s=scenario_io.schedule(tow["speed_m_s"]),
+        turn_rate_rad_s=scenario_io.schedule(tow["turn_rate_rad_s"]),
+        climb_rate_m_s=scenario_io.schedule(tow["climb_rate_m_s"]),
+        dt=tow["jsbsim_dt_s"],
+        wind_m_s=environment(sc).wind,
+        tow_point=tow["tow_point"],
+        wind_field=wind_field(sc),
+    )
 
 
 #: the flown aircraft's maximum operating speeds: (V_MO as calibrated airspeed, m/s, M_MO);

@@ -217,6 +217,14 @@ SECTIONS: dict[str, dict[str, Field]] = {
         "jsbsim_dt_s": Field(
             "number", 1.0 / 120.0, "jsbsim mode: JSBSim's own time step, s", between(1e-4, 0.05)
         ),
+        "jsbsim_process": Field(
+            "string",
+            "auto",
+            "jsbsim mode: where JSBSim flies: separate (a process of its own, on another core: "
+            "faster, the same results bit for bit), same (in the simulation's process), auto "
+            "(separate when the run may use two or more cores and the platform can fork)",
+            choices=("auto", "separate", "same"),
+        ),
         "replay_file": Field(
             "string",
             "",

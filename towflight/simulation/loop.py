@@ -226,6 +226,10 @@ class Run(StepLadder):
         self._solver_dt = sim.dt  # the step size the solver's LU was built for
         #: set (to the signal's name) to stop after the step in progress
         self.stop_requested: str | None = None
+        #: a tow point that can fly the next step while this one is recorded (its own
+        #: process: towpoint/process.py), and the force it was sent
+        self._prefetch = getattr(sim.tow_point, "prefetch", None)
+        self._next_force: np.ndarray | None = None
 
     def _record(
         self, x: np.ndarray, tow: TowPointState, winch: WinchState, iterations: int
@@ -293,7 +297,9 @@ class Run(StepLadder):
         started = wallclock.perf_counter()
         t_new = round(n * sim.dt, 10)  # 0.3, not 0.30000000000000004
         tow_old = self.tow
-        force = np.asarray(self.system.tension_on_aircraft(self.x), float).copy()
+        force, self._next_force = self._next_force, None
+        if force is None:
+            force = np.asarray(self.system.tension_on_aircraft(self.x), float).copy()
         self.tow_forces.append(force)  # a resumed run re-flies the tow point with these
         tow_new = sim.tow_point.advance(t_new, force)
         winch_old = self.winch
@@ -308,12 +314,15 @@ class Run(StepLadder):
         same_mesh = self.system is system_before
         self.past_levels = (self.x, *self.past_levels)[: predictor.LEVELS] if same_mesh else ()
         self.x, self.tow = x_new, tow_new
+        steps = int(round(sim.duration / sim.dt))
+        if self._prefetch is not None and n < steps:  # fly ahead while this step is recorded
+            self._next_force = np.asarray(self.system.tension_on_aircraft(x_new), float).copy()
+            self._prefetch(round((n + 1) * sim.dt, 10), self._next_force)
         self.steps_done = n
         self.iterations_sum += iterations
         self.iterations_max = max(self.iterations_max, iterations)
         if fell_back:
             self.fallbacks.wall_time += wallclock.perf_counter() - started
-        steps = int(round(sim.duration / sim.dt))
         if n % max(int(sim.output_every), 1) == 0 or n == steps:
             self._record(x_new, tow_new, self.winch, iterations)
             if self.on_output is not None:
@@ -415,6 +424,9 @@ class Run(StepLadder):
             if self.solver is not None:
                 self.jacobians += self.solver.total_jacobians
                 self.solver = None
+            close = getattr(sim.tow_point, "close", None)
+            if close is not None:  # a tow point in its own process: end it (it keeps its outputs)
+                close()
         done = self.steps_done
         return RunOutcome(
             status=status,

@@ -1,0 +1,404 @@
+"""A tow point in a process of its own: the JSBSim flight on the other core (issue 13).
+
+``TowPointProcess`` implements the ``TowPoint`` protocol (towpoint/base.py) by forwarding
+``initial_velocity``, ``start`` and ``advance`` to a tow point built in a child process from a
+``Recipe``, over two pipes. Why: inside a coupled run, JSBSim's flight and the cable's solve
+share one core's caches and evict each other's (JSBSim's 12 ``fdm.run()`` calls a cable step
+cost about twice as much inside the run as alone: docs/performance.md). In a child, the flight
+runs on the other core with caches of its own.
+
+The arithmetic is the tow point's own, only elsewhere: forces and states cross the pipes as
+Python floats (pickled exactly), so a run is bit for bit the in-process run.
+
+Overlap (``prefetch``): the staggered coupling flies step n + 1 with the force of step n's
+end. The loop knows that force right after step n's solve and may send it at once
+(``prefetch(time, force)``); the child flies while the parent records and writes step n, and
+the next ``advance`` with the same time and force collects the state.
+
+Failures: an exception in the child comes back at the call that asked for it (a prefetched
+flight's at the ``advance`` that collects it). A ``TowflightError`` is raised again as it is
+(the same message as in-process); any other, and the child's ending (killed, crashed), as a
+``TowPointProcessError`` naming the tow point, the call and the cause. The child ignores the
+stop signals (SIGINT, SIGTERM, SIGHUP: the parent stops the run cleanly after the step in
+progress, which needs the child) and ends when the parent closes the pipes or ends.
+
+Start method: ``fork`` (the child starts from the parent's imports: the JSBSim tow point is
+built and ready in ~0.1 s, against ~0.9-1.6 s with ``spawn``, which starts a new interpreter
+and imports numpy, numba and jsbsim again: ``benchmarks/coupled_ratio.py --startup``). Where
+the platform cannot fork (Windows) the coupled run flies in-process. Forking is safe here
+because the parent has no threads of its own when the run is assembled (towflight starts
+none on the run's path and numba's threading layer is never initialised: no kernel is
+``parallel``); a start after ``close`` forks again from wherever the parent then is. The
+recipe need not pickle (the child inherits it), but it is kept picklable (a module-level
+builder, the scenario as data) so that a spawn could use it.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import multiprocessing
+import os
+import pickle
+import select
+import signal
+import struct
+import traceback
+import weakref
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from towflight.errors import TowflightError
+from towflight.towpoint.base import TowPoint, TowPointState
+
+#: whether this platform can fork (Linux, macOS; not Windows)
+AVAILABLE = "fork" in multiprocessing.get_all_start_methods()
+
+#: seconds the child is given to end after ``close`` before it is terminated
+CLOSE_TIMEOUT_S = 2.0
+
+_HEADER = struct.Struct("<Q")  # a message's length, then its pickle
+
+
+class TowPointProcessError(TowflightError):
+    """The tow point's process failed: it raised an error that is not a TowflightError, or
+    it ended (was killed, crashed) while the run needed it."""
+
+
+@dataclass(frozen=True)
+class Recipe:
+    """How the child builds its tow point: ``build(*args)``.
+
+    Attributes:
+        build: returns the tow point (best a module-level function with picklable
+            ``args``: fork needs no pickling, a spawn would).
+        args: its arguments.
+        name: the tow point in messages, e.g. "the JSBSim aircraft learjet35".
+        attributes: the tow point's attributes the parent may read (forwarded on demand;
+            after ``close`` their last values), e.g. ``saturations``; any other attribute
+            does not exist on the wrapper, as the loop's optional ones (``state_at``) must not.
+    """
+
+    build: Callable[..., TowPoint]
+    args: tuple[Any, ...] = ()
+    name: str = "the tow point"
+    attributes: tuple[str, ...] = ()
+
+
+class _Channel:
+    """Length-prefixed pickles over two file descriptors (a raw pipe each way: one
+    ``os.write`` and usually one ``os.read`` a message, ~10 us a round trip here, against
+    ~25 us for multiprocessing's Connection)."""
+
+    def __init__(self, read_fd: int, write_fd: int) -> None:
+        self.read_fd, self.write_fd = read_fd, write_fd
+
+    def send(self, message: Any) -> None:
+        data = pickle.dumps(message, protocol=pickle.HIGHEST_PROTOCOL)
+        view = memoryview(_HEADER.pack(len(data)) + data)
+        while view:
+            view = view[os.write(self.write_fd, view) :]
+
+    def _read(self, size: int) -> bytes:
+        data = os.read(self.read_fd, size)
+        while len(data) < size:
+            more = os.read(self.read_fd, size - len(data))
+            if not more:
+                raise EOFError("the pipe was closed")
+            data += more
+        if not data and size:
+            raise EOFError("the pipe was closed")
+        return data
+
+    def receive(self) -> Any:
+        (size,) = _HEADER.unpack(self._read(_HEADER.size))
+        return pickle.loads(self._read(size))
+
+    def close(self) -> None:
+        for fd in (self.read_fd, self.write_fd):
+            with contextlib.suppress(OSError):
+                os.close(fd)
+
+
+def _encode(state: TowPointState) -> tuple:
+    """A state as Python floats (exact) for the pipe."""
+    return (state.time, state.position.tolist(), state.velocity.tolist(), state.outputs)
+
+
+def _decode(value: tuple) -> TowPointState:
+    time, position, velocity, outputs = value
+    return TowPointState(
+        time=time, position=np.array(position), velocity=np.array(velocity), outputs=outputs
+    )
+
+
+def _failure(exc: BaseException) -> tuple:
+    """An exception for the pipe: itself when it is a TowflightError that pickles, with its
+    type, message and where it was raised (the last frame of its traceback)."""
+    frames = traceback.extract_tb(exc.__traceback__)
+    where = f"{os.path.basename(frames[-1].filename)}:{frames[-1].lineno}" if frames else ""
+    sent: BaseException | None = None
+    if isinstance(exc, TowflightError):
+        try:
+            sent = pickle.loads(pickle.dumps(exc))
+        except Exception:  # an exception whose arguments do not rebuild it
+            sent = None
+    return ("raise", sent if sent is not None else None, type(exc).__name__, str(exc), where)
+
+
+def _serve(tow: Any, channel: _Channel) -> None:
+    """The child's loop: one reply a request, in order, until ``close`` or the parent ends."""
+    while True:
+        try:
+            request = channel.receive()
+        except (EOFError, OSError):
+            return  # the parent closed the pipe or ended
+        operation = request[0]
+        if operation == "close":
+            return
+        try:
+            if operation == "advance":
+                value = _encode(tow.advance(request[1], np.array(request[2])))
+            elif operation == "start":
+                value = _encode(tow.start(np.array(request[1])))
+            elif operation == "initial_velocity":
+                value = np.asarray(tow.initial_velocity(), float).tolist()
+            elif operation == "get":
+                value = getattr(tow, request[1])
+            else:
+                raise ValueError(f"unknown request {operation!r}")
+        except Exception as exc:
+            channel.send(_failure(exc))
+            continue
+        channel.send(("ok", value))
+
+
+def _child_main(recipe: Recipe, read_fd: int, write_fd: int, parent_fds: tuple[int, ...]) -> None:
+    """The child: ignore the stop signals (the parent stops the run), build, serve."""
+    for name in ("SIGINT", "SIGTERM", "SIGHUP"):
+        if hasattr(signal, name):
+            signal.signal(getattr(signal, name), signal.SIG_IGN)
+    for fd in parent_fds:  # so that the parent's end closing reads as the end here
+        with contextlib.suppress(OSError):
+            os.close(fd)
+    channel = _Channel(read_fd, write_fd)
+    try:
+        tow = recipe.build(*recipe.args)
+    except Exception as exc:
+        channel.send(_failure(exc))
+        return
+    channel.send(("ok", None))
+    _serve(tow, channel)
+
+
+def _shutdown(process: multiprocessing.process.BaseProcess, channel: _Channel) -> None:
+    """Ask the child to end, wait a little, then terminate it; close the pipes."""
+    with contextlib.suppress(OSError):  # it may have ended already
+        channel.send(("close",))
+    channel.close()
+    process.join(CLOSE_TIMEOUT_S)
+    if process.exitcode is None:
+        process.terminate()
+        process.join(CLOSE_TIMEOUT_S)
+        if process.exitcode is None:
+            process.kill()
+            process.join()
+
+
+class TowPointProcess:
+    """A tow point built and flown in a child process (the ``TowPoint`` protocol, plus
+    ``prefetch`` and ``close``).
+
+    The child is started at construction and waited for (so that the tow point's own
+    construction errors, a bad aircraft name for instance, are raised here, as in-process);
+    ``close`` ends it (the loop calls it when a run ends, however it ends), keeping the last
+    values of the recipe's ``attributes``; a ``start`` after ``close`` starts a new child.
+    """
+
+    def __init__(self, recipe: Recipe) -> None:
+        if not AVAILABLE:
+            raise TowflightError("a tow point in its own process needs the fork start method")
+        self.recipe = recipe
+        self._process: multiprocessing.process.BaseProcess | None = None
+        self._channel: _Channel | None = None
+        self._finalizer: weakref.finalize | None = None
+        self._kept: dict[str, Any] = {}
+        #: the (time, force bytes) of a prefetched flight not collected yet
+        self._pending: tuple[float, bytes] | None = None
+        #: a prefetched flight's reply, received early (another request came first)
+        self._received: tuple | None = None
+        self._launch()
+
+    # ------------------------------------------------------------------ the child
+    def _launch(self) -> None:
+        context = multiprocessing.get_context("fork")
+        request_read, request_write = os.pipe()
+        reply_read, reply_write = os.pipe()
+        process = context.Process(
+            target=_child_main,
+            args=(self.recipe, request_read, reply_write, (request_write, reply_read)),
+            name=f"towflight tow point ({self.recipe.name})",
+            daemon=True,  # ended with the parent, whatever happens
+        )
+        process.start()
+        os.close(request_read)
+        os.close(reply_write)
+        self._process = process
+        self._channel = _Channel(reply_read, request_write)
+        self._poll = select.poll()
+        self._poll.register(reply_read, select.POLLIN)
+        self._poll.register(process.sentinel, select.POLLIN)
+        self._finalizer = weakref.finalize(self, _shutdown, process, self._channel)
+        self._pending = self._received = None
+        try:
+            self._receive("being built")
+        except BaseException:
+            self._discard()  # it failed to build (and has ended), or we were interrupted
+            raise
+
+    def _receive(self, doing: str) -> Any:
+        """The child's next reply's value; its error raised here (``doing``: for the
+        message)."""
+        return self._result(self._reply(doing), doing)
+
+    def _reply(self, doing: str) -> tuple:
+        """The child's next reply as it came; a ``TowPointProcessError`` if it ended."""
+        assert self._channel is not None and self._process is not None
+        reply_fd = self._channel.read_fd
+        while True:
+            events = dict(self._poll.poll())
+            if events.get(reply_fd, 0) & select.POLLIN:
+                try:
+                    return self._channel.receive()
+                except (EOFError, OSError):
+                    raise self._ended(doing) from None
+            if events:  # the reply pipe hung up, or the child's sentinel is ready: it ended
+                raise self._ended(doing)
+
+    def _result(self, reply: tuple, doing: str) -> Any:
+        if reply[0] == "ok":
+            return reply[1]
+        _, exc, kind, message, where = reply
+        if exc is not None:
+            exc.add_note(f"(raised in the process of {self.recipe.name}, {doing})")
+            raise exc
+        at = f" at {where}" if where else ""
+        raise TowPointProcessError(
+            f"{self.recipe.name} failed in its own process {doing}: {kind}{at}: {message}"
+        )
+
+    def _ended(self, doing: str) -> TowPointProcessError:
+        """The error for a child that ended while a reply was awaited."""
+        process = self._process
+        assert process is not None
+        process.join(CLOSE_TIMEOUT_S)
+        code = process.exitcode
+        if code is None:
+            how = "closed its pipe"
+        elif code < 0:
+            how = f"was killed by {signal.Signals(-code).name}"
+        else:
+            how = f"exited with code {code}"
+        pid = process.pid
+        self._discard()
+        return TowPointProcessError(
+            f"the process of {self.recipe.name} (pid {pid}) {how} {doing}; the run stops there "
+            "(the steps before are kept)"
+        )
+
+    def _discard(self) -> None:
+        """Forget a child that ended (its pipes closed, its finalizer run)."""
+        if self._finalizer is not None:
+            self._finalizer()
+        self._process = self._channel = self._finalizer = None
+        self._pending = self._received = None
+
+    def _request(self, doing: str, *message: Any) -> Any:
+        if self._process is None:
+            self._launch()
+        assert self._channel is not None
+        if self._pending is not None and self._received is None:
+            # the prefetched flight's reply comes first: keep it for its advance
+            self._received = self._reply("flying ahead")
+        try:
+            self._channel.send(message)
+        except OSError:
+            raise self._ended(doing) from None
+        return self._receive(doing)
+
+    # ------------------------------------------------------------------ protocol
+    def initial_velocity(self) -> np.ndarray:
+        return np.array(self._request("asked for its initial velocity", "initial_velocity"))
+
+    def start(self, tow_force: np.ndarray) -> TowPointState:
+        if self._pending is not None:  # a flight flown ahead for a run that ended
+            self.close()
+        force = np.asarray(tow_force, dtype=float).tolist()
+        return _decode(self._request("starting (the trim)", "start", force))
+
+    def prefetch(self, time: float, tow_force: np.ndarray) -> None:
+        """Start flying to ``time`` with ``tow_force`` now; the ``advance`` with the same
+        time and force collects the state."""
+        if self._pending is not None:
+            raise RuntimeError("a prefetched flight is not collected yet")
+        if self._process is None:
+            self._launch()
+        assert self._channel is not None
+        force = np.asarray(tow_force, dtype=float)
+        try:
+            self._channel.send(("advance", time, force.tolist()))
+        except OSError:
+            raise self._ended(f"flying to t = {time:g} s") from None
+        self._pending = (time, force.tobytes())
+
+    def advance(self, time: float, tow_force: np.ndarray) -> TowPointState:
+        doing = f"flying to t = {time:g} s"
+        force = np.asarray(tow_force, dtype=float)
+        if self._pending is None:
+            return _decode(self._request(doing, "advance", time, force.tolist()))
+        if self._pending != (time, force.tobytes()):
+            raise RuntimeError(
+                f"advance({time}, {force}) differs from the prefetched flight "
+                f"(t = {self._pending[0]}): the loop must advance as it prefetched"
+            )
+        reply = self._received
+        self._pending = self._received = None
+        if reply is None:
+            return _decode(self._receive(doing))
+        return _decode(self._result(reply, doing))
+
+    # ------------------------------------------------------------------ the rest
+    def __getattr__(self, name: str) -> Any:
+        if name.startswith("_") or name not in self.recipe.attributes:
+            raise AttributeError(name)
+        if self._process is None:
+            if name in self._kept:
+                return self._kept[name]
+            raise AttributeError(f"{name}: the tow point's process was closed before it was read")
+        return self._request(f"asked for {name}", "get", name)
+
+    @property
+    def running(self) -> bool:
+        """Whether the child is alive (for tests and the benchmark)."""
+        return self._process is not None and self._process.exitcode is None
+
+    @property
+    def pid(self) -> int | None:
+        return None if self._process is None else self._process.pid
+
+    def close(self) -> None:
+        """End the child, keeping the last values of the recipe's attributes (a child that
+        has ended keeps those it had). Idempotent."""
+        if self._process is None:
+            return
+        try:
+            if self._pending is not None and self._received is None:
+                self._received = self._reply("flying ahead")
+            for name in self.recipe.attributes:
+                self._kept[name] = self._request(f"asked for {name}", "get", name)
+        except TowflightError:
+            pass  # it failed or ended: what it had is what the run gets
+        if self._process is not None:
+            self._discard()
