@@ -3,6 +3,7 @@
     python benchmarks/coupled_ratio.py              # 30 s, median of 3
     python benchmarks/coupled_ratio.py --duration 150 --repeats 5
     python benchmarks/coupled_ratio.py --run-positions   # each fdm.run() of a cable step
+    python benchmarks/coupled_ratio.py --startup    # the child's start-up: fork against spawn
 
 Scenario: ``benchmarks/run.py``'s straight-then-turn (the paper's cable, a drogue, 31 nodes,
 20 s straight then a 0.0748 rad/s level turn entered over 2 s, dt = 0.1 s) in the standard
@@ -11,16 +12,24 @@ cable step). Each repeat runs, alternately:
 
 - ``prescribed``: the schedules as the path (the CPU time of its ``start`` and ``advance``
   timed inside the run);
-- ``coupled``: JSBSim flies them and feels the cable force; the CPU time spent in the tow
-  point's ``start`` and ``advance`` (the trim, the flight, its state) is timed inside the run;
-- ``replay``: the coupled run's cable again, its tow point the states that run recorded (the
+- ``separate``: JSBSim flies them in a process of its own (``towpoint/process.py``, the
+  default of a coupled scenario on two or more cores: ``[tow] jsbsim_process``), flying each
+  step ahead while the loop records the last; the parent's wall time waiting in ``advance``
+  is timed inside the run, and the child's CPU time (from /proc) is added to the parent's for
+  the CPU of both processes;
+- ``same``: JSBSim flies them in the simulation's process (``jsbsim_process = "same"``); the
+  CPU time spent in the tow point's ``start`` and ``advance`` (the trim, the flight, its state)
+  is timed inside the run;
+- ``replay``: the ``same`` run's cable again, its tow point the states that run recorded (the
   same objects: the cable sees the same boundary values bit for bit, so the solve takes the
   same iterations), with no flight (a dictionary look-up a step).
 
-Inside the runs, the tow point's part is its timed ``start`` and ``advance``, the cable's part
-the rest: the replay's cable part minus the prescribed one is what the coupled cable solve costs
-beyond the prescribed one (its iterations); the coupled run's cable part minus the replay's is
-what the flight costs the cable's code by sharing the caches with JSBSim's.
+The ratio the issue asks for is ``separate`` (the coupled run as a scenario runs it) over
+``prescribed``, in wall time. Inside the runs, the tow point's part is its timed ``start`` and
+``advance``, the cable's part the rest: the replay's cable part minus the prescribed one is
+what the coupled cable solve costs beyond the prescribed one (its iterations); the ``same``
+run's cable part minus the replay's is what the flight costs the cable's code by sharing the
+caches with JSBSim's.
 
 Then the flight without a cable (the tow point advanced with zero force), a cable step's cost,
 split into ``fdm.run()`` alone (12 a cable step), the tow point's state (``_state``, once a
@@ -31,6 +40,10 @@ medians over the repeats.
 ``--run-positions``: each of a cable step's 12 ``fdm.run()`` calls in thread CPU, by its
 place in the step, inside the coupled run, alone, and alone with 8 MB of memory swept between
 cable steps: the first JSBSim step after the cable's work finds its caches cold.
+
+``--startup``: how long a child takes from its start to a built learjet35 tow point, forked
+(what ``towpoint/process.py`` does) and spawned (a new interpreter that imports numpy, numba
+and jsbsim again), median of the repeats.
 """
 
 from __future__ import annotations
@@ -47,18 +60,30 @@ from towflight.environment import Environment
 from towflight.schedule import Schedule
 from towflight.towpoint.base import TowPointState
 from towflight.towpoint.prescribed import PrescribedPath
+from towflight.towpoint.process import Recipe, TowPointProcess
 
 CABLE_DT_S = 0.1
 JSBSIM_STEPS_PER_CABLE_STEP = 12
 
 
+def child_cpu(pid: int) -> float:
+    """The CPU time (user + system) a process has used, s (Linux: /proc/PID/stat)."""
+    with open(f"/proc/{pid}/stat") as stat:
+        fields = stat.read().rsplit(")", 1)[1].split()
+    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+
+
 class TimedTowPoint:
-    """A tow point whose ``start`` and ``advance`` are timed (CPU) and whose states are kept;
-    anything else is the tow point's own (the prescribed path's schedules, ``state_at``)."""
+    """A tow point whose ``start`` and ``advance`` are timed (CPU and wall) and whose states
+    are kept; anything else is the tow point's own (the prescribed path's schedules,
+    ``state_at``; a process's ``prefetch``). For a tow point in its own process, the child's
+    CPU time between ``start`` and ``close`` is ``child_cpu``."""
 
     def __init__(self, tow) -> None:
         self.tow = tow
         self.cpu = 0.0
+        self.wall = 0.0
+        self.child_cpu = 0.0
         self.states: dict[float, TowPointState] = {}
 
     def __getattr__(self, name: str):
@@ -67,19 +92,29 @@ class TimedTowPoint:
     def initial_velocity(self) -> np.ndarray:
         return self.tow.initial_velocity()
 
+    def _timed(self, call, *args) -> TowPointState:
+        wall, cpu = time.perf_counter(), time.process_time()
+        state = call(*args)
+        self.cpu += time.process_time() - cpu
+        self.wall += time.perf_counter() - wall
+        return state
+
     def start(self, tow_force: np.ndarray) -> TowPointState:
-        started = time.process_time()
-        state = self.tow.start(tow_force)
-        self.cpu += time.process_time() - started
-        self.states[0.0] = state
+        pid = getattr(self.tow, "pid", None)
+        if pid is not None:
+            self.child_cpu = -child_cpu(pid)
+        state = self.states[0.0] = self._timed(self.tow.start, tow_force)
         return state
 
     def advance(self, t: float, tow_force: np.ndarray) -> TowPointState:
-        started = time.process_time()
-        state = self.tow.advance(t, tow_force)
-        self.cpu += time.process_time() - started
-        self.states[t] = state
+        state = self.states[t] = self._timed(self.tow.advance, t, tow_force)
         return state
+
+    def close(self) -> None:
+        pid = getattr(self.tow, "pid", None)
+        if pid is not None:
+            self.child_cpu += child_cpu(pid)
+            self.tow.close()
 
 
 class RecordedTowPoint:
@@ -203,6 +238,47 @@ def state_alone(calls: int) -> tuple[float, float]:
     return timed(read)[:2]
 
 
+def separate_tow_point() -> TowPointProcess:
+    """``run.jsbsim_tow_point`` in a process of its own, as a coupled scenario flies it."""
+    return TowPointProcess(Recipe(jsbsim_tow_point, name="the JSBSim aircraft learjet35"))
+
+
+def _ready(connection, use_fork: bool) -> None:
+    """A child that builds the learjet35 tow point and says so."""
+    if not use_fork:  # a spawned child finds benchmarks/ on its path as the parent did
+        import sys
+
+        sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+    from run import jsbsim_tow_point as build
+
+    build()
+    connection.send("ready")
+
+
+def startup(repeats: int) -> None:
+    """Start-up of a child building the learjet35 tow point, fork against spawn (alternated)."""
+    import multiprocessing
+
+    times: dict[str, list[float]] = {"fork": [], "spawn": []}
+    for _ in range(repeats):
+        for method in times:
+            context = multiprocessing.get_context(method)
+            parent, child = context.Pipe()
+            started = time.perf_counter()
+            process = context.Process(target=_ready, args=(child, method == "fork"))
+            process.start()
+            parent.recv()
+            times[method].append(time.perf_counter() - started)
+            process.join()
+    print(
+        f"start-up to a built learjet35 tow point, median of {repeats}, load "
+        f"{', '.join(f'{x:.1f}' for x in os.getloadavg())}: "
+        + ", ".join(f"{k} {1e3 * statistics.median(v):.0f} ms" for k, v in times.items())
+        + "; in-process construction "
+        + f"{1e3 * statistics.median(timed(jsbsim_tow_point)[0] for _ in range(repeats)):.0f} ms"
+    )
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--duration", type=float, default=30.0, help="simulated s (default 30)")
@@ -212,79 +288,105 @@ def main() -> None:
         action="store_true",
         help="only: each fdm.run() of a cable step by its place in the step (thread CPU)",
     )
+    parser.add_argument(
+        "--startup", action="store_true", help="only: the child's start-up, fork and spawn"
+    )
+    parser.add_argument(
+        "--no-parts",
+        action="store_true",
+        help="only the runs, not the flight alone and its parts (quicker)",
+    )
     args = parser.parse_args()
+    if args.startup:
+        startup(args.repeats)
+        return
     env = Environment.standard(3000.0)
     straight_then_turn(31, 2.0, env=env)  # warm-up: numba's cache, imports
     straight_then_turn(31, 2.0, tow=jsbsim_tow_point(), env=env)
     if args.run_positions:
         run_positions(args.duration, env)
         return
-    names = ("prescribed", "coupled", "replay", "flight", "fdm.run", "_state")
+    variants = ("prescribed", "separate", "same", "replay")
+    names = (*variants, "flight", "fdm.run", "_state")
     runs: dict[str, list[tuple[float, float]]] = {k: [] for k in names}
-    tow_cpu: dict[str, list[float]] = {"prescribed": [], "coupled": []}
+    tow_cpu: dict[str, list[float]] = {k: [] for k in variants}
+    tow_wall: dict[str, list[float]] = {k: [] for k in variants}
+    child: list[float] = []
     solves: dict[str, dict] = {}
+    cable_steps = int(round(args.duration / CABLE_DT_S))
     for _ in range(args.repeats):
-        path = TimedTowPoint(prescribed_path())
-        wall, cpu, solves["prescribed"] = timed(
-            straight_then_turn, 31, args.duration, tow=path, env=env
-        )
-        runs["prescribed"].append((wall, cpu))
-        tow_cpu["prescribed"].append(path.cpu)
-        tow = TimedTowPoint(jsbsim_tow_point())
-        wall, cpu, solves["coupled"] = timed(
-            straight_then_turn, 31, args.duration, tow=tow, env=env
-        )
-        runs["coupled"].append((wall, cpu))
-        tow_cpu["coupled"].append(tow.cpu)
-        recorded = RecordedTowPoint(tow)
-        wall, cpu, solves["replay"] = timed(
-            straight_then_turn, 31, args.duration, tow=recorded, env=env
-        )
-        runs["replay"].append((wall, cpu))
-        wall, cpu, cable_steps, jsbsim_steps = flight_alone(args.duration)
-        runs["flight"].append((wall, cpu))
-        runs["fdm.run"].append(fdm_run_alone(jsbsim_steps))
-        runs["_state"].append(state_alone(cable_steps))
-    median = {k: tuple(statistics.median(x[i] for x in v) for i in (0, 1)) for k, v in runs.items()}
+        for variant in variants:
+            if variant == "prescribed":
+                tow = TimedTowPoint(prescribed_path())
+            elif variant == "separate":
+                tow = TimedTowPoint(separate_tow_point())
+            elif variant == "same":
+                tow = same = TimedTowPoint(jsbsim_tow_point())
+            else:
+                tow = TimedTowPoint(RecordedTowPoint(same))
+            wall, cpu, solves[variant] = timed(
+                straight_then_turn, 31, args.duration, tow=tow, env=env
+            )
+            if variant == "separate":
+                child.append(tow.child_cpu)
+            runs[variant].append((wall, cpu))
+            tow_cpu[variant].append(tow.cpu)
+            tow_wall[variant].append(tow.wall)
+        if not args.no_parts:
+            wall, cpu, cable_steps, jsbsim_steps = flight_alone(args.duration)
+            runs["flight"].append((wall, cpu))
+            runs["fdm.run"].append(fdm_run_alone(jsbsim_steps))
+            runs["_state"].append(state_alone(cable_steps))
+    median = {
+        k: tuple(statistics.median(x[i] for x in v) for i in (0, 1)) for k, v in runs.items() if v
+    }
     print(
-        f"{args.duration:g} s, median of {args.repeats}, load "
+        f"{args.duration:g} s, median of {args.repeats} (alternated), load "
         f"{', '.join(f'{x:.1f}' for x in os.getloadavg())}"
     )
     print(
         "iterations a step (Jacobians): "
         + ", ".join(
-            f"{k} {solves[k]['iterations']:.2f} ({solves[k]['jacobians']})"
-            for k in ("prescribed", "coupled", "replay")
+            f"{k} {solves[k]['iterations']:.2f} ({solves[k]['jacobians']})" for k in variants
         )
     )
+    p, s, c, r = (median[k][0] for k in variants)
+    print(
+        f"wall: prescribed {p:.3f} s, separate {s:.3f} s, same {c:.3f} s, replay of the same "
+        f"run's cable {r:.3f} s: coupled / prescribed {s / p:.2f} (separate), {c / p:.2f} (same)"
+    )
+    p, s, c, r = (median[k][1] for k in variants)
+    both = statistics.median(x[1] + y for x, y in zip(runs["separate"], child, strict=True))
+    print(
+        f"CPU: prescribed {p:.3f} s, separate {s:.3f} s (parent) + "
+        f"{statistics.median(child):.3f} s (child) = {both:.3f} s, same {c:.3f} s, replay "
+        f"{r:.3f} s: coupled / prescribed {both / p:.2f} (separate, both processes), "
+        f"{c / p:.2f} (same)"
+    )
+    ms = {k: 1e3 / cable_steps for k in variants}
+    wait = {k: ms[k] * statistics.median(tow_wall[k]) for k in variants}
+    part = {k: ms[k] * statistics.median(tow_cpu[k]) for k in variants}
+    cable = {k: ms[k] * median[k][1] - part[k] for k in variants}
+    print(
+        f"     ms a step inside the runs: the tow point (start, advance; CPU) prescribed "
+        f"{part['prescribed']:.3f}, same {part['same']:.3f}; separate: the parent's wait in "
+        f"advance (wall) {wait['separate']:.3f}, its CPU there {part['separate']:.3f}, the "
+        f"child's CPU {1e3 * statistics.median(child) / cable_steps:.3f}"
+    )
+    print(
+        f"     the rest, the cable's part (CPU): prescribed {cable['prescribed']:.3f}, separate "
+        f"{cable['separate']:.3f}, same {cable['same']:.3f}, replay {cable['replay']:.3f}: the "
+        f"coupled cable's own extra (replay - prescribed) "
+        f"{cable['replay'] - cable['prescribed']:.3f}, what the flight costs the cable's code "
+        f"in the same process (same - replay) {cable['same'] - cable['replay']:.3f}"
+    )
+    if args.no_parts:
+        return
     for i, clock in enumerate(("wall", "CPU")):
-        p, c, r = median["prescribed"][i], median["coupled"][i], median["replay"][i]
         per_cable_step = {k: 1e3 * median[k][i] / cable_steps for k in median}
         rest = per_cable_step["flight"] - per_cable_step["fdm.run"] - per_cable_step["_state"]
         print(
-            f"{clock}: prescribed {p:.3f} s, coupled {c:.3f} s: coupled / prescribed "
-            f"{c / p:.2f}; replay of the coupled cable {r:.3f} s"
-        )
-        if clock == "CPU":  # the tow points were timed in CPU time only
-            path, flown = (statistics.median(tow_cpu[k]) for k in ("prescribed", "coupled"))
-            ms = {
-                "path": path,
-                "flown": flown,
-                "prescribed": p - path,
-                "coupled": c - flown,
-                "replay": r,
-            }
-            ms = {k: 1e3 * v / cable_steps for k, v in ms.items()}
-            print(
-                f"     ms a step inside the runs: the tow point (start, advance) prescribed "
-                f"{ms['path']:.3f}, JSBSim's flight {ms['flown']:.3f}; the rest, the cable's "
-                f"part: prescribed {ms['prescribed']:.3f}, coupled {ms['coupled']:.3f}, replay "
-                f"{ms['replay']:.3f}: the coupled cable's own extra (replay - prescribed) "
-                f"{ms['replay'] - ms['prescribed']:.3f}, what the flight costs the cable's code "
-                f"(coupled - replay) {ms['coupled'] - ms['replay']:.3f}"
-            )
-        print(
-            f"     flight without a cable {per_cable_step['flight']:.3f} ms a cable step "
+            f"{clock}: flight without a cable {per_cable_step['flight']:.3f} ms a cable step "
             f"({JSBSIM_STEPS_PER_CABLE_STEP} JSBSim steps): fdm.run() "
             f"{per_cable_step['fdm.run']:.3f}, _state {per_cable_step['_state']:.3f}, the "
             f"autopilot with its property traffic and the force {rest:.3f} ms "

@@ -39,7 +39,6 @@ import contextlib
 import multiprocessing
 import os
 import pickle
-import select
 import signal
 import struct
 import traceback
@@ -87,13 +86,19 @@ class Recipe:
     attributes: tuple[str, ...] = ()
 
 
+#: the parent's ends of every open channel: a new child closes them, so that each pipe
+#: has one reader and one writer and a process's end reads as end-of-file at the other
+_PARENT_FDS: set[int] = set()
+
+
 class _Channel:
-    """Length-prefixed pickles over two file descriptors (a raw pipe each way: one
-    ``os.write`` and usually one ``os.read`` a message, ~10 us a round trip here, against
-    ~25 us for multiprocessing's Connection)."""
+    """Length-prefixed pickles over two file descriptors (a raw pipe each way). A message is
+    one ``os.write`` and usually one ``os.read`` (two system calls a round trip; ~10 us here,
+    against ~25 us for multiprocessing's Connection, which reads a message in two)."""
 
     def __init__(self, read_fd: int, write_fd: int) -> None:
         self.read_fd, self.write_fd = read_fd, write_fd
+        self._buffer = b""
 
     def send(self, message: Any) -> None:
         data = pickle.dumps(message, protocol=pickle.HIGHEST_PROTOCOL)
@@ -101,37 +106,54 @@ class _Channel:
         while view:
             view = view[os.write(self.write_fd, view) :]
 
-    def _read(self, size: int) -> bytes:
-        data = os.read(self.read_fd, size)
-        while len(data) < size:
-            more = os.read(self.read_fd, size - len(data))
-            if not more:
-                raise EOFError("the pipe was closed")
-            data += more
-        if not data and size:
-            raise EOFError("the pipe was closed")
-        return data
-
     def receive(self) -> Any:
-        (size,) = _HEADER.unpack(self._read(_HEADER.size))
-        return pickle.loads(self._read(size))
+        """The next message; EOFError when the other end has closed (or its process ended)."""
+        buffer = self._buffer
+        while len(buffer) < _HEADER.size:
+            buffer = self._more(buffer)
+        end = _HEADER.size + _HEADER.unpack_from(buffer)[0]
+        while len(buffer) < end:
+            buffer = self._more(buffer)
+        self._buffer = buffer[end:]
+        return pickle.loads(buffer[_HEADER.size : end])
+
+    def _more(self, buffer: bytes) -> bytes:
+        data = os.read(self.read_fd, 1 << 16)
+        if not data:
+            raise EOFError("the pipe was closed")
+        return buffer + data
 
     def close(self) -> None:
         for fd in (self.read_fd, self.write_fd):
+            _PARENT_FDS.discard(fd)
             with contextlib.suppress(OSError):
                 os.close(fd)
 
 
-def _encode(state: TowPointState) -> tuple:
-    """A state as Python floats (exact) for the pipe."""
-    return (state.time, state.position.tolist(), state.velocity.tolist(), state.outputs)
+class _StateCoder:
+    """A state as Python floats (exact) for the pipe; the outputs' names are sent only when
+    they change (the values a step, the names once)."""
 
+    def __init__(self) -> None:
+        self.names: tuple[str, ...] = ()
 
-def _decode(value: tuple) -> TowPointState:
-    time, position, velocity, outputs = value
-    return TowPointState(
-        time=time, position=np.array(position), velocity=np.array(velocity), outputs=outputs
-    )
+    def encode(self, state: TowPointState) -> tuple:
+        names = tuple(state.outputs)
+        sent = None if names == self.names else names
+        self.names = names
+        values = tuple(state.outputs.values())
+        return (state.time, state.position.tolist(), state.velocity.tolist(), values, sent)
+
+    def decode(self, value: tuple) -> TowPointState:
+        time, position, velocity, values, names = value
+        if names is not None:
+            self.names = names
+        return TowPointState(
+            time=time,
+            position=np.array(position),
+            velocity=np.array(velocity),
+            outputs=dict(zip(self.names, values, strict=True)),
+        )
 
 
 def _failure(exc: BaseException) -> tuple:
@@ -150,6 +172,7 @@ def _failure(exc: BaseException) -> tuple:
 
 def _serve(tow: Any, channel: _Channel) -> None:
     """The child's loop: one reply a request, in order, until ``close`` or the parent ends."""
+    coder = _StateCoder()
     while True:
         try:
             request = channel.receive()
@@ -160,9 +183,9 @@ def _serve(tow: Any, channel: _Channel) -> None:
             return
         try:
             if operation == "advance":
-                value = _encode(tow.advance(request[1], np.array(request[2])))
+                value = coder.encode(tow.advance(request[1], np.array(request[2])))
             elif operation == "start":
-                value = _encode(tow.start(np.array(request[1])))
+                value = coder.encode(tow.start(np.array(request[1])))
             elif operation == "initial_velocity":
                 value = np.asarray(tow.initial_velocity(), float).tolist()
             elif operation == "get":
@@ -180,9 +203,10 @@ def _child_main(recipe: Recipe, read_fd: int, write_fd: int, parent_fds: tuple[i
     for name in ("SIGINT", "SIGTERM", "SIGHUP"):
         if hasattr(signal, name):
             signal.signal(getattr(signal, name), signal.SIG_IGN)
-    for fd in parent_fds:  # so that the parent's end closing reads as the end here
-        with contextlib.suppress(OSError):
+    for fd in {*parent_fds, *_PARENT_FDS}:  # so that the parent's end closing reads as
+        with contextlib.suppress(OSError):  # the end here (and other children's as theirs)
             os.close(fd)
+    _PARENT_FDS.clear()
     channel = _Channel(read_fd, write_fd)
     try:
         tow = recipe.build(*recipe.args)
@@ -245,11 +269,10 @@ class TowPointProcess:
         process.start()
         os.close(request_read)
         os.close(reply_write)
+        _PARENT_FDS.update((reply_read, request_write))
         self._process = process
         self._channel = _Channel(reply_read, request_write)
-        self._poll = select.poll()
-        self._poll.register(reply_read, select.POLLIN)
-        self._poll.register(process.sentinel, select.POLLIN)
+        self._coder = _StateCoder()
         self._finalizer = weakref.finalize(self, _shutdown, process, self._channel)
         self._pending = self._received = None
         try:
@@ -265,17 +288,11 @@ class TowPointProcess:
 
     def _reply(self, doing: str) -> tuple:
         """The child's next reply as it came; a ``TowPointProcessError`` if it ended."""
-        assert self._channel is not None and self._process is not None
-        reply_fd = self._channel.read_fd
-        while True:
-            events = dict(self._poll.poll())
-            if events.get(reply_fd, 0) & select.POLLIN:
-                try:
-                    return self._channel.receive()
-                except (EOFError, OSError):
-                    raise self._ended(doing) from None
-            if events:  # the reply pipe hung up, or the child's sentinel is ready: it ended
-                raise self._ended(doing)
+        assert self._channel is not None
+        try:
+            return self._channel.receive()
+        except (EOFError, OSError):
+            raise self._ended(doing) from None
 
     def _result(self, reply: tuple, doing: str) -> Any:
         if reply[0] == "ok":
@@ -336,7 +353,7 @@ class TowPointProcess:
         if self._pending is not None:  # a flight flown ahead for a run that ended
             self.close()
         force = np.asarray(tow_force, dtype=float).tolist()
-        return _decode(self._request("starting (the trim)", "start", force))
+        return self._coder.decode(self._request("starting (the trim)", "start", force))
 
     def prefetch(self, time: float, tow_force: np.ndarray) -> None:
         """Start flying to ``time`` with ``tow_force`` now; the ``advance`` with the same
@@ -357,7 +374,7 @@ class TowPointProcess:
         doing = f"flying to t = {time:g} s"
         force = np.asarray(tow_force, dtype=float)
         if self._pending is None:
-            return _decode(self._request(doing, "advance", time, force.tolist()))
+            return self._coder.decode(self._request(doing, "advance", time, force.tolist()))
         if self._pending != (time, force.tobytes()):
             raise RuntimeError(
                 f"advance({time}, {force}) differs from the prefetched flight "
@@ -366,8 +383,8 @@ class TowPointProcess:
         reply = self._received
         self._pending = self._received = None
         if reply is None:
-            return _decode(self._receive(doing))
-        return _decode(self._result(reply, doing))
+            return self._coder.decode(self._receive(doing))
+        return self._coder.decode(self._result(reply, doing))
 
     # ------------------------------------------------------------------ the rest
     def __getattr__(self, name: str) -> Any:
