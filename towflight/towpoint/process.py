@@ -364,10 +364,9 @@ class TowPointProcess:
             self._launch()
         assert self._channel is not None
         force = np.asarray(tow_force, dtype=float)
-        try:
+        # a child that has ended is found (and named) by the advance that collects this
+        with contextlib.suppress(OSError):
             self._channel.send(("advance", time, force.tolist()))
-        except OSError:
-            raise self._ended(f"flying to t = {time:g} s") from None
         self._pending = (time, force.tobytes())
 
     def advance(self, time: float, tow_force: np.ndarray) -> TowPointState:
