@@ -116,9 +116,11 @@ def test_replay_run_resumes_identically(tmp_path, small_chunks):
 
 
 @pytest.mark.integration
-def test_jsbsim_run_resumes_identically(tmp_path, small_chunks):
-    """JSBSim is re-flown from t = 0 with the recorded tow forces."""
-    sc = _scenario("coupled-level-turn", ["duration_s=3"])
+@pytest.mark.parametrize("process", ["separate", "same"])
+def test_jsbsim_run_resumes_identically(tmp_path, small_chunks, process):
+    """JSBSim is re-flown from t = 0 with the recorded tow forces (in its own process, where
+    the interrupted run's child had a step flown ahead, or in the simulation's)."""
+    sc = _scenario("coupled-level-turn", ["duration_s=3", f"tow.jsbsim_process={process}"])
     _interrupt_and_resume(sc, tmp_path, small_chunks + 3, 1e9)
 
 
