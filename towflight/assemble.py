@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+import threading
 from dataclasses import replace
 from typing import Any
 
@@ -162,8 +163,13 @@ JSBSIM_ATTRIBUTES = ("saturations", "frame", "mass_kg", "tow_point_body_m", "tri
 
 
 def flies_in_own_process(choice: str) -> bool:
-    """[tow] jsbsim_process: separate, same, or auto (separate when the process may run on
-    two or more cores and the platform can fork: towpoint/process.py)."""
+    """[tow] jsbsim_process: separate, same, or auto: separate when the platform can fork,
+    this process has no other thread (forking a threaded process, a sweep's worker or one
+    with a live viewer, is not safe in general), may run on two or more cores and one of them
+    is free (the one-minute load average below the cores less one). The child gains only on
+    a free core: with none it shares this process's core and costs more than in-process
+    (docs/performance.md, "Round 6: coupled"); the results are the same bit for bit either
+    way."""
     from towflight.towpoint import process
 
     if choice == "same":
@@ -175,10 +181,13 @@ def flies_in_own_process(choice: str) -> bool:
                 'macOS); use "same" or "auto"'
             )
         return True
-    cores = (
-        os.sched_getaffinity(0) if hasattr(os, "sched_getaffinity") else range(os.cpu_count() or 1)
-    )
-    return process.AVAILABLE and len(cores) >= 2
+    if not process.AVAILABLE or threading.active_count() > 1:
+        return False
+    if hasattr(os, "sched_getaffinity"):
+        cores = len(os.sched_getaffinity(0))
+    else:
+        cores = os.cpu_count() or 1
+    return cores >= 2 and os.getloadavg()[0] < cores - 1
 
 
 def jsbsim_tow_point(sc: dict[str, Any]) -> TowPoint:

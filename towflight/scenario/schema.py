@@ -221,8 +221,9 @@ SECTIONS: dict[str, dict[str, Field]] = {
             "string",
             "auto",
             "jsbsim mode: where JSBSim flies: separate (a process of its own, on another core: "
-            "faster, the same results bit for bit), same (in the simulation's process), auto "
-            "(separate when the run may use two or more cores and the platform can fork)",
+            "faster when a core is free; the same results bit for bit), same (in the "
+            "simulation's process), auto (separate when the platform can fork and a second "
+            "core is free: the one-minute load average below the cores less one)",
             choices=("auto", "separate", "same"),
         ),
         "replay_file": Field(

@@ -36,11 +36,11 @@ builder, the scenario as data) so that a spawn could use it.
 from __future__ import annotations
 
 import contextlib
-import multiprocessing
 import os
 import pickle
 import signal
 import struct
+import time
 import traceback
 import weakref
 from collections.abc import Callable
@@ -53,7 +53,7 @@ from towflight.errors import TowflightError
 from towflight.towpoint.base import TowPoint, TowPointState
 
 #: whether this platform can fork (Linux, macOS; not Windows)
-AVAILABLE = "fork" in multiprocessing.get_all_start_methods()
+AVAILABLE = hasattr(os, "fork")
 
 #: seconds the child is given to end after ``close`` before it is terminated
 CLOSE_TIMEOUT_S = 2.0
@@ -222,18 +222,42 @@ def _child_main(recipe: Recipe, read_fd: int, write_fd: int, parent_fds: tuple[i
     _serve(tow, channel)
 
 
-def _shutdown(process: multiprocessing.process.BaseProcess, channel: _Channel) -> None:
+class _Child:
+    """A forked child's id and, once it has ended, its exit status (``os.fork`` itself, not
+    multiprocessing, whose daemonic processes, as a sweep's workers are, may not fork)."""
+
+    def __init__(self, pid: int) -> None:
+        self.pid = pid
+        #: the exit code, or minus the signal that ended it; None while it runs
+        self.returncode: int | None = None
+
+    def poll(self) -> int | None:
+        if self.returncode is None:
+            with contextlib.suppress(ChildProcessError):
+                pid, status = os.waitpid(self.pid, os.WNOHANG)
+                if pid:
+                    self.returncode = os.waitstatus_to_exitcode(status)
+        return self.returncode
+
+    def wait(self, timeout: float) -> int | None:
+        deadline = time.monotonic() + timeout
+        while self.poll() is None and time.monotonic() < deadline:
+            time.sleep(0.001)
+        return self.returncode
+
+    def signal(self, number: int) -> None:
+        with contextlib.suppress(ProcessLookupError):
+            os.kill(self.pid, number)
+
+
+def _shutdown(child: _Child, channel: _Channel) -> None:
     """Ask the child to end, wait a little, then terminate it; close the pipes."""
     with contextlib.suppress(OSError):  # it may have ended already
         channel.send(("close",))
     channel.close()
-    process.join(CLOSE_TIMEOUT_S)
-    if process.exitcode is None:
-        process.terminate()
-        process.join(CLOSE_TIMEOUT_S)
-        if process.exitcode is None:
-            process.kill()
-            process.join()
+    if child.wait(CLOSE_TIMEOUT_S) is None:
+        child.signal(signal.SIGKILL)
+        child.wait(CLOSE_TIMEOUT_S)
 
 
 class TowPointProcess:
@@ -250,7 +274,7 @@ class TowPointProcess:
         if not AVAILABLE:
             raise TowflightError("a tow point in its own process needs the fork start method")
         self.recipe = recipe
-        self._process: multiprocessing.process.BaseProcess | None = None
+        self._process: _Child | None = None
         self._channel: _Channel | None = None
         self._finalizer: weakref.finalize | None = None
         self._kept: dict[str, Any] = {}
@@ -262,23 +286,23 @@ class TowPointProcess:
 
     # ------------------------------------------------------------------ the child
     def _launch(self) -> None:
-        context = multiprocessing.get_context("fork")
         request_read, request_write = os.pipe()
         reply_read, reply_write = os.pipe()
-        process = context.Process(
-            target=_child_main,
-            args=(self.recipe, request_read, reply_write, (request_write, reply_read)),
-            name=f"towflight tow point ({self.recipe.name})",
-            daemon=True,  # ended with the parent, whatever happens
-        )
-        process.start()
+        pid = os.fork()
+        if pid == 0:  # the child: serve, then end without the parent's exit handlers
+            code = 1
+            try:
+                _child_main(self.recipe, request_read, reply_write, (request_write, reply_read))
+                code = 0
+            finally:
+                os._exit(code)
         os.close(request_read)
         os.close(reply_write)
         _PARENT_FDS.update((reply_read, request_write))
-        self._process = process
+        self._process = _Child(pid)
         self._channel = _Channel(reply_read, request_write)
         self._coder = _StateCoder()
-        self._finalizer = weakref.finalize(self, _shutdown, process, self._channel)
+        self._finalizer = weakref.finalize(self, _shutdown, self._process, self._channel)
         self._pending = self._received = None
         try:
             self._receive("being built")
@@ -315,8 +339,7 @@ class TowPointProcess:
         """The error for a child that ended while a reply was awaited."""
         process = self._process
         assert process is not None
-        process.join(CLOSE_TIMEOUT_S)
-        code = process.exitcode
+        code = process.wait(CLOSE_TIMEOUT_S)
         if code is None:
             how = "closed its pipe"
         elif code < 0:
@@ -403,7 +426,7 @@ class TowPointProcess:
     @property
     def running(self) -> bool:
         """Whether the child is alive (for tests and the benchmark)."""
-        return self._process is not None and self._process.exitcode is None
+        return self._process is not None and self._process.poll() is None
 
     @property
     def pid(self) -> int | None:
