@@ -188,6 +188,17 @@ def run_positions(duration: float, env: Environment) -> None:
         print(f"    {label} {runs.us_a_call()}")
 
 
+def machine_busy() -> tuple[float, float]:
+    """(all processes' CPU time, this process's and its reaped children's), s: the machine's
+    other load over an interval is the difference of two readings' differences."""
+    with open("/proc/stat") as stat:
+        fields = [int(v) for v in stat.readline().split()[1:]]
+    idle = fields[3] + fields[4]
+    times = os.times()
+    ours = times.user + times.system + times.children_user + times.children_system
+    return (sum(fields[:8]) - idle) / os.sysconf("SC_CLK_TCK"), ours
+
+
 def timed(function, *args, **kwargs) -> tuple[float, float, object]:
     """(wall, CPU) seconds of one call, and what it returned."""
     wall, cpu = time.perf_counter(), time.process_time()
@@ -314,6 +325,7 @@ def main() -> None:
     child: list[float] = []
     solves: dict[str, dict] = {}
     cable_steps = int(round(args.duration / CABLE_DT_S))
+    busy_before, wall_before = machine_busy(), time.perf_counter()
     for _ in range(args.repeats):
         for variant in variants:
             if variant == "prescribed":
@@ -337,12 +349,15 @@ def main() -> None:
             runs["flight"].append((wall, cpu))
             runs["fdm.run"].append(fdm_run_alone(jsbsim_steps))
             runs["_state"].append(state_alone(cable_steps))
+    busy_after, wall = machine_busy(), time.perf_counter() - wall_before
+    others = (busy_after[0] - busy_before[0]) - (busy_after[1] - busy_before[1])
     median = {
         k: tuple(statistics.median(x[i] for x in v) for i in (0, 1)) for k, v in runs.items() if v
     }
     print(
         f"{args.duration:g} s, median of {args.repeats} (alternated), load "
-        f"{', '.join(f'{x:.1f}' for x in os.getloadavg())}"
+        f"{', '.join(f'{x:.1f}' for x in os.getloadavg())}; the other processes used "
+        f"{others / wall:.2f} of the {os.cpu_count()} cores meanwhile"
     )
     print(
         "iterations a step (Jacobians): "
