@@ -203,11 +203,6 @@ def _child_main(recipe: Recipe, read_fd: int, write_fd: int, parent_fds: tuple[i
     for name in ("SIGINT", "SIGTERM", "SIGHUP"):
         if hasattr(signal, name):
             signal.signal(getattr(signal, name), signal.SIG_IGN)
-    if hasattr(os, "sched_setscheduler"):
-        # no wake-up preemption: when no core is free, the child woken by a prefetch waits
-        # for the parent to wait (as in-process) instead of stopping it mid-record
-        with contextlib.suppress(OSError):
-            os.sched_setscheduler(0, os.SCHED_BATCH, os.sched_param(0))
     for fd in {*parent_fds, *_PARENT_FDS}:  # so that the parent's end closing reads as
         with contextlib.suppress(OSError):  # the end here (and other children's as theirs)
             os.close(fd)
