@@ -58,6 +58,7 @@ from run import TURN, jsbsim_tow_point, straight_then_turn  # benchmarks/run.py,
 
 from towflight.environment import Environment
 from towflight.schedule import Schedule
+from towflight.towpoint import process
 from towflight.towpoint.base import TowPointState
 from towflight.towpoint.prescribed import PrescribedPath
 from towflight.towpoint.process import Recipe, TowPointProcess
@@ -249,9 +250,14 @@ def state_alone(calls: int) -> tuple[float, float]:
     return timed(read)[:2]
 
 
-def separate_tow_point() -> TowPointProcess:
-    """``run.jsbsim_tow_point`` in a process of its own, as a coupled scenario flies it."""
-    return TowPointProcess(Recipe(jsbsim_tow_point, name="the JSBSim aircraft learjet35"))
+def separate_tow_point(eventfd: bool = process.WAKE_BY_EVENTFD) -> TowPointProcess:
+    """``run.jsbsim_tow_point`` in a process of its own, as a coupled scenario flies it
+    (``eventfd``: its pipes' readers woken by an eventfd, ``process.WAKE_BY_EVENTFD``)."""
+    default, process.WAKE_BY_EVENTFD = process.WAKE_BY_EVENTFD, eventfd
+    try:
+        return TowPointProcess(Recipe(jsbsim_tow_point, name="the JSBSim aircraft learjet35"))
+    finally:
+        process.WAKE_BY_EVENTFD = default
 
 
 def _ready(connection, use_fork: bool) -> None:
@@ -303,6 +309,11 @@ def main() -> None:
         "--startup", action="store_true", help="only: the child's start-up, fork and spawn"
     )
     parser.add_argument(
+        "--pipe-wake",
+        action="store_true",
+        help="also the separate process with its readers woken by the pipes, not eventfds",
+    )
+    parser.add_argument(
         "--no-parts",
         action="store_true",
         help="only the runs, not the flight alone and its parts (quicker)",
@@ -318,11 +329,13 @@ def main() -> None:
         run_positions(args.duration, env)
         return
     variants = ("prescribed", "separate", "same", "replay")
+    if args.pipe_wake:
+        variants = (*variants, "pipe wake")
     names = (*variants, "flight", "fdm.run", "_state")
     runs: dict[str, list[tuple[float, float]]] = {k: [] for k in names}
     tow_cpu: dict[str, list[float]] = {k: [] for k in variants}
     tow_wall: dict[str, list[float]] = {k: [] for k in variants}
-    child: list[float] = []
+    child: dict[str, list[float]] = {"separate": [], "pipe wake": []}
     solves: dict[str, dict] = {}
     cable_steps = int(round(args.duration / CABLE_DT_S))
     busy_before, wall_before = machine_busy(), time.perf_counter()
@@ -332,6 +345,8 @@ def main() -> None:
                 tow = TimedTowPoint(prescribed_path())
             elif variant == "separate":
                 tow = TimedTowPoint(separate_tow_point())
+            elif variant == "pipe wake":
+                tow = TimedTowPoint(separate_tow_point(eventfd=False))
             elif variant == "same":
                 tow = same = TimedTowPoint(jsbsim_tow_point())
             else:
@@ -339,8 +354,8 @@ def main() -> None:
             wall, cpu, solves[variant] = timed(
                 straight_then_turn, 31, args.duration, tow=tow, env=env
             )
-            if variant == "separate":
-                child.append(tow.child_cpu)
+            if variant in child:
+                child[variant].append(tow.child_cpu)
             runs[variant].append((wall, cpu))
             tow_cpu[variant].append(tow.cpu)
             tow_wall[variant].append(tow.wall)
@@ -365,17 +380,22 @@ def main() -> None:
             f"{k} {solves[k]['iterations']:.2f} ({solves[k]['jacobians']})" for k in variants
         )
     )
-    p, s, c, r = (median[k][0] for k in variants)
+    p, s, c, r = (median[k][0] for k in variants[:4])
     print(
         f"wall: prescribed {p:.3f} s, separate {s:.3f} s, same {c:.3f} s, replay of the same "
         f"run's cable {r:.3f} s: coupled / prescribed {s / p:.2f} (separate), {c / p:.2f} (same)"
     )
-    p, s, c, r = (median[k][1] for k in variants)
-    both = statistics.median(x[1] + y for x, y in zip(runs["separate"], child, strict=True))
+    p, s, c, r = (median[k][1] for k in variants[:4])
+
+    def both(variant: str) -> float:
+        together = zip(runs[variant], child[variant], strict=True)
+        return statistics.median(x[1] + y for x, y in together)
+
     print(
         f"CPU: prescribed {p:.3f} s, separate {s:.3f} s (parent) + "
-        f"{statistics.median(child):.3f} s (child) = {both:.3f} s, same {c:.3f} s, replay "
-        f"{r:.3f} s: coupled / prescribed {both / p:.2f} (separate, both processes), "
+        f"{statistics.median(child['separate']):.3f} s (child) = {both('separate'):.3f} s, same "
+        f"{c:.3f} s, replay {r:.3f} s: coupled / prescribed {both('separate') / p:.2f} "
+        "(separate, both processes), "
         f"{c / p:.2f} (same)"
     )
     ms = {k: 1e3 / cable_steps for k in variants}
@@ -386,8 +406,15 @@ def main() -> None:
         f"     ms a step inside the runs: the tow point (start, advance; CPU) prescribed "
         f"{part['prescribed']:.3f}, same {part['same']:.3f}; separate: the parent's wait in "
         f"advance (wall) {wait['separate']:.3f}, its CPU there {part['separate']:.3f}, the "
-        f"child's CPU {1e3 * statistics.median(child) / cable_steps:.3f}"
+        f"child's CPU {1e3 * statistics.median(child['separate']) / cable_steps:.3f}"
     )
+    if args.pipe_wake:
+        print(
+            f"separate, woken by the pipes: wall {median['pipe wake'][0]:.3f} s, coupled / "
+            f"prescribed {median['pipe wake'][0] / median['prescribed'][0]:.2f}; CPU of both "
+            f"{both('pipe wake'):.3f} s; the parent's wait in advance "
+            f"{wait['pipe wake']:.3f} ms a step"
+        )
     print(
         f"     the rest, the cable's part (CPU): prescribed {cable['prescribed']:.3f}, separate "
         f"{cable['separate']:.3f}, same {cable['same']:.3f}, replay {cable['replay']:.3f}: the "

@@ -38,6 +38,7 @@ from __future__ import annotations
 import contextlib
 import os
 import pickle
+import select
 import signal
 import struct
 import time
@@ -91,20 +92,43 @@ class Recipe:
 _PARENT_FDS: set[int] = set()
 
 
-class _Channel:
-    """Length-prefixed pickles over two file descriptors (a raw pipe each way). A message is
-    one ``os.write`` and usually one ``os.read`` (two system calls a round trip; ~10 us here,
-    against ~25 us for multiprocessing's Connection, which reads a message in two)."""
+#: wake the reader with an eventfd (Linux) rather than the pipe's own wake-up: a pipe write
+#: wakes its reader as "synchronous" (the writer about to wait), which the scheduler answers
+#: by running the reader on the writer's core, preempting it, even with the other core free
+WAKE_BY_EVENTFD = hasattr(os, "eventfd")
 
-    def __init__(self, read_fd: int, write_fd: int) -> None:
+
+class _Channel:
+    """Length-prefixed pickles over a raw pipe each way, the reader woken by an eventfd
+    (``WAKE_BY_EVENTFD``; without, by the pipe). A message is one ``os.write`` and one
+    ``os.read``; a reader waits on its eventfd, and on its pipe only for the other end's
+    closing (a process's end reads as end-of-file)."""
+
+    def __init__(
+        self, read_fd: int, write_fd: int, wake_in: int | None = None, wake_out: int | None = None
+    ) -> None:
         self.read_fd, self.write_fd = read_fd, write_fd
+        self.wake_in, self.wake_out = wake_in, wake_out
         self._buffer = b""
+        #: messages the other end has signalled that are not received yet
+        self._signalled = 0
+        if wake_in is not None:
+            self._poll = select.poll()
+            self._poll.register(wake_in, select.POLLIN)
+            self._poll.register(read_fd, 0)  # its hang-up only: a write does not wake us
 
     def send(self, message: Any) -> None:
         data = pickle.dumps(message, protocol=pickle.HIGHEST_PROTOCOL)
         view = memoryview(_HEADER.pack(len(data)) + data)
+        # a message the pipe takes at once is signalled after it is written; a longer one
+        # before, so that the reader drains the pipe while the writer fills it
+        small = len(view) <= select.PIPE_BUF
+        if self.wake_out is not None and not small:
+            os.eventfd_write(self.wake_out, 1)
         while view:
             view = view[os.write(self.write_fd, view) :]
+        if self.wake_out is not None and small:
+            os.eventfd_write(self.wake_out, 1)
 
     def receive(self) -> Any:
         """The next message; EOFError when the other end has closed (or its process ended)."""
@@ -115,19 +139,25 @@ class _Channel:
         while len(buffer) < end:
             buffer = self._more(buffer)
         self._buffer = buffer[end:]
+        self._signalled = max(self._signalled - 1, 0)
         return pickle.loads(buffer[_HEADER.size : end])
 
     def _more(self, buffer: bytes) -> bytes:
+        if self.wake_in is not None and not self._signalled:
+            self._poll.poll()  # a signal, or the other end's hang-up
+            with contextlib.suppress(BlockingIOError):  # the hang-up: nothing signalled
+                self._signalled += os.eventfd_read(self.wake_in)
         data = os.read(self.read_fd, 1 << 16)
         if not data:
             raise EOFError("the pipe was closed")
         return buffer + data
 
     def close(self) -> None:
-        for fd in (self.read_fd, self.write_fd):
-            _PARENT_FDS.discard(fd)
-            with contextlib.suppress(OSError):
-                os.close(fd)
+        for fd in (self.read_fd, self.write_fd, self.wake_in, self.wake_out):
+            if fd is not None:
+                _PARENT_FDS.discard(fd)
+                with contextlib.suppress(OSError):
+                    os.close(fd)
 
 
 class _StateCoder:
@@ -198,7 +228,7 @@ def _serve(tow: Any, channel: _Channel) -> None:
         channel.send(("ok", value))
 
 
-def _child_main(recipe: Recipe, read_fd: int, write_fd: int, parent_fds: tuple[int, ...]) -> None:
+def _child_main(recipe: Recipe, fds: tuple[int | None, ...], parent_fds: tuple[int, ...]) -> None:
     """The child: ignore the stop signals (the parent stops the run), build, serve."""
     for name in ("SIGINT", "SIGTERM", "SIGHUP"):
         if hasattr(signal, name):
@@ -207,7 +237,7 @@ def _child_main(recipe: Recipe, read_fd: int, write_fd: int, parent_fds: tuple[i
         with contextlib.suppress(OSError):  # the end here (and other children's as theirs)
             os.close(fd)
     _PARENT_FDS.clear()
-    channel = _Channel(read_fd, write_fd)
+    channel = _Channel(*fds)
     try:
         tow = recipe.build(*recipe.args)
     except Exception as exc:
@@ -283,19 +313,26 @@ class TowPointProcess:
     def _launch(self) -> None:
         request_read, request_write = os.pipe()
         reply_read, reply_write = os.pipe()
+        if WAKE_BY_EVENTFD:  # one each way, shared by both processes
+            flags = os.EFD_NONBLOCK | os.EFD_CLOEXEC
+            wake_request, wake_reply = os.eventfd(0, flags), os.eventfd(0, flags)
+        else:
+            wake_request = wake_reply = None
         pid = os.fork()
         if pid == 0:  # the child: serve, then end without the parent's exit handlers
             code = 1
             try:
-                _child_main(self.recipe, request_read, reply_write, (request_write, reply_read))
+                child_fds = (request_read, reply_write, wake_request, wake_reply)
+                _child_main(self.recipe, child_fds, (request_write, reply_read))
                 code = 0
             finally:
                 os._exit(code)
         os.close(request_read)
         os.close(reply_write)
-        _PARENT_FDS.update((reply_read, request_write))
+        own = (reply_read, request_write, wake_reply, wake_request)
+        _PARENT_FDS.update(fd for fd in own if fd is not None)
         self._process = _Child(pid)
-        self._channel = _Channel(reply_read, request_write)
+        self._channel = _Channel(*own)
         self._coder = _StateCoder()
         self._finalizer = weakref.finalize(self, _shutdown, self._process, self._channel)
         self._pending = self._received = None
