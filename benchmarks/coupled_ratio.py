@@ -260,39 +260,58 @@ def separate_tow_point(eventfd: bool = process.WAKE_BY_EVENTFD) -> TowPointProce
         process.WAKE_BY_EVENTFD = default
 
 
-def _ready(connection, use_fork: bool) -> None:
-    """A child that builds the learjet35 tow point and says so."""
-    if not use_fork:  # a spawned child finds benchmarks/ on its path as the parent did
-        import sys
+def _ready(connection) -> None:
+    """A spawned child that builds the learjet35 tow point and says so."""
+    import sys
 
-        sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+    sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))  # benchmarks/, for run.py
     from run import jsbsim_tow_point as build
 
     build()
     connection.send("ready")
 
 
-def startup(repeats: int) -> None:
-    """Start-up of a child building the learjet35 tow point, fork against spawn (alternated)."""
-    import multiprocessing
+#: a fresh interpreter with the simulation imported: its first learjet35 tow point (the
+#: import of jsbsim and the flight's modules, the construction), in ms
+IN_PROCESS = (
+    "import time; from run import jsbsim_tow_point; t = time.perf_counter(); "
+    "jsbsim_tow_point(); print(1e3 * (time.perf_counter() - t))"
+)
 
-    times: dict[str, list[float]] = {"fork": [], "spawn": []}
+
+def startup(repeats: int) -> None:
+    """Until a learjet35 tow point is built and ready: forked by ``towpoint/process.py``
+    (the child imports jsbsim, as a coupled run's parent has not), spawned by
+    multiprocessing (a new interpreter importing numpy, numba and jsbsim), and in a fresh
+    interpreter's own process that has imported the simulation (its import of jsbsim and the
+    construction: what a coupled run pays in-process); alternated."""
+    import multiprocessing
+    import subprocess
+    import sys
+
+    here = os.path.dirname(os.path.abspath(__file__))
+    times: dict[str, list[float]] = {"fork": [], "spawn": [], "in-process": []}
     for _ in range(repeats):
-        for method in times:
-            context = multiprocessing.get_context(method)
-            parent, child = context.Pipe()
-            started = time.perf_counter()
-            process = context.Process(target=_ready, args=(child, method == "fork"))
-            process.start()
-            parent.recv()
-            times[method].append(time.perf_counter() - started)
-            process.join()
+        started = time.perf_counter()
+        separate_tow_point().close()
+        times["fork"].append(1e3 * (time.perf_counter() - started))
+        context = multiprocessing.get_context("spawn")
+        parent, child = context.Pipe()
+        started = time.perf_counter()
+        spawned = context.Process(target=_ready, args=(child,))
+        spawned.start()
+        parent.recv()
+        times["spawn"].append(1e3 * (time.perf_counter() - started))
+        spawned.join()
+        env = {**os.environ, "PYTHONPATH": os.pathsep.join([here, *sys.path])}
+        done = subprocess.run(
+            [sys.executable, "-c", IN_PROCESS], capture_output=True, text=True, env=env, check=True
+        )
+        times["in-process"].append(float(done.stdout.split()[-1]))
     print(
         f"start-up to a built learjet35 tow point, median of {repeats}, load "
         f"{', '.join(f'{x:.1f}' for x in os.getloadavg())}: "
-        + ", ".join(f"{k} {1e3 * statistics.median(v):.0f} ms" for k, v in times.items())
-        + "; in-process construction "
-        + f"{1e3 * statistics.median(timed(jsbsim_tow_point)[0] for _ in range(repeats)):.0f} ms"
+        + ", ".join(f"{k} {statistics.median(v):.0f} ms" for k, v in times.items())
     )
 
 

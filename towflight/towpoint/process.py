@@ -22,13 +22,14 @@ flight's at the ``advance`` that collects it). A ``TowflightError`` is raised ag
 stop signals (SIGINT, SIGTERM, SIGHUP: the parent stops the run cleanly after the step in
 progress, which needs the child) and ends when the parent closes the pipes or ends.
 
-Start method: ``fork`` (the child starts from the parent's imports: the JSBSim tow point is
-built and ready in ~0.1 s, against ~0.9-1.6 s with ``spawn``, which starts a new interpreter
-and imports numpy, numba and jsbsim again: ``benchmarks/coupled_ratio.py --startup``). Where
-the platform cannot fork (Windows) the coupled run flies in-process. Forking is safe here
-because the parent has no threads of its own when the run is assembled (towflight starts
-none on the run's path and numba's threading layer is never initialised: no kernel is
-``parallel``); a start after ``close`` forks again from wherever the parent then is. The
+Start method: ``fork`` (the child starts from the parent's imports: the learjet35 tow point
+is built and ready in ~0.1 s, against ~0.07 s in-process and ~1.2-1.6 s with ``spawn``, which
+starts a new interpreter and imports numpy, numba and jsbsim again: ``python
+benchmarks/coupled_ratio.py --startup``). Where the platform cannot fork (Windows) the
+coupled run flies in-process. Forking is safe here because the parent has no other thread
+when the run is assembled (towflight starts none on the run's path, numba's threading layer
+is never initialised: no kernel is ``parallel``; ``assemble`` forks under "auto" only then); a
+start after ``close`` forks again from wherever the parent then is. The
 recipe need not pickle (the child inherits it), but it is kept picklable (a module-level
 builder, the scenario as data) so that a spawn could use it.
 """
