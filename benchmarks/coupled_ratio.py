@@ -333,6 +333,11 @@ def main() -> None:
         help="also the separate process with its readers woken by the pipes, not eventfds",
     )
     parser.add_argument(
+        "--pinned",
+        action="store_true",
+        help="also the separate process pinned to one core, the simulation to the other",
+    )
+    parser.add_argument(
         "--no-parts",
         action="store_true",
         help="only the runs, not the flight alone and its parts (quicker)",
@@ -350,11 +355,14 @@ def main() -> None:
     variants = ("prescribed", "separate", "same", "replay")
     if args.pipe_wake:
         variants = (*variants, "pipe wake")
+    if args.pinned:
+        variants = (*variants, "pinned")
     names = (*variants, "flight", "fdm.run", "_state")
     runs: dict[str, list[tuple[float, float]]] = {k: [] for k in names}
     tow_cpu: dict[str, list[float]] = {k: [] for k in variants}
     tow_wall: dict[str, list[float]] = {k: [] for k in variants}
-    child: dict[str, list[float]] = {"separate": [], "pipe wake": []}
+    child: dict[str, list[float]] = {"separate": [], "pipe wake": [], "pinned": []}
+    cores = os.sched_getaffinity(0)
     solves: dict[str, dict] = {}
     cable_steps = int(round(args.duration / CABLE_DT_S))
     busy_before, wall_before = machine_busy(), time.perf_counter()
@@ -366,6 +374,11 @@ def main() -> None:
                 tow = TimedTowPoint(separate_tow_point())
             elif variant == "pipe wake":
                 tow = TimedTowPoint(separate_tow_point(eventfd=False))
+            elif variant == "pinned":
+                tow = TimedTowPoint(separate_tow_point())
+                first, second = sorted(cores)[:2]
+                os.sched_setaffinity(tow.pid, {second})
+                os.sched_setaffinity(0, {first})
             elif variant == "same":
                 tow = same = TimedTowPoint(jsbsim_tow_point())
             else:
@@ -375,6 +388,7 @@ def main() -> None:
             )
             if variant in child:
                 child[variant].append(tow.child_cpu)
+            os.sched_setaffinity(0, cores)
             runs[variant].append((wall, cpu))
             tow_cpu[variant].append(tow.cpu)
             tow_wall[variant].append(tow.wall)
@@ -427,6 +441,13 @@ def main() -> None:
         f"advance (wall) {wait['separate']:.3f}, its CPU there {part['separate']:.3f}, the "
         f"child's CPU {1e3 * statistics.median(child['separate']) / cable_steps:.3f}"
     )
+    if args.pinned:
+        print(
+            f"separate, pinned: wall {median['pinned'][0]:.3f} s, coupled / "
+            f"prescribed {median['pinned'][0] / median['prescribed'][0]:.2f}; CPU of both "
+            f"{both('pinned'):.3f} s; the parent's wait in advance "
+            f"{wait['pinned']:.3f} ms a step"
+        )
     if args.pipe_wake:
         print(
             f"separate, woken by the pipes: wall {median['pipe wake'][0]:.3f} s, coupled / "
