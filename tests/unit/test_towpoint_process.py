@@ -290,3 +290,30 @@ def test_a_run_whose_child_raises_keeps_its_steps_and_the_tow_point_keeps_its_at
     assert "the fake aircraft failed in its own process flying to t = 1 s" in outcome.message
     assert "ValueError" in outcome.message and "not finite" in outcome.message
     assert not tow.running and tow.flown == 9  # kept at close, for the summary
+
+
+def test_where_jsbsim_flies_is_the_scenario_s_choice_and_auto_wants_a_free_core(monkeypatch):
+    from towflight import assemble
+    from towflight import scenario as scenario_io
+    from towflight.errors import ScenarioError
+
+    assert assemble.flies_in_own_process("separate") and not assemble.flies_in_own_process("same")
+    monkeypatch.setattr(os, "sched_getaffinity", lambda pid: {0, 1})
+    monkeypatch.setattr(os, "getloadavg", lambda: (0.3, 0.3, 0.3))
+    assert assemble.flies_in_own_process("auto")
+    monkeypatch.setattr(os, "getloadavg", lambda: (1.2, 0.3, 0.3))  # no core to spare
+    assert not assemble.flies_in_own_process("auto")
+    monkeypatch.setattr(os, "getloadavg", lambda: (0.3, 0.3, 0.3))
+    monkeypatch.setattr(os, "sched_getaffinity", lambda pid: {0})  # one core
+    assert not assemble.flies_in_own_process("auto")
+    monkeypatch.setattr(os, "sched_getaffinity", lambda pid: {0, 1})
+    import threading
+
+    monkeypatch.setattr(threading, "active_count", lambda: 2)  # forking a threaded process
+    assert not assemble.flies_in_own_process("auto")
+    with pytest.raises(ScenarioError) as raised:
+        scenario_io.load(
+            ROOT / "scenarios" / "coupled-level-turn.toml", ["tow.jsbsim_process=elsewhere"]
+        )
+    assert "[tow] jsbsim_process" in str(raised.value)
+    assert "auto, separate, same" in str(raised.value)
