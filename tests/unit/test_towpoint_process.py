@@ -15,6 +15,7 @@ import signal
 import subprocess
 import sys
 import textwrap
+import threading
 import time
 from pathlib import Path
 
@@ -27,6 +28,7 @@ from towflight.cable.properties import CableProperties
 from towflight.environment import Environment
 from towflight.errors import SolverError, TowflightError
 from towflight.simulation import Simulation, simulate
+from towflight.towpoint import process
 from towflight.towpoint.base import TowPointState
 from towflight.towpoint.process import Recipe, TowPointProcess, TowPointProcessError
 
@@ -39,8 +41,16 @@ class FakeTowPoint:
     outputs; ``fail_at``: raise ``error`` when asked to fly to that time or later;
     ``exit_at``: end the process there (a crash)."""
 
-    def __init__(self, fail_at: float = math.inf, error: Exception | None = None, exit_at=None):
+    def __init__(
+        self,
+        fail_at: float = math.inf,
+        error: Exception | None = None,
+        exit_at=None,
+        sleep_at=math.inf,
+        sleep_s=0.0,
+    ):
         self.fail_at, self.error, self.exit_at = fail_at, error, exit_at
+        self.sleep_at, self.sleep_s = sleep_at, sleep_s
         self.position = np.zeros(3)
         self.velocity = np.array([150.0, 0.0, 0.0])
         self.time = 0.0
@@ -59,7 +69,7 @@ class FakeTowPoint:
         return TowPointState(self.time, self.position.copy(), self.velocity.copy(), outputs)
 
     def start(self, tow_force: np.ndarray) -> TowPointState:
-        self.__init__(self.fail_at, self.error, self.exit_at)
+        self.__init__(self.fail_at, self.error, self.exit_at, self.sleep_at, self.sleep_s)
         return self._state(np.asarray(tow_force, float))
 
     def advance(self, time: float, tow_force: np.ndarray) -> TowPointState:
@@ -67,12 +77,17 @@ class FakeTowPoint:
             os._exit(3)
         if time >= self.fail_at:
             raise self.error
+        if time >= self.sleep_at:
+            _sleep(self.sleep_s)  # a slow flight, or one that hangs
         dt = time - self.time
         self.velocity = self.velocity + dt * np.sin(1e-3 * tow_force) / 3.0
         self.position = self.position + dt * self.velocity
         self.time = time
         self.calls += 1
         return self._state(np.asarray(tow_force, float))
+
+
+_sleep = time.sleep
 
 
 def _fake(**kwargs) -> FakeTowPoint:
@@ -317,3 +332,35 @@ def test_where_jsbsim_flies_is_the_scenario_s_choice_and_auto_wants_a_free_core(
         )
     assert "[tow] jsbsim_process" in str(raised.value)
     assert "auto, separate, same" in str(raised.value)
+
+
+def test_close_does_not_wait_for_a_child_that_hangs(monkeypatch):
+    monkeypatch.setattr(process, "CLOSE_TIMEOUT_S", 0.2)
+    tow = _wrapped(sleep_at=0.2, sleep_s=3600.0)
+    tow.start(np.zeros(3))
+    tow.advance(0.1, np.ones(3))
+    tow.prefetch(0.2, np.ones(3))  # it hangs there
+    pid = tow.pid
+    started = time.monotonic()
+    tow.close()
+    assert time.monotonic() - started < 2.0
+    assert _gone(pid) and not tow.running  # killed
+    with pytest.raises(AttributeError, match="closed before it was read"):
+        tow.flown  # noqa: B018 (a hung child's attributes are lost, and said so)
+
+
+def test_ctrl_c_while_waiting_for_the_child_leaves_the_channel_usable_and_close_ends_it():
+    """Without the runner's handler (a run from the API), Ctrl-C raises KeyboardInterrupt
+    in the wait; the reply that was on its way is not lost, and close ends the child."""
+    tow = _wrapped(sleep_at=0.2, sleep_s=0.3)
+    tow.start(np.zeros(3))
+    tow.advance(0.1, np.ones(3))
+    timer = threading.Timer(0.05, os.kill, (os.getpid(), signal.SIGINT))
+    timer.start()
+    with pytest.raises(KeyboardInterrupt):
+        tow.advance(0.2, np.ones(3))
+    timer.join()
+    pid = tow.pid
+    assert tow.flown == 2  # the interrupted flight's reply is read first, then this one
+    tow.close()
+    assert _gone(pid) and tow.flown == 2

@@ -131,27 +131,34 @@ class _Channel:
         if self.wake_out is not None and small:
             os.eventfd_write(self.wake_out, 1)
 
-    def receive(self) -> Any:
-        """The next message; EOFError when the other end has closed (or its process ended)."""
-        buffer = self._buffer
-        while len(buffer) < _HEADER.size:
-            buffer = self._more(buffer)
-        end = _HEADER.size + _HEADER.unpack_from(buffer)[0]
-        while len(buffer) < end:
-            buffer = self._more(buffer)
-        self._buffer = buffer[end:]
+    def receive(self, timeout: float | None = None) -> Any:
+        """The next message; EOFError when the other end has closed (or its process ended),
+        TimeoutError after ``timeout`` s without it (None: wait). What has come of a message
+        stays buffered (an interrupted wait loses nothing)."""
+        deadline = None if timeout is None else time.monotonic() + timeout
+        while len(self._buffer) < _HEADER.size:
+            self._more(deadline)
+        end = _HEADER.size + _HEADER.unpack_from(self._buffer)[0]
+        while len(self._buffer) < end:
+            self._more(deadline)
+        buffer, self._buffer = self._buffer, self._buffer[end:]
         self._signalled = max(self._signalled - 1, 0)
         return pickle.loads(buffer[_HEADER.size : end])
 
-    def _more(self, buffer: bytes) -> bytes:
+    def _more(self, deadline: float | None) -> None:
+        left = None if deadline is None else max(deadline - time.monotonic(), 0.0)
         if self.wake_in is not None and not self._signalled:
-            self._poll.poll()  # a signal, or the other end's hang-up
+            # a signal, or the other end's hang-up
+            if not self._poll.poll(None if left is None else 1e3 * left):
+                raise TimeoutError
             with contextlib.suppress(BlockingIOError):  # the hang-up: nothing signalled
                 self._signalled += os.eventfd_read(self.wake_in)
+        elif left is not None and not select.select([self.read_fd], [], [], left)[0]:
+            raise TimeoutError
         data = os.read(self.read_fd, 1 << 16)
         if not data:
             raise EOFError("the pipe was closed")
-        return buffer + data
+        self._buffer += data
 
     def close(self) -> None:
         for fd in (self.read_fd, self.write_fd, self.wake_in, self.wake_out):
@@ -308,6 +315,8 @@ class TowPointProcess:
         self._pending: tuple[float, bytes] | None = None
         #: a prefetched flight's reply, received early (another request came first)
         self._received: tuple | None = None
+        #: replies owed to calls that a Ctrl-C interrupted (read and dropped before the next)
+        self._unanswered = 0
         self._launch()
 
     # ------------------------------------------------------------------ the child
@@ -348,11 +357,12 @@ class TowPointProcess:
         message)."""
         return self._result(self._reply(doing), doing)
 
-    def _reply(self, doing: str) -> tuple:
-        """The child's next reply as it came; a ``TowPointProcessError`` if it ended."""
+    def _reply(self, doing: str, timeout: float | None = None) -> tuple:
+        """The child's next reply as it came; a ``TowPointProcessError`` if it ended
+        (TimeoutError after ``timeout`` s without a reply)."""
         assert self._channel is not None
         try:
-            return self._channel.receive()
+            return self._channel.receive(timeout)
         except (EOFError, OSError):
             raise self._ended(doing) from None
 
@@ -392,19 +402,30 @@ class TowPointProcess:
             self._finalizer()
         self._process = self._channel = self._finalizer = None
         self._pending = self._received = None
+        self._unanswered = 0
 
     def _request(self, doing: str, *message: Any) -> Any:
         if self._process is None:
             self._launch()
         assert self._channel is not None
-        if self._pending is not None and self._received is None:
-            # the prefetched flight's reply comes first: keep it for its advance
-            self._received = self._reply("flying ahead")
+        self._catch_up()
         try:
             self._channel.send(message)
         except OSError:
             raise self._ended(doing) from None
-        return self._receive(doing)
+        self._unanswered += 1
+        reply = self._reply(doing)
+        self._unanswered -= 1
+        return self._result(reply, doing)
+
+    def _catch_up(self, timeout: float | None = None) -> None:
+        """Read the replies the child owes before the next: those of calls a Ctrl-C
+        interrupted (dropped), then the prefetched flight's (kept for its advance)."""
+        while self._unanswered:
+            self._reply("answering an interrupted call", timeout)
+            self._unanswered -= 1
+        if self._pending is not None and self._received is None:
+            self._received = self._reply(f"flying to t = {self._pending[0]:g} s", timeout)
 
     # ------------------------------------------------------------------ protocol
     def initial_velocity(self) -> np.ndarray:
@@ -440,10 +461,9 @@ class TowPointProcess:
                 f"advance({time}, {force}) differs from the prefetched flight "
                 f"(t = {self._pending[0]}): the loop must advance as it prefetched"
             )
-        reply = self._received
-        self._pending = self._received = None
-        if reply is None:
-            return self._coder.decode(self._receive(doing))
+        if self._received is None:
+            self._catch_up()  # (a Ctrl-C here leaves the flight pending, as it is)
+        reply, self._pending, self._received = self._received, None, None
         return self._coder.decode(self._result(reply, doing))
 
     # ------------------------------------------------------------------ the rest
@@ -471,11 +491,12 @@ class TowPointProcess:
         if self._process is None:
             return
         try:
-            if self._pending is not None and self._received is None:
-                self._received = self._reply("flying ahead")
+            self._catch_up(CLOSE_TIMEOUT_S)
             for name in self.recipe.attributes:
-                self._kept[name] = self._request(f"asked for {name}", "get", name)
-        except TowflightError:
-            pass  # it failed or ended: what it had is what the run gets
+                self._channel.send(("get", name))
+                reply = self._reply(f"asked for {name}", CLOSE_TIMEOUT_S)
+                self._kept[name] = self._result(reply, f"asked for {name}")
+        except (TowflightError, TimeoutError, OSError):
+            pass  # it failed, ended or hangs: what it had is what the run gets
         if self._process is not None:
-            self._discard()
+            self._discard()  # a child that does not end is killed
