@@ -4,6 +4,7 @@
     python benchmarks/coupled_ratio.py --duration 150 --repeats 5
     python benchmarks/coupled_ratio.py --run-positions   # each fdm.run() of a cable step
     python benchmarks/coupled_ratio.py --startup    # the child's start-up: fork against spawn
+    python benchmarks/coupled_ratio.py --no-parts --pipe-wake --pinned   # variants of the child
 
 Scenario: ``benchmarks/run.py``'s straight-then-turn (the paper's cable, a drogue, 31 nodes,
 20 s straight then a 0.0748 rad/s level turn entered over 2 s, dt = 0.1 s) in the standard
@@ -40,6 +41,10 @@ medians over the repeats.
 ``--run-positions``: each of a cable step's 12 ``fdm.run()`` calls in thread CPU, by its
 place in the step, inside the coupled run, alone, and alone with 8 MB of memory swept between
 cable steps: the first JSBSim step after the cable's work finds its caches cold.
+
+``--pipe-wake``, ``--pinned``: two more runs in each repeat: the child's readers woken by the
+pipes' own wake-up instead of eventfds (``process.WAKE_BY_EVENTFD``), and the child pinned to
+one core, the simulation to the other. ``--no-parts``: the runs only.
 
 ``--startup``: how long a child takes from its start to a built learjet35 tow point, forked
 (what ``towpoint/process.py`` does) and spawned (a new interpreter that imports numpy, numba

@@ -94,8 +94,9 @@ _PARENT_FDS: set[int] = set()
 
 
 #: wake the reader with an eventfd (Linux) rather than the pipe's own wake-up: a pipe write
-#: wakes its reader as "synchronous" (the writer about to wait), which the scheduler answers
-#: by running the reader on the writer's core, preempting it, even with the other core free
+#: wakes its reader as "synchronous" (the writer about to wait), which the scheduler may
+#: answer by running the reader on the writer's core, preempting it; an eventfd's is not
+#: (measured in 3 of 4 alternated benchmarks faster: docs/performance.md, "Round 6: coupled")
 WAKE_BY_EVENTFD = hasattr(os, "eventfd")
 
 
@@ -205,7 +206,7 @@ def _failure(exc: BaseException) -> tuple:
             sent = pickle.loads(pickle.dumps(exc))
         except Exception:  # an exception whose arguments do not rebuild it
             sent = None
-    return ("raise", sent if sent is not None else None, type(exc).__name__, str(exc), where)
+    return ("raise", sent, type(exc).__name__, str(exc), where)
 
 
 def _serve(tow: Any, channel: _Channel) -> None:
