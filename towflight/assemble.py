@@ -162,14 +162,18 @@ def tow_point(sc: dict[str, Any]) -> TowPoint:
 JSBSIM_ATTRIBUTES = ("saturations", "frame", "mass_kg", "tow_point_body_m", "trim_report")
 
 
+#: auto's load: the one-minute load average below which the machine counts as idle
+IDLE_LOAD = 0.5
+
+
 def flies_in_own_process(choice: str) -> bool:
-    """[tow] jsbsim_process: separate, same, or auto: separate when the platform can fork,
-    this process has no other thread (forking a threaded process, a sweep's worker or one
-    with a live viewer, is not safe in general), may run on two or more cores and one of them
-    is free (the one-minute load average below the cores less one). The child gains only on
-    a free core: with none it shares this process's core and costs more than in-process
-    (docs/performance.md, "Round 6: coupled"); the results are the same bit for bit either
-    way."""
+    """[tow] jsbsim_process: same (the default), separate, or auto: separate when the
+    platform can fork, this process has no other thread (forking a threaded process, a
+    sweep's worker or one with a live viewer, is not safe in general), may run on two or more
+    cores and the machine is nearly idle (``IDLE_LOAD``). The child gains only on a core of
+    its own: with the other core even partly busy the scheduler runs it on the simulation's
+    core and the run is slower than in-process (docs/performance.md, "Round 6: coupled"); the
+    results are the same bit for bit either way."""
     from towflight.towpoint import process
 
     if choice == "same":
@@ -187,7 +191,7 @@ def flies_in_own_process(choice: str) -> bool:
         cores = len(os.sched_getaffinity(0))
     else:
         cores = os.cpu_count() or 1
-    return cores >= 2 and os.getloadavg()[0] < cores - 1
+    return cores >= 2 and os.getloadavg()[0] < IDLE_LOAD
 
 
 def jsbsim_tow_point(sc: dict[str, Any]) -> TowPoint:

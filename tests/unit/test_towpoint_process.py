@@ -307,7 +307,7 @@ def test_a_run_whose_child_raises_keeps_its_steps_and_the_tow_point_keeps_its_at
     assert not tow.running and tow.flown == 9  # kept at close, for the summary
 
 
-def test_where_jsbsim_flies_is_the_scenario_s_choice_and_auto_wants_a_free_core(monkeypatch):
+def test_where_jsbsim_flies_is_the_scenario_s_choice_and_auto_wants_an_idle_machine(monkeypatch):
     from towflight import assemble
     from towflight import scenario as scenario_io
     from towflight.errors import ScenarioError
@@ -316,7 +316,7 @@ def test_where_jsbsim_flies_is_the_scenario_s_choice_and_auto_wants_a_free_core(
     monkeypatch.setattr(os, "sched_getaffinity", lambda pid: {0, 1})
     monkeypatch.setattr(os, "getloadavg", lambda: (0.3, 0.3, 0.3))
     assert assemble.flies_in_own_process("auto")
-    monkeypatch.setattr(os, "getloadavg", lambda: (1.2, 0.3, 0.3))  # no core to spare
+    monkeypatch.setattr(os, "getloadavg", lambda: (0.8, 0.3, 0.3))  # the machine is busy
     assert not assemble.flies_in_own_process("auto")
     monkeypatch.setattr(os, "getloadavg", lambda: (0.3, 0.3, 0.3))
     monkeypatch.setattr(os, "sched_getaffinity", lambda pid: {0})  # one core
@@ -331,7 +331,10 @@ def test_where_jsbsim_flies_is_the_scenario_s_choice_and_auto_wants_a_free_core(
             ROOT / "scenarios" / "coupled-level-turn.toml", ["tow.jsbsim_process=elsewhere"]
         )
     assert "[tow] jsbsim_process" in str(raised.value)
-    assert "auto, separate, same" in str(raised.value)
+    assert "same, separate, auto" in str(raised.value)
+    # the default: in the simulation's process
+    sc = scenario_io.load(ROOT / "scenarios" / "coupled-level-turn.toml")
+    assert sc["tow"]["jsbsim_process"] == "same"
 
 
 def test_close_does_not_wait_for_a_child_that_hangs(monkeypatch):

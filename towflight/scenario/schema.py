@@ -219,12 +219,12 @@ SECTIONS: dict[str, dict[str, Field]] = {
         ),
         "jsbsim_process": Field(
             "string",
-            "auto",
-            "jsbsim mode: where JSBSim flies: separate (a process of its own, on another core: "
-            "faster when a core is free; the same results bit for bit), same (in the "
-            "simulation's process), auto (separate when the platform can fork and a second "
-            "core is free: the one-minute load average below the cores less one)",
-            choices=("auto", "separate", "same"),
+            "same",
+            "jsbsim mode: where JSBSim flies: same (in the simulation's process), separate (a "
+            "forked process of its own: the same results bit for bit; faster only with a core "
+            "to spare), auto (separate when the platform can fork and the machine is nearly "
+            "idle: the one-minute load average below 0.5)",
+            choices=("same", "separate", "auto"),
         ),
         "replay_file": Field(
             "string",
