@@ -13,20 +13,19 @@ cable step). Each repeat runs, alternately:
 
 - ``prescribed``: the schedules as the path (the CPU time of its ``start`` and ``advance``
   timed inside the run);
-- ``separate``: JSBSim flies them in a process of its own (``towpoint/process.py``, the
-  default of a coupled scenario on two or more cores: ``[tow] jsbsim_process``), flying each
-  step ahead while the loop records the last; the parent's wall time waiting in ``advance``
-  is timed inside the run, and the child's CPU time (from /proc) is added to the parent's for
-  the CPU of both processes;
-- ``same``: JSBSim flies them in the simulation's process (``jsbsim_process = "same"``); the
-  CPU time spent in the tow point's ``start`` and ``advance`` (the trim, the flight, its state)
-  is timed inside the run;
+- ``separate``: JSBSim flies them in a process of its own (``towpoint/process.py``,
+  ``[tow] jsbsim_process = "separate"``), flying each step ahead while the loop records the
+  last; the parent's wall time waiting in ``advance`` is timed inside the run, and the
+  child's CPU time (from /proc) is added to the parent's for the CPU of both processes;
+- ``same``: JSBSim flies them in the simulation's process (``jsbsim_process = "same"``, the
+  default); the CPU time spent in the tow point's ``start`` and ``advance`` (the trim, the
+  flight, its state) is timed inside the run;
 - ``replay``: the ``same`` run's cable again, its tow point the states that run recorded (the
   same objects: the cable sees the same boundary values bit for bit, so the solve takes the
   same iterations), with no flight (a dictionary look-up a step).
 
-The ratio the issue asks for is ``separate`` (the coupled run as a scenario runs it) over
-``prescribed``, in wall time. Inside the runs, the tow point's part is its timed ``start`` and
+The ratio the issue asks for is a coupled run's wall time over ``prescribed``'s: ``same``
+(the default) and ``separate`` are both printed. Inside the runs, the tow point's part is its timed ``start`` and
 ``advance``, the cable's part the rest: the replay's cable part minus the prescribed one is
 what the coupled cable solve costs beyond the prescribed one (its iterations); the ``same``
 run's cable part minus the replay's is what the flight costs the cable's code by sharing the
