@@ -313,6 +313,9 @@ def test_where_jsbsim_flies_is_the_scenario_s_choice_and_auto_wants_an_idle_mach
     from towflight.errors import ScenarioError
 
     assert assemble.flies_in_own_process("separate") and not assemble.flies_in_own_process("same")
+    import threading
+
+    monkeypatch.setattr(threading, "active_count", lambda: 1)  # (earlier tests leave threads)
     monkeypatch.setattr(os, "sched_getaffinity", lambda pid: {0, 1})
     monkeypatch.setattr(os, "getloadavg", lambda: (0.3, 0.3, 0.3))
     assert assemble.flies_in_own_process("auto")
@@ -322,8 +325,6 @@ def test_where_jsbsim_flies_is_the_scenario_s_choice_and_auto_wants_an_idle_mach
     monkeypatch.setattr(os, "sched_getaffinity", lambda pid: {0})  # one core
     assert not assemble.flies_in_own_process("auto")
     monkeypatch.setattr(os, "sched_getaffinity", lambda pid: {0, 1})
-    import threading
-
     monkeypatch.setattr(threading, "active_count", lambda: 2)  # forking a threaded process
     assert not assemble.flies_in_own_process("auto")
     with pytest.raises(ScenarioError) as raised:
