@@ -497,7 +497,7 @@ class TowPointProcess:
                 self._channel.send(("get", name))
                 reply = self._reply(f"asked for {name}", CLOSE_TIMEOUT_S)
                 self._kept[name] = self._result(reply, f"asked for {name}")
-        except Exception:  # noqa: BLE001 (closing must not fail the run's end)
+        except Exception:  # closing must not fail the run's end
             pass  # it failed, ended or hangs: what it had is what the run gets
         if self._process is not None:
             self._discard()  # a child that does not end is killed
