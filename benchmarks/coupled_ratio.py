@@ -3,6 +3,8 @@
     python benchmarks/coupled_ratio.py              # 30 s, median of 3
     python benchmarks/coupled_ratio.py --duration 150 --repeats 5
     python benchmarks/coupled_ratio.py --run-positions   # each fdm.run() of a cable step
+    python benchmarks/coupled_ratio.py --startup    # the child's start-up: fork against spawn
+    python benchmarks/coupled_ratio.py --no-parts --pipe-wake --pinned   # variants of the child
 
 Scenario: ``benchmarks/run.py``'s straight-then-turn (the paper's cable, a drogue, 31 nodes,
 20 s straight then a 0.0748 rad/s level turn entered over 2 s, dt = 0.1 s) in the standard
@@ -11,16 +13,23 @@ cable step). Each repeat runs, alternately:
 
 - ``prescribed``: the schedules as the path (the CPU time of its ``start`` and ``advance``
   timed inside the run);
-- ``coupled``: JSBSim flies them and feels the cable force; the CPU time spent in the tow
-  point's ``start`` and ``advance`` (the trim, the flight, its state) is timed inside the run;
-- ``replay``: the coupled run's cable again, its tow point the states that run recorded (the
+- ``separate``: JSBSim flies them in a process of its own (``towpoint/process.py``,
+  ``[tow] jsbsim_process = "separate"``), flying each step ahead while the loop records the
+  last; the parent's wall time waiting in ``advance`` is timed inside the run, and the
+  child's CPU time (from /proc) is added to the parent's for the CPU of both processes;
+- ``same``: JSBSim flies them in the simulation's process (``jsbsim_process = "same"``, the
+  default); the CPU time spent in the tow point's ``start`` and ``advance`` (the trim, the
+  flight, its state) is timed inside the run;
+- ``replay``: the ``same`` run's cable again, its tow point the states that run recorded (the
   same objects: the cable sees the same boundary values bit for bit, so the solve takes the
   same iterations), with no flight (a dictionary look-up a step).
 
-Inside the runs, the tow point's part is its timed ``start`` and ``advance``, the cable's part
-the rest: the replay's cable part minus the prescribed one is what the coupled cable solve costs
-beyond the prescribed one (its iterations); the coupled run's cable part minus the replay's is
-what the flight costs the cable's code by sharing the caches with JSBSim's.
+The ratio the issue asks for is a coupled run's wall time over ``prescribed``'s: ``same``
+(the default) and ``separate`` are both printed. Inside the runs, the tow point's part is its timed ``start`` and
+``advance``, the cable's part the rest: the replay's cable part minus the prescribed one is
+what the coupled cable solve costs beyond the prescribed one (its iterations); the ``same``
+run's cable part minus the replay's is what the flight costs the cable's code by sharing the
+caches with JSBSim's.
 
 Then the flight without a cable (the tow point advanced with zero force), a cable step's cost,
 split into ``fdm.run()`` alone (12 a cable step), the tow point's state (``_state``, once a
@@ -31,6 +40,14 @@ medians over the repeats.
 ``--run-positions``: each of a cable step's 12 ``fdm.run()`` calls in thread CPU, by its
 place in the step, inside the coupled run, alone, and alone with 8 MB of memory swept between
 cable steps: the first JSBSim step after the cable's work finds its caches cold.
+
+``--pipe-wake``, ``--pinned``: two more runs in each repeat: the child's readers woken by the
+pipes' own wake-up instead of eventfds (``process.WAKE_BY_EVENTFD``), and the child pinned to
+one core, the simulation to the other. ``--no-parts``: the runs only.
+
+``--startup``: how long a child takes from its start to a built learjet35 tow point, forked
+(what ``towpoint/process.py`` does) and spawned (a new interpreter that imports numpy, numba
+and jsbsim again), median of the repeats.
 """
 
 from __future__ import annotations
@@ -45,20 +62,33 @@ from run import TURN, jsbsim_tow_point, straight_then_turn  # benchmarks/run.py,
 
 from towflight.environment import Environment
 from towflight.schedule import Schedule
+from towflight.towpoint import process
 from towflight.towpoint.base import TowPointState
 from towflight.towpoint.prescribed import PrescribedPath
+from towflight.towpoint.process import Recipe, TowPointProcess
 
 CABLE_DT_S = 0.1
 JSBSIM_STEPS_PER_CABLE_STEP = 12
 
 
+def child_cpu(pid: int) -> float:
+    """The CPU time (user + system) a process has used, s (Linux: /proc/PID/stat)."""
+    with open(f"/proc/{pid}/stat") as stat:
+        fields = stat.read().rsplit(")", 1)[1].split()
+    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+
+
 class TimedTowPoint:
-    """A tow point whose ``start`` and ``advance`` are timed (CPU) and whose states are kept;
-    anything else is the tow point's own (the prescribed path's schedules, ``state_at``)."""
+    """A tow point whose ``start`` and ``advance`` are timed (CPU and wall) and whose states
+    are kept; anything else is the tow point's own (the prescribed path's schedules,
+    ``state_at``; a process's ``prefetch``). For a tow point in its own process, the child's
+    CPU time between ``start`` and ``close`` is ``child_cpu``."""
 
     def __init__(self, tow) -> None:
         self.tow = tow
         self.cpu = 0.0
+        self.wall = 0.0
+        self.child_cpu = 0.0
         self.states: dict[float, TowPointState] = {}
 
     def __getattr__(self, name: str):
@@ -67,19 +97,29 @@ class TimedTowPoint:
     def initial_velocity(self) -> np.ndarray:
         return self.tow.initial_velocity()
 
+    def _timed(self, call, *args) -> TowPointState:
+        wall, cpu = time.perf_counter(), time.process_time()
+        state = call(*args)
+        self.cpu += time.process_time() - cpu
+        self.wall += time.perf_counter() - wall
+        return state
+
     def start(self, tow_force: np.ndarray) -> TowPointState:
-        started = time.process_time()
-        state = self.tow.start(tow_force)
-        self.cpu += time.process_time() - started
-        self.states[0.0] = state
+        pid = getattr(self.tow, "pid", None)
+        if pid is not None:
+            self.child_cpu = -child_cpu(pid)
+        state = self.states[0.0] = self._timed(self.tow.start, tow_force)
         return state
 
     def advance(self, t: float, tow_force: np.ndarray) -> TowPointState:
-        started = time.process_time()
-        state = self.tow.advance(t, tow_force)
-        self.cpu += time.process_time() - started
-        self.states[t] = state
+        state = self.states[t] = self._timed(self.tow.advance, t, tow_force)
         return state
+
+    def close(self) -> None:
+        pid = getattr(self.tow, "pid", None)
+        if pid is not None:
+            self.child_cpu += child_cpu(pid)
+            self.tow.close()
 
 
 class RecordedTowPoint:
@@ -153,6 +193,17 @@ def run_positions(duration: float, env: Environment) -> None:
         print(f"    {label} {runs.us_a_call()}")
 
 
+def machine_busy() -> tuple[float, float]:
+    """(all processes' CPU time, this process's and its reaped children's), s: the machine's
+    other load over an interval is the difference of two readings' differences."""
+    with open("/proc/stat") as stat:
+        fields = [int(v) for v in stat.readline().split()[1:]]
+    idle = fields[3] + fields[4]
+    times = os.times()
+    ours = times.user + times.system + times.children_user + times.children_system
+    return (sum(fields[:8]) - idle) / os.sysconf("SC_CLK_TCK"), ours
+
+
 def timed(function, *args, **kwargs) -> tuple[float, float, object]:
     """(wall, CPU) seconds of one call, and what it returned."""
     wall, cpu = time.perf_counter(), time.process_time()
@@ -203,6 +254,71 @@ def state_alone(calls: int) -> tuple[float, float]:
     return timed(read)[:2]
 
 
+def separate_tow_point(eventfd: bool = process.WAKE_BY_EVENTFD) -> TowPointProcess:
+    """``run.jsbsim_tow_point`` in a process of its own, as a coupled scenario flies it
+    (``eventfd``: its pipes' readers woken by an eventfd, ``process.WAKE_BY_EVENTFD``)."""
+    default, process.WAKE_BY_EVENTFD = process.WAKE_BY_EVENTFD, eventfd
+    try:
+        return TowPointProcess(Recipe(jsbsim_tow_point, name="the JSBSim aircraft learjet35"))
+    finally:
+        process.WAKE_BY_EVENTFD = default
+
+
+def _ready(connection) -> None:
+    """A spawned child that builds the learjet35 tow point and says so."""
+    import sys
+
+    sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))  # benchmarks/, for run.py
+    from run import jsbsim_tow_point as build
+
+    build()
+    connection.send("ready")
+
+
+#: a fresh interpreter with the simulation imported: its first learjet35 tow point (the
+#: import of jsbsim and the flight's modules, the construction), in ms
+IN_PROCESS = (
+    "import time; from run import jsbsim_tow_point; t = time.perf_counter(); "
+    "jsbsim_tow_point(); print(1e3 * (time.perf_counter() - t))"
+)
+
+
+def startup(repeats: int) -> None:
+    """Until a learjet35 tow point is built and ready: forked by ``towpoint/process.py``
+    (the child imports jsbsim, as a coupled run's parent has not), spawned by
+    multiprocessing (a new interpreter importing numpy, numba and jsbsim), and in a fresh
+    interpreter's own process that has imported the simulation (its import of jsbsim and the
+    construction: what a coupled run pays in-process); alternated."""
+    import multiprocessing
+    import subprocess
+    import sys
+
+    here = os.path.dirname(os.path.abspath(__file__))
+    times: dict[str, list[float]] = {"fork": [], "spawn": [], "in-process": []}
+    for _ in range(repeats):
+        started = time.perf_counter()
+        separate_tow_point().close()
+        times["fork"].append(1e3 * (time.perf_counter() - started))
+        context = multiprocessing.get_context("spawn")
+        parent, child = context.Pipe()
+        started = time.perf_counter()
+        spawned = context.Process(target=_ready, args=(child,))
+        spawned.start()
+        parent.recv()
+        times["spawn"].append(1e3 * (time.perf_counter() - started))
+        spawned.join()
+        env = {**os.environ, "PYTHONPATH": os.pathsep.join([here, *sys.path])}
+        done = subprocess.run(
+            [sys.executable, "-c", IN_PROCESS], capture_output=True, text=True, env=env, check=True
+        )
+        times["in-process"].append(float(done.stdout.split()[-1]))
+    print(
+        f"start-up to a built learjet35 tow point, median of {repeats}, load "
+        f"{', '.join(f'{x:.1f}' for x in os.getloadavg())}: "
+        + ", ".join(f"{k} {statistics.median(v):.0f} ms" for k, v in times.items())
+    )
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--duration", type=float, default=30.0, help="simulated s (default 30)")
@@ -212,79 +328,151 @@ def main() -> None:
         action="store_true",
         help="only: each fdm.run() of a cable step by its place in the step (thread CPU)",
     )
+    parser.add_argument(
+        "--startup", action="store_true", help="only: the child's start-up, fork and spawn"
+    )
+    parser.add_argument(
+        "--pipe-wake",
+        action="store_true",
+        help="also the separate process with its readers woken by the pipes, not eventfds",
+    )
+    parser.add_argument(
+        "--pinned",
+        action="store_true",
+        help="also the separate process pinned to one core, the simulation to the other",
+    )
+    parser.add_argument(
+        "--no-parts",
+        action="store_true",
+        help="only the runs, not the flight alone and its parts (quicker)",
+    )
     args = parser.parse_args()
+    if args.startup:
+        startup(args.repeats)
+        return
     env = Environment.standard(3000.0)
     straight_then_turn(31, 2.0, env=env)  # warm-up: numba's cache, imports
     straight_then_turn(31, 2.0, tow=jsbsim_tow_point(), env=env)
     if args.run_positions:
         run_positions(args.duration, env)
         return
-    names = ("prescribed", "coupled", "replay", "flight", "fdm.run", "_state")
+    variants = ("prescribed", "separate", "same", "replay")
+    if args.pipe_wake:
+        variants = (*variants, "pipe wake")
+    if args.pinned:
+        variants = (*variants, "pinned")
+    names = (*variants, "flight", "fdm.run", "_state")
     runs: dict[str, list[tuple[float, float]]] = {k: [] for k in names}
-    tow_cpu: dict[str, list[float]] = {"prescribed": [], "coupled": []}
+    tow_cpu: dict[str, list[float]] = {k: [] for k in variants}
+    tow_wall: dict[str, list[float]] = {k: [] for k in variants}
+    child: dict[str, list[float]] = {"separate": [], "pipe wake": [], "pinned": []}
+    cores = os.sched_getaffinity(0)
     solves: dict[str, dict] = {}
+    cable_steps = int(round(args.duration / CABLE_DT_S))
+    busy_before, wall_before = machine_busy(), time.perf_counter()
     for _ in range(args.repeats):
-        path = TimedTowPoint(prescribed_path())
-        wall, cpu, solves["prescribed"] = timed(
-            straight_then_turn, 31, args.duration, tow=path, env=env
-        )
-        runs["prescribed"].append((wall, cpu))
-        tow_cpu["prescribed"].append(path.cpu)
-        tow = TimedTowPoint(jsbsim_tow_point())
-        wall, cpu, solves["coupled"] = timed(
-            straight_then_turn, 31, args.duration, tow=tow, env=env
-        )
-        runs["coupled"].append((wall, cpu))
-        tow_cpu["coupled"].append(tow.cpu)
-        recorded = RecordedTowPoint(tow)
-        wall, cpu, solves["replay"] = timed(
-            straight_then_turn, 31, args.duration, tow=recorded, env=env
-        )
-        runs["replay"].append((wall, cpu))
-        wall, cpu, cable_steps, jsbsim_steps = flight_alone(args.duration)
-        runs["flight"].append((wall, cpu))
-        runs["fdm.run"].append(fdm_run_alone(jsbsim_steps))
-        runs["_state"].append(state_alone(cable_steps))
-    median = {k: tuple(statistics.median(x[i] for x in v) for i in (0, 1)) for k, v in runs.items()}
+        for variant in variants:
+            if variant == "prescribed":
+                tow = TimedTowPoint(prescribed_path())
+            elif variant == "separate":
+                tow = TimedTowPoint(separate_tow_point())
+            elif variant == "pipe wake":
+                tow = TimedTowPoint(separate_tow_point(eventfd=False))
+            elif variant == "pinned":
+                tow = TimedTowPoint(separate_tow_point())
+                first, second = sorted(cores)[:2]
+                os.sched_setaffinity(tow.pid, {second})
+                os.sched_setaffinity(0, {first})
+            elif variant == "same":
+                tow = same = TimedTowPoint(jsbsim_tow_point())
+            else:
+                tow = TimedTowPoint(RecordedTowPoint(same))
+            wall, cpu, solves[variant] = timed(
+                straight_then_turn, 31, args.duration, tow=tow, env=env
+            )
+            if variant in child:
+                child[variant].append(tow.child_cpu)
+            os.sched_setaffinity(0, cores)
+            runs[variant].append((wall, cpu))
+            tow_cpu[variant].append(tow.cpu)
+            tow_wall[variant].append(tow.wall)
+        if not args.no_parts:
+            wall, cpu, cable_steps, jsbsim_steps = flight_alone(args.duration)
+            runs["flight"].append((wall, cpu))
+            runs["fdm.run"].append(fdm_run_alone(jsbsim_steps))
+            runs["_state"].append(state_alone(cable_steps))
+    busy_after, wall = machine_busy(), time.perf_counter() - wall_before
+    others = (busy_after[0] - busy_before[0]) - (busy_after[1] - busy_before[1])
+    median = {
+        k: tuple(statistics.median(x[i] for x in v) for i in (0, 1)) for k, v in runs.items() if v
+    }
     print(
-        f"{args.duration:g} s, median of {args.repeats}, load "
-        f"{', '.join(f'{x:.1f}' for x in os.getloadavg())}"
+        f"{args.duration:g} s, median of {args.repeats} (alternated), load "
+        f"{', '.join(f'{x:.1f}' for x in os.getloadavg())}; the other processes used "
+        f"{others / wall:.2f} of the {os.cpu_count()} cores meanwhile"
     )
     print(
         "iterations a step (Jacobians): "
         + ", ".join(
-            f"{k} {solves[k]['iterations']:.2f} ({solves[k]['jacobians']})"
-            for k in ("prescribed", "coupled", "replay")
+            f"{k} {solves[k]['iterations']:.2f} ({solves[k]['jacobians']})" for k in variants
         )
     )
+    p, s, c, r = (median[k][0] for k in variants[:4])
+    print(
+        f"wall: prescribed {p:.3f} s, separate {s:.3f} s, same {c:.3f} s, replay of the same "
+        f"run's cable {r:.3f} s: coupled / prescribed {s / p:.2f} (separate), {c / p:.2f} (same)"
+    )
+    p, s, c, r = (median[k][1] for k in variants[:4])
+
+    def both(variant: str) -> float:
+        together = zip(runs[variant], child[variant], strict=True)
+        return statistics.median(x[1] + y for x, y in together)
+
+    print(
+        f"CPU: prescribed {p:.3f} s, separate {s:.3f} s (parent) + "
+        f"{statistics.median(child['separate']):.3f} s (child) = {both('separate'):.3f} s, same "
+        f"{c:.3f} s, replay {r:.3f} s: coupled / prescribed {both('separate') / p:.2f} "
+        "(separate, both processes), "
+        f"{c / p:.2f} (same)"
+    )
+    ms = {k: 1e3 / cable_steps for k in variants}
+    wait = {k: ms[k] * statistics.median(tow_wall[k]) for k in variants}
+    part = {k: ms[k] * statistics.median(tow_cpu[k]) for k in variants}
+    cable = {k: ms[k] * median[k][1] - part[k] for k in variants}
+    print(
+        f"     ms a step inside the runs: the tow point (start, advance; CPU) prescribed "
+        f"{part['prescribed']:.3f}, same {part['same']:.3f}; separate: the parent's wait in "
+        f"advance (wall) {wait['separate']:.3f}, its CPU there {part['separate']:.3f}, the "
+        f"child's CPU {1e3 * statistics.median(child['separate']) / cable_steps:.3f}"
+    )
+    if args.pinned:
+        print(
+            f"separate, pinned: wall {median['pinned'][0]:.3f} s, coupled / "
+            f"prescribed {median['pinned'][0] / median['prescribed'][0]:.2f}; CPU of both "
+            f"{both('pinned'):.3f} s; the parent's wait in advance "
+            f"{wait['pinned']:.3f} ms a step"
+        )
+    if args.pipe_wake:
+        print(
+            f"separate, woken by the pipes: wall {median['pipe wake'][0]:.3f} s, coupled / "
+            f"prescribed {median['pipe wake'][0] / median['prescribed'][0]:.2f}; CPU of both "
+            f"{both('pipe wake'):.3f} s; the parent's wait in advance "
+            f"{wait['pipe wake']:.3f} ms a step"
+        )
+    print(
+        f"     the rest, the cable's part (CPU): prescribed {cable['prescribed']:.3f}, separate "
+        f"{cable['separate']:.3f}, same {cable['same']:.3f}, replay {cable['replay']:.3f}: the "
+        f"coupled cable's own extra (replay - prescribed) "
+        f"{cable['replay'] - cable['prescribed']:.3f}, what the flight costs the cable's code "
+        f"in the same process (same - replay) {cable['same'] - cable['replay']:.3f}"
+    )
+    if args.no_parts:
+        return
     for i, clock in enumerate(("wall", "CPU")):
-        p, c, r = median["prescribed"][i], median["coupled"][i], median["replay"][i]
         per_cable_step = {k: 1e3 * median[k][i] / cable_steps for k in median}
         rest = per_cable_step["flight"] - per_cable_step["fdm.run"] - per_cable_step["_state"]
         print(
-            f"{clock}: prescribed {p:.3f} s, coupled {c:.3f} s: coupled / prescribed "
-            f"{c / p:.2f}; replay of the coupled cable {r:.3f} s"
-        )
-        if clock == "CPU":  # the tow points were timed in CPU time only
-            path, flown = (statistics.median(tow_cpu[k]) for k in ("prescribed", "coupled"))
-            ms = {
-                "path": path,
-                "flown": flown,
-                "prescribed": p - path,
-                "coupled": c - flown,
-                "replay": r,
-            }
-            ms = {k: 1e3 * v / cable_steps for k, v in ms.items()}
-            print(
-                f"     ms a step inside the runs: the tow point (start, advance) prescribed "
-                f"{ms['path']:.3f}, JSBSim's flight {ms['flown']:.3f}; the rest, the cable's "
-                f"part: prescribed {ms['prescribed']:.3f}, coupled {ms['coupled']:.3f}, replay "
-                f"{ms['replay']:.3f}: the coupled cable's own extra (replay - prescribed) "
-                f"{ms['replay'] - ms['prescribed']:.3f}, what the flight costs the cable's code "
-                f"(coupled - replay) {ms['coupled'] - ms['replay']:.3f}"
-            )
-        print(
-            f"     flight without a cable {per_cable_step['flight']:.3f} ms a cable step "
+            f"{clock}: flight without a cable {per_cable_step['flight']:.3f} ms a cable step "
             f"({JSBSIM_STEPS_PER_CABLE_STEP} JSBSim steps): fdm.run() "
             f"{per_cable_step['fdm.run']:.3f}, _state {per_cable_step['_state']:.3f}, the "
             f"autopilot with its property traffic and the force {rest:.3f} ms "

@@ -217,6 +217,15 @@ SECTIONS: dict[str, dict[str, Field]] = {
         "jsbsim_dt_s": Field(
             "number", 1.0 / 120.0, "jsbsim mode: JSBSim's own time step, s", between(1e-4, 0.05)
         ),
+        "jsbsim_process": Field(
+            "string",
+            "same",
+            "jsbsim mode: where JSBSim flies: same (in the simulation's process), separate (a "
+            "forked process of its own: the same results bit for bit; faster only with a core "
+            "to spare), auto (separate when the platform can fork and the machine is nearly "
+            "idle: the one-minute load average below 0.5)",
+            choices=("same", "separate", "auto"),
+        ),
         "replay_file": Field(
             "string",
             "",
