@@ -7,6 +7,9 @@ from scipy.linalg import lapack
 
 from towflight.numerics.banded import BandedLU, BandedPattern
 from towflight.numerics.banded_kernels import (
+    WINDOW,
+    _back_window,
+    _forward_window,
     band_factor,
     band_solve,
     band_solve_in_place,
@@ -184,15 +187,42 @@ def _dgbtrs_loops(lu: np.ndarray, piv: np.ndarray, kl: int, ku: int, rhs: np.nda
     return b
 
 
-@pytest.mark.parametrize(("size", "kl", "ku"), [(3, 2, 2), (40, 3, 1), (195, 8, 8)])
+#: bands on both sides of the substitutions' register windows (``banded_kernels.WINDOW``:
+#: kl <= 8, kl + ku <= 16 and more than 17 unknowns run in registers) and at their edges
+SOLVE_CASES = [
+    (3, 2, 2),
+    (17, 3, 2),
+    (18, 8, 8),
+    (40, 3, 1),
+    (60, 1, 0),
+    (61, 8, 0),
+    (70, 5, 11),
+    (80, 9, 2),
+    (90, 4, 13),
+    (195, 8, 8),
+]
+
+
+@pytest.mark.parametrize(("size", "kl", "ku"), SOLVE_CASES)
 def test_band_solve_in_place_repeats_dgbtrs_operation_for_operation(size, kl, ku) -> None:
     ab, _ = _band_matrix(size, kl, ku, seed=11 * size)
     lu = BandedLU(ab, kl, ku)
-    rhs = np.random.default_rng(4).standard_normal(size)
-    b = rhs.copy()
-    assert band_solve_in_place(lu.lu, lu.piv, kl, ku, b) is b
-    assert np.array_equal(b, _dgbtrs_loops(lu.lu, lu.piv, kl, ku, rhs))
-    assert np.array_equal(band_solve(lu.lu, lu.piv, kl, ku, rhs), b)
+    rng = np.random.default_rng(4)
+    for rhs in (rng.standard_normal(size), np.where(rng.random(size) < 0.3, 0.0, 1.0)):
+        # the second with runs of exact zeros: the columns the substitutions skip
+        b = rhs.copy()
+        assert band_solve_in_place(lu.lu, lu.piv, kl, ku, b) is b
+        assert np.array_equal(b, _dgbtrs_loops(lu.lu, lu.piv, kl, ku, rhs))
+        assert np.array_equal(band_solve(lu.lu, lu.piv, kl, ku, rhs), b)
+        reference, info = lapack.dgbtrs(lu.lu, kl, ku, rhs, lu.piv)
+        assert info == 0
+        assert np.max(np.abs(b - reference)) <= 1e-12 * np.max(np.abs(reference))
+        if 1 <= kl <= WINDOW and kl + ku <= 2 * WINDOW and size > 2 * WINDOW + 1:
+            # the register windows themselves, called directly
+            windowed = rhs.copy()
+            _forward_window(lu.lu, lu.piv, kl, ku, windowed)
+            _back_window(lu.lu, kl, ku, windowed)
+            assert np.array_equal(windowed, b)
 
 
 def test_narrowed_factors_follow_their_definition_and_leave_the_solve_unchanged() -> None:

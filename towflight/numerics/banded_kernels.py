@@ -124,15 +124,155 @@ def band_reach(lu, kl, ku):  # noqa: ANN001, ANN201
     return lower, upper
 
 
+#: the widest band the substitutions keep in registers (``_forward_window``,
+#: ``_back_window``): L's multipliers at most this many rows below the diagonal, U at most
+#: twice this many above it (a cable's band: kl = ku = 8, narrowed to kl <= 8, kl + ku <= 16)
+WINDOW = 8
+
+
+@njit(cache=True)
+def _forward_window(lu, piv, kl, ku, b):  # noqa: ANN001, ANN202, C901, PLR0912, PLR0915
+    """L's half of ``band_solve_in_place`` (kl <= WINDOW, b longer than WINDOW + 1): the
+    same interchanges and eliminations in the same order, with the WINDOW + 1 entries
+    b[j] ... b[j + WINDOW] that column j's interchange and elimination touch held in
+    variables (registers) and slid down one entry a column, so that an entry updated by one
+    column is not stored and loaded again by the next: each column waits on the last's
+    multiply-subtract alone, not on a store to memory and its load (twice the speed at 6000
+    unknowns, docs/performance.md round 6). The tail of kl columns is the plain loop's."""
+    n = b.shape[0]
+    kd = kl + ku
+    w0, w1, w2, w3, w4, w5, w6, w7, w8 = b[0], b[1], b[2], b[3], b[4], b[5], b[6], b[7], b[8]
+    last = n - WINDOW - 1  # columns 0 ... last - 1 in the window
+    for j in range(last):
+        d = piv[j] - j  # the interchange: b[j] with b[j + d], d <= kl
+        if d == 0:
+            pass
+        elif d == 3:  # the box scheme's commonest (numerics/banded.py)
+            w0, w3 = w3, w0
+        elif d == 1:
+            w0, w1 = w1, w0
+        elif d == 2:
+            w0, w2 = w2, w0
+        elif d == 4:
+            w0, w4 = w4, w0
+        elif d == 5:
+            w0, w5 = w5, w0
+        elif d == 6:
+            w0, w6 = w6, w0
+        elif d == 7:
+            w0, w7 = w7, w0
+        else:
+            w0, w8 = w8, w0
+        if w0 != 0.0:
+            w1 -= lu[kd + 1, j] * w0
+            if kl >= 2:
+                w2 -= lu[kd + 2, j] * w0
+            if kl >= 3:
+                w3 -= lu[kd + 3, j] * w0
+            if kl >= 4:
+                w4 -= lu[kd + 4, j] * w0
+            if kl >= 5:
+                w5 -= lu[kd + 5, j] * w0
+            if kl >= 6:
+                w6 -= lu[kd + 6, j] * w0
+            if kl >= 7:
+                w7 -= lu[kd + 7, j] * w0
+            if kl >= 8:
+                w8 -= lu[kd + 8, j] * w0
+        b[j] = w0
+        w0, w1, w2, w3, w4, w5, w6, w7 = w1, w2, w3, w4, w5, w6, w7, w8
+        w8 = b[j + WINDOW + 1]
+    b[last], b[last + 1], b[last + 2], b[last + 3] = w0, w1, w2, w3
+    b[last + 4], b[last + 5], b[last + 6], b[last + 7], b[last + 8] = w4, w5, w6, w7, w8
+    for j in range(last, n - 1):
+        p = piv[j]
+        if p != j:
+            b[p], b[j] = b[j], b[p]
+        bj = b[j]
+        if bj != 0.0:
+            for i in range(1, min(kl, n - 1 - j) + 1):
+                b[j + i] -= lu[kd + i, j] * bj
+
+
+@njit(cache=True)
+def _back_window(lu, kl, ku, b):  # noqa: ANN001, ANN202, C901, PLR0912, PLR0915
+    """U's half of ``band_solve_in_place`` (kl + ku <= 2 WINDOW, b longer than 2 WINDOW + 1):
+    the same divisions and updates in the same order, with b[j - 2 WINDOW] ... b[j] in
+    variables slid up one entry a column (``_forward_window``). The first 2 WINDOW + 1
+    columns are the plain loop's."""
+    n = b.shape[0]
+    kd = kl + ku
+    width = kd  # U's superdiagonals
+    j = n - 1
+    v0, v1, v2, v3, v4, v5 = b[j], b[j - 1], b[j - 2], b[j - 3], b[j - 4], b[j - 5]
+    v6, v7, v8, v9, v10, v11 = b[j - 6], b[j - 7], b[j - 8], b[j - 9], b[j - 10], b[j - 11]
+    v12, v13, v14, v15, v16 = b[j - 12], b[j - 13], b[j - 14], b[j - 15], b[j - 16]
+    while j > 2 * WINDOW:
+        if v0 != 0.0:
+            v0 /= lu[kd, j]
+            x = v0
+            v1 -= x * lu[kd - 1, j]
+            if width >= 2:
+                v2 -= x * lu[kd - 2, j]
+            if width >= 3:
+                v3 -= x * lu[kd - 3, j]
+            if width >= 4:
+                v4 -= x * lu[kd - 4, j]
+            if width >= 5:
+                v5 -= x * lu[kd - 5, j]
+            if width >= 6:
+                v6 -= x * lu[kd - 6, j]
+            if width >= 7:
+                v7 -= x * lu[kd - 7, j]
+            if width >= 8:
+                v8 -= x * lu[kd - 8, j]
+            if width >= 9:
+                v9 -= x * lu[kd - 9, j]
+            if width >= 10:
+                v10 -= x * lu[kd - 10, j]
+            if width >= 11:
+                v11 -= x * lu[kd - 11, j]
+            if width >= 12:
+                v12 -= x * lu[kd - 12, j]
+            if width >= 13:
+                v13 -= x * lu[kd - 13, j]
+            if width >= 14:
+                v14 -= x * lu[kd - 14, j]
+            if width >= 15:
+                v15 -= x * lu[kd - 15, j]
+            if width >= 16:
+                v16 -= x * lu[kd - 16, j]
+        b[j] = v0
+        v0, v1, v2, v3, v4, v5, v6, v7 = v1, v2, v3, v4, v5, v6, v7, v8
+        v8, v9, v10, v11, v12, v13, v14, v15 = v9, v10, v11, v12, v13, v14, v15, v16
+        j -= 1
+        v16 = b[j - 2 * WINDOW]
+    b[j], b[j - 1], b[j - 2], b[j - 3], b[j - 4], b[j - 5] = v0, v1, v2, v3, v4, v5
+    b[j - 6], b[j - 7], b[j - 8], b[j - 9], b[j - 10], b[j - 11] = v6, v7, v8, v9, v10, v11
+    b[j - 12], b[j - 13], b[j - 14], b[j - 15], b[j - 16] = v12, v13, v14, v15, v16
+    for j in range(2 * WINDOW, -1, -1):
+        if b[j] != 0.0:
+            b[j] /= lu[kd, j]
+            temp = b[j]
+            for i in range(max(0, j - width), j):
+                b[i] -= temp * lu[kd + i - j, j]
+
+
 @njit(cache=True)
 def band_solve_in_place(lu, piv, kl, ku, b):  # noqa: ANN001, ANN201
-    """b <- x with A x = b, A = P L U from dgbtrf: dgbtrs's operations in its order (the
+    """b <- x with A x = rhs, A = P L U from dgbtrf: dgbtrs's operations in its order (the
     interchange and the multipliers of each column, then U's columns from the last, each
-    element updated in the same order). The columns whose band lies wholly inside the matrix
-    (all but the last kl of L's, the first kl + ku of U's) run loops of fixed length, without
-    the bounds of the band's ends (a quarter of the time at 6000 unknowns)."""
+    element updated in the same order). A band of kl <= WINDOW and kl + ku <= 2 WINDOW (the
+    cable's) runs ``_forward_window`` and ``_back_window``, the same operations with the
+    entries in flight kept in registers; others the loops below, where the columns whose
+    band lies wholly inside the matrix (all but the last kl of L's, the first kl + ku of
+    U's) run loops of fixed length, without the bounds of the band's ends."""
     n = b.shape[0]
     kd = kl + ku  # row of U's diagonal in the band storage
+    if 1 <= kl <= WINDOW and 1 <= kd <= 2 * WINDOW and n > 2 * WINDOW + 1:
+        _forward_window(lu, piv, kl, ku, b)
+        _back_window(lu, kl, ku, b)
+        return b
     if kl > 0:
         for j in range(n - 1):
             p = piv[j]
@@ -152,7 +292,7 @@ def band_solve_in_place(lu, piv, kl, ku, b):  # noqa: ANN001, ANN201
             b[j] /= lu[kd, j]
             temp = b[j]
             if j >= width:
-                first = j - width  # lu[i, j] holds U's entry of row first + i
+                first = j - width
                 for i in range(width):
                     b[first + i] -= temp * lu[i, j]
             else:
