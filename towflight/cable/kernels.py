@@ -26,7 +26,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import config, njit, prange
+from numba import njit
 
 MU, GRAVITY, DIAMETER, CT, CN, EXTRA, WX, WY, WZ = range(9)
 
@@ -185,173 +185,17 @@ def _cell(j, nodes, old, levels, strain_old, strain_intercept, ds, rho, wind, pa
     )
 
 
-#: cells from which the residual and the Jacobian are split between the machine's threads
-#: (``cell_residuals``, ``cell_jacobian``): below it the launch of the second thread (a few
-#: microseconds) costs more than half the cells' work (docs/performance.md, round 6)
-PARALLEL_CELLS = 200
-#: the runs of cells they are split into: one a thread numba may start (a constant of the
-#: compiled code: numba's ``get_num_threads`` inside a kernel keeps it out of the cache)
-CELL_RUNS = config.NUMBA_NUM_THREADS
-
-
-@njit(cache=True)
-def _cell_residual_range(
-    first, last, nodes, old, levels, strain_old, strain_intercept, ds, rho, wind, params, out
-):  # noqa: ANN001, ANN202, PLR0913, E501
-    """``cell_residuals`` for the cells first ... last - 1."""
-    work = np.empty((3, 6))
-    for j in range(first, last):
-        r = _cell(j, nodes, old, levels, strain_old, strain_intercept, ds, rho, wind, params, work)
-        for i in range(6):
-            out[6 * j + i] = r[i]
-
-
-@njit(cache=True, parallel=True)
-def _cell_residuals_threaded(
-    nodes, old, levels, strain_old, strain_intercept, ds, rho, wind, params, out
-):  # noqa: ANN001, ANN202, PLR0913, E501
-    """``cell_residuals`` in one contiguous run of cells per thread (each cell's rows are its
-    own: the same operations as on one thread, bitwise)."""
-    cells = nodes.shape[0] - 1
-    chunks = CELL_RUNS
-    per = (cells + chunks - 1) // chunks
-    for chunk in prange(chunks):
-        first, last = chunk * per, min(cells, (chunk + 1) * per)
-        _cell_residual_range(
-            first,
-            last,
-            nodes,
-            old,
-            levels,
-            strain_old,
-            strain_intercept,
-            ds,
-            rho,
-            wind,
-            params,
-            out,
-        )
-
-
 @njit(cache=True)
 def cell_residuals(nodes, old, levels, strain_old, strain_intercept, ds, rho, wind, params, out):  # noqa: ANN001, ANN201, PLR0913, E501
     """The residuals of every cell into out (6 (N-1),), cell-major (``_cell``'s arguments);
     ``strain_old`` (2, N): old strain and strain rate, ``ds``, ``rho`` (N-1,): the cell
     lengths at the equations' level and the air density at the cells; ``wind`` (N-1, 3):
-    the wind at the cells. From ``PARALLEL_CELLS`` cells on, split between the threads
-    (``NUMBA_NUM_THREADS=1``: one)."""
-    cells = nodes.shape[0] - 1
-    if cells >= PARALLEL_CELLS and CELL_RUNS > 1:
-        _cell_residuals_threaded(
-            nodes, old, levels, strain_old, strain_intercept, ds, rho, wind, params, out
-        )
-    else:
-        _cell_residual_range(
-            0, cells, nodes, old, levels, strain_old, strain_intercept, ds, rho, wind, params, out
-        )
-
-
-@njit(cache=True)
-def _cell_jacobian_range(  # noqa: ANN202, PLR0913
-    first,  # noqa: ANN001
-    last_cell,  # noqa: ANN001
-    nodes,  # noqa: ANN001
-    old,  # noqa: ANN001
-    levels,  # noqa: ANN001
-    strain_old,  # noqa: ANN001
-    strain_intercept,  # noqa: ANN001
-    ds,  # noqa: ANN001
-    rho,  # noqa: ANN001
-    wind,  # noqa: ANN001
-    params,  # noqa: ANN001
-    steps,  # noqa: ANN001
-    ab,  # noqa: ANN001
-    diagonal,  # noqa: ANN001
-    row0,  # noqa: ANN001
-    col0,  # noqa: ANN001
-):
-    """``cell_jacobian`` for the cells first ... last_cell - 1, differencing ``nodes`` in
-    place (each entry put back after its difference)."""
-    af, end_speed = levels[0], levels[4]
-    last = nodes.shape[0] - 2  # the last cell, whose end may move
+    the wind at the cells."""
     work = np.empty((3, 6))
-    for j in range(first, last_cell):
-        base = _cell(
-            j, nodes, old, levels, strain_old, strain_intercept, ds, rho, wind, params, work
-        )
-        fixed = j != last or end_speed == 0.0
-        for n in range(j, j + 1 if fixed else j + 2):
-            for k in range(6):
-                value = nodes[n, k]
-                nodes[n, k] = value + steps[n, k]
-                h = nodes[n, k] - value  # the representable step
-                r = _cell(
-                    j,
-                    nodes,
-                    old,
-                    levels,
-                    strain_old,
-                    strain_intercept,
-                    ds,
-                    rho,
-                    wind,
-                    params,
-                    work,
-                )
-                nodes[n, k] = value
-                column = col0 + 6 * n + k
-                row = diagonal + row0 + 6 * j - column
-                for i in range(6):
-                    ab[row + i, column] = (r[i] - base[i]) / h
-                if fixed:  # node b's column: the same but for y_b - y_a's own term
-                    for i in range(6):
-                        ab[row - 6 + i, column + 6] = ab[row + i, column]
-                    ab[row - 6 + k, column + 6] += 2.0 * af
-
-
-@njit(cache=True, parallel=True)
-def _cell_jacobian_threaded(  # noqa: ANN202, PLR0913
-    nodes,  # noqa: ANN001
-    old,  # noqa: ANN001
-    levels,  # noqa: ANN001
-    strain_old,  # noqa: ANN001
-    strain_intercept,  # noqa: ANN001
-    ds,  # noqa: ANN001
-    rho,  # noqa: ANN001
-    wind,  # noqa: ANN001
-    params,  # noqa: ANN001
-    steps,  # noqa: ANN001
-    ab,  # noqa: ANN001
-    diagonal,  # noqa: ANN001
-    row0,  # noqa: ANN001
-    col0,  # noqa: ANN001
-):
-    """``cell_jacobian`` in one contiguous run of cells per thread, each differencing its own
-    copy of the states (a cell reads its neighbour's node, which the next run differences).
-    Every entry of ``ab`` is written by one cell: bitwise the single thread's."""
-    cells = nodes.shape[0] - 1
-    chunks = CELL_RUNS
-    per = (cells + chunks - 1) // chunks
-    for chunk in prange(chunks):
-        first, last_cell = chunk * per, min(cells, (chunk + 1) * per)
-        _cell_jacobian_range(
-            first,
-            last_cell,
-            nodes.copy(),
-            old,
-            levels,
-            strain_old,
-            strain_intercept,
-            ds,
-            rho,
-            wind,
-            params,
-            steps,
-            ab,
-            diagonal,
-            row0,
-            col0,
-        )
+    for j in range(nodes.shape[0] - 1):
+        r = _cell(j, nodes, old, levels, strain_old, strain_intercept, ds, rho, wind, params, work)
+        for i in range(6):
+            out[6 * j + i] = r[i]
 
 
 @njit(cache=True)
@@ -386,45 +230,42 @@ def cell_jacobian(  # noqa: ANN201, PLR0913
     e_k the k-th unit vector (y_b - y_a at the equations' level is alpha_f (y_b - y_a) new
     plus old terms): node b's six columns follow from node a's differences, and each cell is
     evaluated 7 times (13 for a moving last cell, both nodes differenced). The identity is
-    checked against differences of both nodes in tests/unit/test_kernels.py. From
-    ``PARALLEL_CELLS`` cells on, split between the threads (``cell_residuals``)."""
-    cells = nodes.shape[0] - 1
-    if cells >= PARALLEL_CELLS and CELL_RUNS > 1:
-        _cell_jacobian_threaded(
-            nodes,
-            old,
-            levels,
-            strain_old,
-            strain_intercept,
-            ds,
-            rho,
-            wind,
-            params,
-            steps,
-            ab,
-            diagonal,
-            row0,
-            col0,
+    checked against differences of both nodes in tests/unit/test_kernels.py."""
+    af, end_speed = levels[0], levels[4]
+    last = nodes.shape[0] - 2  # the last cell, whose end may move
+    work = np.empty((3, 6))
+    for j in range(nodes.shape[0] - 1):
+        base = _cell(
+            j, nodes, old, levels, strain_old, strain_intercept, ds, rho, wind, params, work
         )
-    else:
-        _cell_jacobian_range(
-            0,
-            cells,
-            nodes,
-            old,
-            levels,
-            strain_old,
-            strain_intercept,
-            ds,
-            rho,
-            wind,
-            params,
-            steps,
-            ab,
-            diagonal,
-            row0,
-            col0,
-        )
+        fixed = j != last or end_speed == 0.0
+        for n in range(j, j + 1 if fixed else j + 2):
+            for k in range(6):
+                value = nodes[n, k]
+                nodes[n, k] = value + steps[n, k]
+                h = nodes[n, k] - value  # the representable step
+                r = _cell(
+                    j,
+                    nodes,
+                    old,
+                    levels,
+                    strain_old,
+                    strain_intercept,
+                    ds,
+                    rho,
+                    wind,
+                    params,
+                    work,
+                )
+                nodes[n, k] = value
+                column = col0 + 6 * n + k
+                row = diagonal + row0 + 6 * j - column
+                for i in range(6):
+                    ab[row + i, column] = (r[i] - base[i]) / h
+                if fixed:  # node b's column: the same but for y_b - y_a's own term
+                    for i in range(6):
+                        ab[row - 6 + i, column + 6] = ab[row + i, column]
+                    ab[row - 6 + k, column + 6] += 2.0 * af
 
 
 @njit(cache=True)
