@@ -105,6 +105,58 @@ def test_band_factor_matches_dgbtrf(size: int, kl: int, ku: int) -> None:
     assert np.allclose(product, dense, rtol=0.0, atol=1e-10 * np.max(np.abs(dense)))
 
 
+def _dgbtf2_loops(ab: np.ndarray, kl: int, ku: int) -> tuple[np.ndarray, np.ndarray]:
+    """dgbtf2's reference loops (LAPACK 3), plainly in Python floats, with the exact zeros
+    ``band_factor`` leaves out (they change nothing): the arithmetic the compiled
+    factorisation must repeat operation for operation. Returns (factors, pivots)."""
+    a = [[float(v) for v in row] for row in ab]
+    n, kv = ab.shape[1], kl + ku
+    for j in range(ku + 1, min(kv, n)):
+        for i in range(kv - j, kl):
+            a[i][j] = 0.0
+    piv = np.arange(n)
+    ju = 0
+    for j in range(n):
+        if j + kv < n:
+            for i in range(kl):
+                a[i][j + kv] = 0.0
+        km = min(kl, n - 1 - j)
+        column = [abs(a[kv + i][j]) for i in range(km + 1)]
+        jp = column.index(max(column))
+        piv[j] = j + jp
+        if a[kv + jp][j] == 0.0:
+            continue
+        ju = max(ju, min(j + ku + jp, n - 1))
+        for t in range(ju - j + 1):
+            a[kv + jp - t][j + t], a[kv - t][j + t] = a[kv - t][j + t], a[kv + jp - t][j + t]
+        inverse = 1.0 / a[kv][j]
+        for i in range(kv + 1, kv + km + 1):
+            a[i][j] *= inverse
+        reach = km  # the multipliers up to the last nonzero one
+        while reach > 0 and a[kv + reach][j] == 0.0:
+            reach -= 1
+        for t in range(ju - j):
+            u = a[kv - 1 - t][j + 1 + t]
+            if u != 0.0:
+                for i in range(reach):
+                    a[kv + i - t][j + 1 + t] -= a[kv + 1 + i][j] * u
+    return np.array(a), piv
+
+
+@pytest.mark.parametrize(("size", "kl", "ku"), [(40, 3, 1), (120, 8, 8), (90, 11, 11)])
+def test_band_factor_repeats_dgbtf2_operation_for_operation(size: int, kl: int, ku: int):
+    """Bit for bit dgbtf2's loops: kl = 8 takes the multipliers in registers
+    (``banded_kernels.WINDOW``) in every column but the last eight, kl = 11 in those eight,
+    kl = 3 never."""
+    ab, _ = _band_matrix(size, kl, ku, seed=3 * size)
+    factors = np.array(ab, order="F")
+    piv, info = band_factor(factors, kl, ku)
+    reference, reference_piv = _dgbtf2_loops(ab, kl, ku)
+    assert info == 0
+    assert np.array_equal(piv, reference_piv)
+    assert np.array_equal(factors, reference)
+
+
 def test_banded_lu_reports_a_zero_pivot_as_dgbtrf() -> None:
     """A column of zeros (it stays zero through the elimination, so its pivot is exactly
     zero): the same info as dgbtrf, reported as a singular Jacobian naming the unknown; a
@@ -161,6 +213,8 @@ def test_band_factor_matches_dgbtrf_on_a_step_jacobian() -> None:
     assert np.any(lu.piv != np.arange(x.size))
     assert np.array_equal(lu.piv, reference_piv)
     assert np.max(np.abs(lu.lu - reference)) <= 1e-13 * np.max(np.abs(reference))
+    loops, loops_piv = _dgbtf2_loops(ab, kl, ku)  # and dgbtf2's loops bit for bit
+    assert np.array_equal(lu.lu, loops) and np.array_equal(lu.piv, loops_piv)
     solution, _ = lapack.dgbtrs(reference, kl, ku, f0, reference_piv)
     assert np.allclose(lu.solve(f0), solution, rtol=1e-10, atol=1e-12 * np.abs(solution).max())
     # the narrowed storage: fewer rows here, and the same solve as over the whole band

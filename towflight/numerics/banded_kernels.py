@@ -42,6 +42,44 @@ def all_finite(ab):  # noqa: ANN001, ANN201
     return True
 
 
+#: the widest band the substitutions keep in registers (``_forward_window``,
+#: ``_back_window``): L's multipliers at most this many rows below the diagonal, U at most
+#: twice this many above it (a cable's band: kl = ku = 8, narrowed to kl <= 8, kl + ku <= 16);
+#: the factorisation keeps this many multipliers (``_eliminate_window``)
+WINDOW = 8
+
+
+@njit(cache=True, inline="always")
+def _eliminate_window(ab, j, ju, kv, reach):  # noqa: ANN001, ANN202
+    """``band_factor``'s rank-one update of column j's trailing block when it has WINDOW
+    multipliers (``reach`` of them up to the last nonzero): the same updates in the same
+    order, with the multipliers held in variables rather than loaded again for each of U's
+    columns (a quarter off the factorisation at 6000 unknowns, docs/performance.md round 6)."""
+    l1, l2, l3, l4 = ab[kv + 1, j], ab[kv + 2, j], ab[kv + 3, j], ab[kv + 4, j]
+    l5, l6, l7, l8 = ab[kv + 5, j], ab[kv + 6, j], ab[kv + 7, j], ab[kv + 8, j]
+    for t in range(ju - j):
+        c = j + 1 + t
+        u = ab[kv - 1 - t, c]
+        if u != 0.0:
+            r = kv - t  # row j + 1's entry in column c
+            if reach >= 1:
+                ab[r, c] -= l1 * u
+            if reach >= 2:
+                ab[r + 1, c] -= l2 * u
+            if reach >= 3:
+                ab[r + 2, c] -= l3 * u
+            if reach >= 4:
+                ab[r + 3, c] -= l4 * u
+            if reach >= 5:
+                ab[r + 4, c] -= l5 * u
+            if reach >= 6:
+                ab[r + 5, c] -= l6 * u
+            if reach >= 7:
+                ab[r + 6, c] -= l7 * u
+            if reach >= 8:
+                ab[r + 7, c] -= l8 * u
+
+
 @njit(cache=True)
 def band_factor(ab, kl, ku):  # noqa: ANN001, ANN201
     """P L U of the band matrix in ``ab`` (2 kl + ku + 1 rows, Fortran order: the matrix in
@@ -93,12 +131,15 @@ def band_factor(ab, kl, ku):  # noqa: ANN001, ANN201
                 while reach > 0 and ab[kv + reach, j] == 0.0:
                     reach -= 1
                 # the trailing block: row j + 1 + i, column j + 1 + t less l_i u_t
-                for t in range(ju - j):
-                    c = j + 1 + t
-                    u = ab[kv - 1 - t, c]
-                    if u != 0.0:
-                        for i in range(reach):
-                            ab[kv + i - t, c] -= ab[kv + 1 + i, j] * u
+                if km == WINDOW:
+                    _eliminate_window(ab, j, ju, kv, reach)
+                else:
+                    for t in range(ju - j):
+                        c = j + 1 + t
+                        u = ab[kv - 1 - t, c]
+                        if u != 0.0:
+                            for i in range(reach):
+                                ab[kv + i - t, c] -= ab[kv + 1 + i, j] * u
         elif info == 0:
             info = j + 1
     return piv, info
@@ -122,12 +163,6 @@ def band_reach(lu, kl, ku):  # noqa: ANN001, ANN201
                 upper = i
                 break
     return lower, upper
-
-
-#: the widest band the substitutions keep in registers (``_forward_window``,
-#: ``_back_window``): L's multipliers at most this many rows below the diagonal, U at most
-#: twice this many above it (a cable's band: kl = ku = 8, narrowed to kl <= 8, kl + ku <= 16)
-WINDOW = 8
 
 
 @njit(cache=True)
