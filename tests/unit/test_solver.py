@@ -127,3 +127,42 @@ def test_broyden_and_newton_agree(system_and_state):
     assert np.allclose(
         results[0] / np.maximum(unknown_scales, 1e-300), results[1] / unknown_scales, atol=1e-8
     )
+
+
+def test_refresh_builds_in_the_retiring_factors_storage(system_and_state):
+    """A rebuilt Jacobian goes into the kept LU's storage (and its narrowed factors into the
+    kept narrowed storage when the shape is the same): the factors are then those of a fresh
+    factorisation of the same Jacobian, bit for bit, the solves in a run the same as with
+    new storage each time, and a saved state is a copy that the next rebuild leaves alone."""
+    system, x_old, guess = system_and_state
+    tow_velocity = np.array([149.0, 5.0, -0.5])
+    unknown_scales, row_scales = system.scales(1000.0, 150.0)
+    options = SolverOptions(method="newton")
+
+    class Fresh(QuasiNewtonSolver):
+        def _refresh(self, fun, x, f) -> None:  # noqa: ANN001
+            self._lu = None  # new storage at every rebuild
+            super()._refresh(fun, x, f)
+
+    reusing = QuasiNewtonSolver(system.pattern, unknown_scales, row_scales, options)
+    fresh = Fresh(system.pattern, unknown_scales, row_scales, options)
+    for k in range(3):
+        fun = system.step_equations(x_old, tow_velocity + [0.0, k, 0.0], 0.0, 0.1)
+        kept = reusing._lu
+        saved = reusing.save_state() if kept is not None else None
+        x_reusing, stats = reusing.solve(fun, guess)
+        x_fresh, _ = fresh.solve(fun, guess)
+        assert stats.jacobians > 1
+        assert np.array_equal(x_reusing, x_fresh)
+        assert np.array_equal(reusing._lu.lu, fresh._lu.lu)
+        assert np.array_equal(reusing._lu.narrow[0], fresh._lu.narrow[0])
+        if kept is not None:
+            assert np.shares_memory(reusing._lu.lu, kept.lu)  # the storage reused
+            assert not np.shares_memory(saved["lu"], kept.lu)
+            assert not np.array_equal(saved["lu"], reusing._lu.lu)  # the saved one unchanged
+    # the Jacobian built into given storage (stale values there) is the one built anew
+    f = fun(x_reusing)
+    new = fun.banded_jacobian(x_reusing, f, unknown_scales)
+    given = np.full_like(new, 7.0, order="F")
+    assert fun.banded_jacobian(x_reusing, f, unknown_scales, given) is given
+    assert np.array_equal(given, new)

@@ -111,15 +111,24 @@ class BandedLU:
 
     ``ab`` is LAPACK's band storage for dgbtrf (2 kl + ku + 1 rows); it is left alone unless
     ``overwrite`` (then, if it is a Fortran-ordered float array, its storage becomes the
-    factors': no copy). ``lu`` and ``piv`` are dgbtrf's factors and 0-based pivots (what a
-    checkpoint keeps). ``narrow`` = (lu, piv, kl, ku) are the same factors in the narrowest
+    factors': no copy); the ``narrow`` argument, an earlier factorisation's narrowed
+    storage, takes the narrowed factors when it has their shape (no fresh pages to fault
+    in). ``lu`` and ``piv`` are dgbtrf's factors and 0-based pivots (what a checkpoint
+    keeps). The attribute ``narrow`` = (lu, piv, kl, ku) holds the same factors in the narrowest
     band storage that holds them, what the substitutions take: a step Jacobian's factors
     reach 7 of L's 8 subdiagonals and 10 of U's 16 superdiagonals (partial pivoting within
     the box scheme's blocks), so 18 of the 25 rows, and the loops of every column run over
     those alone (with the fixed-length loops, a third off a substitution at 6000 unknowns).
     """
 
-    def __init__(self, ab: np.ndarray, kl: int, ku: int, overwrite: bool = False) -> None:
+    def __init__(
+        self,
+        ab: np.ndarray,
+        kl: int,
+        ku: int,
+        overwrite: bool = False,
+        narrow: np.ndarray | None = None,
+    ) -> None:
         if not all_finite(ab):
             raise FloatingPointError("the Jacobian has non-finite entries")
         if ab.shape[0] != 2 * kl + ku + 1:
@@ -134,7 +143,7 @@ class BandedLU:
         self.piv, info = band_factor(self.lu, kl, ku)
         if info > 0:
             raise np.linalg.LinAlgError(f"singular Jacobian (zero pivot at unknown {info - 1})")
-        self.narrow = _narrowed(self.lu, self.piv, kl, ku)
+        self.narrow = _narrowed(self.lu, self.piv, kl, ku, narrow)
 
     @classmethod
     def from_factors(cls, lu: np.ndarray, piv: np.ndarray, kl: int, ku: int) -> BandedLU:
@@ -154,13 +163,18 @@ class BandedLU:
 
 
 def _narrowed(
-    lu: np.ndarray, piv: np.ndarray, kl: int, ku: int
+    lu: np.ndarray, piv: np.ndarray, kl: int, ku: int, out: np.ndarray | None = None
 ) -> tuple[np.ndarray, np.ndarray, int, int]:
     """(lu, piv, kl, ku) of the same factors in the fewest rows of dgbtrf's layout: kl the
     reach of L's multipliers, kl + ku that of U (``banded_kernels.band_reach``); the rows
-    left out hold exact zeros, so the substitutions give bitwise the same result."""
+    left out hold exact zeros, so the substitutions give bitwise the same result. In ``out``
+    if it is a Fortran-ordered array of their shape, else in a new one."""
     lower, upper = band_reach(lu, kl, ku)
     narrow_kl, narrow_ku = lower, max(upper - lower, 0)
     diagonal = kl + ku
     rows = slice(diagonal - narrow_kl - narrow_ku, diagonal + narrow_kl + 1)
-    return np.asfortranarray(lu[rows]), piv, narrow_kl, narrow_ku
+    shape = (2 * narrow_kl + narrow_ku + 1, lu.shape[1])
+    if out is None or out.shape != shape or not out.flags.f_contiguous or out is lu:
+        return np.asfortranarray(lu[rows]), piv, narrow_kl, narrow_ku
+    out[...] = lu[rows]
+    return out, piv, narrow_kl, narrow_ku

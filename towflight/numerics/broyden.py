@@ -154,13 +154,14 @@ class QuasiNewtonSolver:
         self._stale = True
 
     def save_state(self) -> dict[str, np.ndarray]:
-        """What the next solve depends on: the kept LU, its staleness, the rebuild count."""
+        """What the next solve depends on: the kept LU, its staleness, the rebuild count
+        (copies: the next Jacobian is built in the kept LU's storage, ``_refresh``)."""
         state = {
             "stale": np.array(self._stale),
             "total_jacobians": np.array(self.total_jacobians),
         }
         if self._lu is not None:
-            state |= {"lu": self._lu.lu, "piv": self._lu.piv}
+            state |= {"lu": self._lu.lu.copy(order="F"), "piv": self._lu.piv.copy()}
         return state
 
     def restore_state(self, state: dict[str, np.ndarray]) -> None:
@@ -174,14 +175,22 @@ class QuasiNewtonSolver:
             )
 
     def _refresh(self, fun: Callable, x: np.ndarray, f: np.ndarray) -> None:
+        # the retiring LU's storage takes the new Jacobian and its narrowed factors: a
+        # megabyte's fresh pages at 1000 nodes cost more to fault in (~1.6 ms here, a
+        # virtual machine) than the factorisation (docs/performance.md, round 6). Until the
+        # new LU stands there is none (a failure below leaves the next solve to rebuild).
+        retired, self._lu, self._stale = self._lu, None, True
+        storage = narrow = None
+        if retired is not None:
+            storage, narrow = retired.lu, retired.narrow[0]
         # a residual may bring its own banded Jacobian (the step system's compiled one)
         jacobian = getattr(fun, "banded_jacobian", None)
         if jacobian is not None:
-            ab = jacobian(x, f, self.unknown_scales)
+            ab = jacobian(x, f, self.unknown_scales, storage)
         else:
             ab = finite_difference_jacobian(fun, x, f, self.pattern, self.unknown_scales)
         # the Jacobian is this solver's own: factored in its storage
-        self._lu = BandedLU(ab, self.pattern.kl, self.pattern.ku, overwrite=True)
+        self._lu = BandedLU(ab, self.pattern.kl, self.pattern.ku, overwrite=True, narrow=narrow)
         self.total_jacobians += 1
         self._stale = False
 

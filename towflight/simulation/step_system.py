@@ -228,15 +228,23 @@ class StepSystem:
             aircraft_rows(x_new, out[-3:])
             return out
 
-        def banded_jacobian(x: np.ndarray, f0: np.ndarray, scales: np.ndarray) -> np.ndarray:
+        def banded_jacobian(
+            x: np.ndarray, f0: np.ndarray, scales: np.ndarray, out: np.ndarray | None = None
+        ) -> np.ndarray:
             """The step's Jacobian in LAPACK band storage by forward differences (steps as
             ``numerics.banded.finite_difference_jacobian``): the cells compiled, each in its
             own 12 unknowns; the body rows in the body's unknowns and node 0's; the aircraft
-            rows in node N-1's."""
+            rows in node N-1's. In ``out`` (zeroed first) if it has the band's shape and
+            layout (a retiring LU's storage, ``QuasiNewtonSolver._refresh``)."""
             kl, ku = self.pattern.kl, self.pattern.ku
             diagonal = kl + ku
             # Fortran order: the column-wise layout the LU works in (numerics/banded.py)
-            ab = np.zeros((2 * kl + ku + 1, size), order="F")
+            shape = (2 * kl + ku + 1, size)
+            if out is not None and out.shape == shape and out.flags.f_contiguous:
+                ab = out
+                ab.fill(0.0)
+            else:
+                ab = np.zeros(shape, order="F")
             steps = 1.49e-8 * np.maximum(np.abs(x), scales)
             cells.jacobian(
                 x[n_body:].reshape(nodes, 6),
