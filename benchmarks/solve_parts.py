@@ -11,7 +11,10 @@ boundary rows), its LU (``BandedLU``), one banded solve (on the narrowed factors
 whole band), one residual, the product-form inverse with two kept terms, and one Broyden
 update; and two steps' whole solves, repeated from their start (the first after 4 s that
 rebuilds the Jacobian, and the first that does not). Then the scaling case's
-solve counts: iterations and Jacobians a step.
+solve counts (iterations and Jacobians a step), the wall time of its steps after 4 s split
+into the solve, the record and the rest (the step's Python, the tow point, the history), and
+the floor of the scheme's step: one compiled residual and one banded solve in place, the
+least an iteration costs, and a step's least (the residual of its guess and one iteration).
 """
 
 from __future__ import annotations
@@ -30,16 +33,32 @@ import scaling  # noqa: E402
 
 from towflight.numerics import broyden, broyden_kernel  # noqa: E402
 from towflight.numerics.banded import BandedLU  # noqa: E402
-from towflight.numerics.banded_kernels import band_solve  # noqa: E402
-from towflight.simulation import drogue_step  # noqa: E402
+from towflight.numerics.banded_kernels import band_solve, band_solve_in_place  # noqa: E402
+from towflight.simulation import drogue_step, loop  # noqa: E402
 
 
 def capture(nodes: int) -> dict:
     """The system of the first Jacobian rebuild after 4 s of the scaling case."""
     kept: dict = {}
     counts = {"solves": 0, "iterations": 0, "jacobians": 0}
+    clocks = {"step": 0.0, "solve": 0.0, "record": 0.0, "capture": 0.0, "steps": 0}
     original_refresh = broyden.QuasiNewtonSolver._refresh
     original_solve = broyden.QuasiNewtonSolver.solve
+    original_step, original_record = loop.Run._step, loop.Run._record
+
+    def step(self, n):  # noqa: ANN001, ANN202
+        started, captured = time.perf_counter(), clocks["capture"]
+        original_step(self, n)
+        if counts["solves"] >= 40:  # after 4 s, as the parts below
+            clocks["step"] += time.perf_counter() - started - (clocks["capture"] - captured)
+            clocks["steps"] += 1
+
+    def record(self, *args, **kwargs):  # noqa: ANN002, ANN003, ANN202
+        started = time.perf_counter()
+        result = original_record(self, *args, **kwargs)
+        if counts["solves"] >= 40:
+            clocks["record"] += time.perf_counter() - started
+        return result
 
     def refresh(self, fun, x, f):  # noqa: ANN001, ANN202
         if counts["solves"] >= 40 and "fun" not in kept:
@@ -50,8 +69,13 @@ def capture(nodes: int) -> dict:
         return original_refresh(self, fun, x, f)
 
     def solve(self, fun, x0, method=None):  # noqa: ANN001, ANN202
+        kept_at = time.perf_counter()
         start = (self, fun, np.array(x0, dtype=float), method, self.save_state())
+        started = time.perf_counter()
+        clocks["capture"] += started - kept_at  # this benchmark's own, off the step's
         result = original_solve(self, fun, x0, method)
+        if counts["solves"] >= 40:
+            clocks["solve"] += time.perf_counter() - started
         # two steps' solves, to be repeated: one that rebuilds the Jacobian, one that does not
         key = "refreshing" if result[1].jacobians else "quasi-Newton"
         if counts["solves"] >= 40 and key not in kept:
@@ -63,12 +87,15 @@ def capture(nodes: int) -> dict:
 
     broyden.QuasiNewtonSolver._refresh = refresh
     broyden.QuasiNewtonSolver.solve = solve
+    loop.Run._step, loop.Run._record = step, record
     try:
         scaling.run(nodes, 5.0)
     finally:
         broyden.QuasiNewtonSolver._refresh = original_refresh
         broyden.QuasiNewtonSolver.solve = original_solve
+        loop.Run._step, loop.Run._record = original_step, original_record
     kept["counts"] = counts
+    kept["clocks"] = clocks
     return kept
 
 
@@ -133,6 +160,36 @@ def parts(nodes: int, repeats: int) -> None:
     print(
         f"  solves {c['solves']}: {c['iterations'] / c['solves']:.2f} iterations, "
         f"{c['jacobians'] / c['solves']:.2f} Jacobians a step"
+    )
+    k = kept["clocks"]
+    per_step = 1e3 / max(k["steps"], 1)
+    print(
+        f"  the steps after 4 s (wall, a step): {per_step * k['step']:.3f} ms, of which the "
+        f"solve {per_step * k['solve']:.3f} ms, the record {per_step * k['record']:.3f} ms, "
+        f"the rest {per_step * (k['step'] - k['solve'] - k['record']):.3f} ms"
+    )
+    # the floor as the compiled solve pays it: the residual in place (the drogue's step,
+    # simulation/drogue_step.py) and a substitution in place
+    (arrays,) = [
+        c.cell_contents
+        for c in fun.compiled_driver.__closure__
+        if isinstance(c.cell_contents, tuple)
+    ]
+    b = np.empty(n)
+
+    def residual_in_place() -> None:
+        drogue_step.drogue_step_residual(x, *arrays, out)
+
+    def iteration_floor() -> None:
+        residual_in_place()
+        b[:] = f
+        band_solve_in_place(*narrow, b)
+
+    floor, residual = timed(iteration_floor, repeats)[0], timed(residual_in_place, repeats)[0]
+    print(
+        f"  the floor: one compiled residual {residual:.1f} us, with one banded solve "
+        f"{floor:.1f} us; a step's least (its guess's residual, one iteration) "
+        f"{floor + residual:.1f} us"
     )
 
 
