@@ -7,6 +7,9 @@ from scipy.linalg import lapack
 
 from towflight.numerics.banded import BandedLU, BandedPattern
 from towflight.numerics.banded_kernels import (
+    WINDOW,
+    _back_window,
+    _forward_window,
     band_factor,
     band_solve,
     band_solve_in_place,
@@ -102,6 +105,58 @@ def test_band_factor_matches_dgbtrf(size: int, kl: int, ku: int) -> None:
     assert np.allclose(product, dense, rtol=0.0, atol=1e-10 * np.max(np.abs(dense)))
 
 
+def _dgbtf2_loops(ab: np.ndarray, kl: int, ku: int) -> tuple[np.ndarray, np.ndarray]:
+    """dgbtf2's reference loops (LAPACK 3), plainly in Python floats, with the exact zeros
+    ``band_factor`` leaves out (they change nothing): the arithmetic the compiled
+    factorisation must repeat operation for operation. Returns (factors, pivots)."""
+    a = [[float(v) for v in row] for row in ab]
+    n, kv = ab.shape[1], kl + ku
+    for j in range(ku + 1, min(kv, n)):
+        for i in range(kv - j, kl):
+            a[i][j] = 0.0
+    piv = np.arange(n)
+    ju = 0
+    for j in range(n):
+        if j + kv < n:
+            for i in range(kl):
+                a[i][j + kv] = 0.0
+        km = min(kl, n - 1 - j)
+        column = [abs(a[kv + i][j]) for i in range(km + 1)]
+        jp = column.index(max(column))
+        piv[j] = j + jp
+        if a[kv + jp][j] == 0.0:
+            continue
+        ju = max(ju, min(j + ku + jp, n - 1))
+        for t in range(ju - j + 1):
+            a[kv + jp - t][j + t], a[kv - t][j + t] = a[kv - t][j + t], a[kv + jp - t][j + t]
+        inverse = 1.0 / a[kv][j]
+        for i in range(kv + 1, kv + km + 1):
+            a[i][j] *= inverse
+        reach = km  # the multipliers up to the last nonzero one
+        while reach > 0 and a[kv + reach][j] == 0.0:
+            reach -= 1
+        for t in range(ju - j):
+            u = a[kv - 1 - t][j + 1 + t]
+            if u != 0.0:
+                for i in range(reach):
+                    a[kv + i - t][j + 1 + t] -= a[kv + 1 + i][j] * u
+    return np.array(a), piv
+
+
+@pytest.mark.parametrize(("size", "kl", "ku"), [(40, 3, 1), (120, 8, 8), (90, 11, 11)])
+def test_band_factor_repeats_dgbtf2_operation_for_operation(size: int, kl: int, ku: int):
+    """Bit for bit dgbtf2's loops: kl = 8 takes the multipliers in registers
+    (``banded_kernels.WINDOW``) in every column but the last eight, kl = 11 in those eight,
+    kl = 3 never."""
+    ab, _ = _band_matrix(size, kl, ku, seed=3 * size)
+    factors = np.array(ab, order="F")
+    piv, info = band_factor(factors, kl, ku)
+    reference, reference_piv = _dgbtf2_loops(ab, kl, ku)
+    assert info == 0
+    assert np.array_equal(piv, reference_piv)
+    assert np.array_equal(factors, reference)
+
+
 def test_banded_lu_reports_a_zero_pivot_as_dgbtrf() -> None:
     """A column of zeros (it stays zero through the elimination, so its pivot is exactly
     zero): the same info as dgbtrf, reported as a singular Jacobian naming the unknown; a
@@ -158,6 +213,8 @@ def test_band_factor_matches_dgbtrf_on_a_step_jacobian() -> None:
     assert np.any(lu.piv != np.arange(x.size))
     assert np.array_equal(lu.piv, reference_piv)
     assert np.max(np.abs(lu.lu - reference)) <= 1e-13 * np.max(np.abs(reference))
+    loops, loops_piv = _dgbtf2_loops(ab, kl, ku)  # and dgbtf2's loops bit for bit
+    assert np.array_equal(lu.lu, loops) and np.array_equal(lu.piv, loops_piv)
     solution, _ = lapack.dgbtrs(reference, kl, ku, f0, reference_piv)
     assert np.allclose(lu.solve(f0), solution, rtol=1e-10, atol=1e-12 * np.abs(solution).max())
     # the narrowed storage: fewer rows here, and the same solve as over the whole band
@@ -184,15 +241,42 @@ def _dgbtrs_loops(lu: np.ndarray, piv: np.ndarray, kl: int, ku: int, rhs: np.nda
     return b
 
 
-@pytest.mark.parametrize(("size", "kl", "ku"), [(3, 2, 2), (40, 3, 1), (195, 8, 8)])
+#: bands on both sides of the substitutions' register windows (``banded_kernels.WINDOW``:
+#: kl <= 8, kl + ku <= 16 and more than 17 unknowns run in registers) and at their edges
+SOLVE_CASES = [
+    (3, 2, 2),
+    (17, 3, 2),
+    (18, 8, 8),
+    (40, 3, 1),
+    (60, 1, 0),
+    (61, 8, 0),
+    (70, 5, 11),
+    (80, 9, 2),
+    (90, 4, 13),
+    (195, 8, 8),
+]
+
+
+@pytest.mark.parametrize(("size", "kl", "ku"), SOLVE_CASES)
 def test_band_solve_in_place_repeats_dgbtrs_operation_for_operation(size, kl, ku) -> None:
     ab, _ = _band_matrix(size, kl, ku, seed=11 * size)
     lu = BandedLU(ab, kl, ku)
-    rhs = np.random.default_rng(4).standard_normal(size)
-    b = rhs.copy()
-    assert band_solve_in_place(lu.lu, lu.piv, kl, ku, b) is b
-    assert np.array_equal(b, _dgbtrs_loops(lu.lu, lu.piv, kl, ku, rhs))
-    assert np.array_equal(band_solve(lu.lu, lu.piv, kl, ku, rhs), b)
+    rng = np.random.default_rng(4)
+    for rhs in (rng.standard_normal(size), np.where(rng.random(size) < 0.3, 0.0, 1.0)):
+        # the second with runs of exact zeros: the columns the substitutions skip
+        b = rhs.copy()
+        assert band_solve_in_place(lu.lu, lu.piv, kl, ku, b) is b
+        assert np.array_equal(b, _dgbtrs_loops(lu.lu, lu.piv, kl, ku, rhs))
+        assert np.array_equal(band_solve(lu.lu, lu.piv, kl, ku, rhs), b)
+        reference, info = lapack.dgbtrs(lu.lu, kl, ku, rhs, lu.piv)
+        assert info == 0
+        assert np.max(np.abs(b - reference)) <= 1e-12 * np.max(np.abs(reference))
+        if 1 <= kl <= WINDOW and kl + ku <= 2 * WINDOW and size > 2 * WINDOW + 1:
+            # the register windows themselves, called directly
+            windowed = rhs.copy()
+            _forward_window(lu.lu, lu.piv, kl, ku, windowed)
+            _back_window(lu.lu, kl, ku, windowed)
+            assert np.array_equal(windowed, b)
 
 
 def test_narrowed_factors_follow_their_definition_and_leave_the_solve_unchanged() -> None:
