@@ -6,7 +6,8 @@ sin ph), n = (cos th sin ph, sin th sin ph, cos ph), b = (-sin th, cos th, 0); p
 dR/ds = -(1 + strain) t integrated from the aircraft end with the trapezoidal rule; velocities
 V = u_t t + u_n n + u_b b. One call per record instead of some twenty numpy calls on arrays of
 a few tens of nodes; ``node_table`` gives both from one evaluation of each node's triad,
-with the states, as the one per-node array a record holds.
+with the states, as the one per-node array a record holds; ``node_tables`` makes those of
+many levels in one call (the results writer's flush), into the arrays the files hold.
 """
 
 from __future__ import annotations
@@ -74,16 +75,9 @@ def node_velocities(y):  # noqa: ANN001, ANN201
 
 
 @njit(cache=True)
-def node_table(arc_length, states, ds, strain, compliance, aircraft_position):  # noqa: ANN001, ANN201, PLR0913
-    """A level's per-node values as one (N, 13) array, a row per node: s, the position (3),
-    T, theta, phi, u_t, u_n, u_b and the velocity (3) (the columns of
-    ``results.records.NODE_COLUMNS``), from the node states node-major (``states[6 j + k]``,
-    as the unknowns hold them); positions and velocities as ``node_positions`` and
-    ``node_velocities`` make them, from one evaluation of each node's triad. ``strain`` at
-    every node, or empty for the paper's cable, eT (``compliance`` times the tension)."""
+def _fill_table(table, arc_length, states, ds, strain, compliance, aircraft_position, stretched):  # noqa: ANN001, ANN202, PLR0913
+    """A level's node table into ``table`` (N, 13); ``stretched`` (3, N) is scratch."""
     nodes = arc_length.shape[0]
-    stretched = np.empty((3, nodes))
-    table = np.empty((nodes, 13))
     for j in range(nodes):
         for k in range(6):
             table[j, 4 + k] = states[6 * j + k]
@@ -95,4 +89,86 @@ def node_table(arc_length, states, ds, strain, compliance, aircraft_position):  
         table[j, 0] = arc_length[j]
         _velocity(table[j, 7], table[j, 8], table[j, 9], ct, st, cp, sp, table[:, 10:13], j)
     _integrated(stretched, ds, aircraft_position, table[:, 1:4])
+
+
+@njit(cache=True)
+def node_table(arc_length, states, ds, strain, compliance, aircraft_position):  # noqa: ANN001, ANN201, PLR0913
+    """A level's per-node values as one (N, 13) array, a row per node: s, the position (3),
+    T, theta, phi, u_t, u_n, u_b and the velocity (3) (the columns of
+    ``results.records.NODE_COLUMNS``), from the node states node-major (``states[6 j + k]``,
+    as the unknowns hold them); positions and velocities as ``node_positions`` and
+    ``node_velocities`` make them, from one evaluation of each node's triad. ``strain`` at
+    every node, or empty for the paper's cable, eT (``compliance`` times the tension)."""
+    nodes = arc_length.shape[0]
+    table = np.empty((nodes, 13))
+    _fill_table(
+        table, arc_length, states, ds, strain, compliance, aircraft_position, np.empty((3, nodes))
+    )
     return table
+
+
+@njit(cache=True)
+def node_tables(  # noqa: PLR0913
+    offsets,  # noqa: ANN001
+    arc_lengths,  # noqa: ANN001
+    states,  # noqa: ANN001
+    strains,  # noqa: ANN001
+    damped,  # noqa: ANN001
+    compliance,  # noqa: ANN001
+    aircraft_positions,  # noqa: ANN001
+    first,  # noqa: ANN001
+    columns,  # noqa: ANN001
+):  # noqa: ANN201
+    """Many levels' node tables (``node_table``'s, bit for bit: the same ``_fill_table``, the
+    same ds = s_{j+1} - s_j as ``np.diff``) in one call, scattered into per-quantity arrays
+    of levels x width rows. Level k has the nodes ``offsets[k]:offsets[k + 1]`` of the
+    concatenated ``arc_lengths`` (and of ``strains``, read where ``damped[k]``; eT
+    elsewhere), their ``states`` node-major (6 a node), the tow point
+    ``aircraft_positions[k]``; it goes to row ``first + k`` of each of ``columns`` (a tuple
+    of seven arrays: s, position (3), T, theta, phi, (u_t, u_n, u_b), velocity (3), each
+    (rows, width) or (rows, width, 3)), NaN past its node count."""
+    arc_out, position_out, tension_out, azimuth_out, depression_out, tnb_out, velocity_out = columns
+    width = arc_out.shape[1]
+    largest = 0
+    for k in range(offsets.shape[0] - 1):
+        largest = max(largest, offsets[k + 1] - offsets[k])
+    table = np.empty((largest, 13))
+    no_strain = np.empty(0)
+    nan = math.nan
+    for k in range(offsets.shape[0] - 1):
+        start, nodes = offsets[k], offsets[k + 1] - offsets[k]
+        arc = arc_lengths[start : start + nodes]
+        ds = np.empty(nodes - 1)
+        for j in range(nodes - 1):
+            ds[j] = arc[j + 1] - arc[j]
+        strain = strains[start : start + nodes] if damped[k] else no_strain
+        level = table[:nodes]
+        _fill_table(
+            level,
+            arc,
+            states[6 * start : 6 * (start + nodes)],
+            ds,
+            strain,
+            compliance,
+            aircraft_positions[k],
+            np.empty((3, nodes)),
+        )
+        row = first + k
+        for j in range(nodes):
+            arc_out[row, j] = level[j, 0]
+            tension_out[row, j] = level[j, 4]
+            azimuth_out[row, j] = level[j, 5]
+            depression_out[row, j] = level[j, 6]
+            for a in range(3):
+                position_out[row, j, a] = level[j, 1 + a]
+                tnb_out[row, j, a] = level[j, 7 + a]
+                velocity_out[row, j, a] = level[j, 10 + a]
+        for j in range(nodes, width):
+            arc_out[row, j] = nan
+            tension_out[row, j] = nan
+            azimuth_out[row, j] = nan
+            depression_out[row, j] = nan
+            for a in range(3):
+                position_out[row, j, a] = nan
+                tnb_out[row, j, a] = nan
+                velocity_out[row, j, a] = nan

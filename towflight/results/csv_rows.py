@@ -26,8 +26,9 @@ from towflight.results.records import StepRecord
 
 #: the scalars of a level read from its record (map and attrgetter: the per-level work in C)
 _SCALARS = ("cable_length", "payout_speed", "iterations")
-#: the three vectors of a level's row, in their columns' order
-_VECTORS = ("aircraft_position", "body_position", "aircraft_velocity")
+#: the tow point's two vectors of a level's row and their first columns (the body's
+#: position, columns 8-10, is derived from the cable's end)
+_VECTORS = (("aircraft_position", 5), ("aircraft_velocity", 11))
 #: the columns before the optional ones: the contract's, six velocities, payout, iterations
 FIXED_COLUMNS = len(CONTRACT_COLUMNS) + 8
 #: the integer columns (node count, solver iterations), written by str, not as floats
@@ -76,6 +77,7 @@ def format_rows(
     if stacked is None:
         counts = np.array([r.node_count for r in records], dtype=np.int64)
         values[:, :3] = [(r.time, r.tension[-1], r.tension[0]) for r in records]
+        values[:, 8:11] = [r.body_position for r in records]
         values[:, 14:17] = [r.velocity[0] for r in records]
     else:
         counts = np.asarray(stacked["node_count"], dtype=np.int64)
@@ -83,13 +85,15 @@ def format_rows(
         values[:, 0] = stacked["time_s"]
         values[:, 1] = tension[np.arange(levels), counts - 1]
         values[:, 2] = tension[:, 0]
+        ends = stacked["position_m"][:, 0]
+        values[:, 8:11] = list(map(StepRecord.body_position_at, records, ends))
         values[:, 14:17] = stacked["velocity_m_s"][:, 0]
     length, payout, iterations = (
         np.fromiter(map(attrgetter(name), records), float, levels) for name in _SCALARS
     )
     values[:, 3] = length
-    for k, name in enumerate(_VECTORS):  # one call each: a list of (3,) arrays
-        values[:, 5 + 3 * k : 8 + 3 * k] = np.array(list(map(attrgetter(name), records)))
+    for name, first in _VECTORS:  # one call each: a list of (3,) arrays
+        values[:, first : first + 3] = np.array(list(map(attrgetter(name), records)))
     values[:, 17] = payout
     if extra:
         values[:, FIXED_COLUMNS:] = [

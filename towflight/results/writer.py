@@ -214,16 +214,30 @@ class ResultsWriter:
             self._close_chunk()
 
     def _gather(self) -> None:
-        """Split the node tables of the levels in no part yet into the open chunk's arrays,
-        with their times and node counts (the tables joined by one ``np.concatenate``, then
-        one copy an array)."""
+        """Put the node tables of the levels in no part yet into the open chunk's arrays, with
+        their times and node counts: derived all at once from the levels' states when the
+        records are deferred (one compiled call, ``StepRecord.tables``), else the records'
+        tables joined by one ``np.concatenate`` and split (one copy an array)."""
         records = self._unwritten
         start, stop = self._filled, self._filled + len(records)
-        nodes = list(map(attrgetter("nodes"), records))
-        counts = np.fromiter(map(len, nodes), np.int64, len(nodes))
+        counts = np.fromiter(map(attrgetter("node_count"), records), np.int64, len(records))
         width = int(counts.max())
         if width > self._width:
             self._widen(width)
+        tables = records[0].tables
+        if tables is not None and all(r.tables is tables for r in records):
+            columns = tuple(self._arrays[name] for name in CABLE_ARRAYS)
+            tables.into(list(map(attrgetter("node_state"), records)), columns, start)
+        else:
+            self._split_tables(records, start, counts)
+        self._time[start:stop] = np.fromiter(map(attrgetter("time"), records), float, stop - start)
+        self._counts[start:stop] = counts
+        self._filled = stop
+
+    def _split_tables(self, records: list[StepRecord], start: int, counts: np.ndarray) -> None:
+        """The records' own node tables split into the open chunk's arrays from ``start``."""
+        stop, width = start + len(records), int(counts.max())
+        nodes = list(map(attrgetter("nodes"), records))
         arrays = self._arrays
         if int(counts.min()) == width:
             # stacked in the scratch buffer (a fresh array's first touch of its pages costs), by
@@ -241,9 +255,6 @@ class ResultsWriter:
                 for name, columns in TABLE_COLUMNS.items():
                     arrays[name][level, :count] = table[:, columns]
                     arrays[name][level, count:] = np.nan
-        self._time[start:stop] = np.fromiter(map(attrgetter("time"), records), float, stop - start)
-        self._counts[start:stop] = counts
-        self._filled = stop
 
     def _widen(self, width: int) -> None:
         """The open chunk's arrays widened to ``width`` nodes (NaN-padded)."""

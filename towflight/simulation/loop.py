@@ -32,6 +32,7 @@ import numpy as np
 from towflight.body.base import TowedBody
 from towflight.cable.history import CableHistory
 from towflight.cable.mesh import GradedMesh
+from towflight.cable.node_tables import CableTables
 from towflight.cable.properties import CableProperties
 from towflight.environment import Environment
 from towflight.errors import RunInterrupted, SolverError, TowflightError
@@ -39,6 +40,7 @@ from towflight.node_wind import wind_outputs
 from towflight.numerics.broyden import QuasiNewtonSolver, SolverOptions
 from towflight.numerics.generalized_alpha import TimeLevels
 from towflight.results import StepObserver, StepRecord
+from towflight.results.records import NodeState
 from towflight.simulation import predictor
 from towflight.simulation.diagnosis import check_cable_state
 from towflight.simulation.ladder import FallbackCounts, StepLadder
@@ -204,6 +206,8 @@ class Run(StepLadder):
             sim.cable, np.asarray(sim.arc_length, float), sim.body, sim.env, sim.levels
         )
         self.mesh = sim.mesh or GradedMesh.from_arc_lengths(self.system.arc_length)
+        #: what derives the records' node tables (the cable's, whatever the mesh)
+        self._tables = CableTables(sim.cable.compliance)
         #: the length the winch's payout is counted from (the mesh's end at t = 0)
         self.initial_length = sim.initial_length
         self.last: StepRecord | None = None
@@ -231,26 +235,29 @@ class Run(StepLadder):
         self, x: np.ndarray, tow: TowPointState, winch: WinchState, iterations: int
     ) -> StepRecord:
         system = self.system
-        body_state = x[: system.n_body]
-        # the level's per-node values as one array, made by one compiled call (the writer
-        # gathers it with one copy)
-        nodes = system.node_table(x, tow.position)
-        body_position = np.asarray(system.body.position(body_state, nodes[0, 1:4]), float)
-        field = system.env.wind_field
-        air = {} if field is None else wind_outputs(field, tow.position, body_position, tow.time)
+        n_body = system.n_body
+        # deferred: the level's state kept by reference (x, the mesh, the strain and the tow
+        # point are never changed once made), its node table derived where it is read (the
+        # writer's flush derives a whole flush's in one call, results/records.py)
         record = StepRecord(
             time=tow.time,
-            nodes=nodes,
+            node_state=NodeState(
+                system.arc_length, x[n_body:], system.damped_strain(), tow.position
+            ),
+            tables=self._tables,
+            body=system.body,
+            body_state=x[:n_body],
             cable_length=float(system.arc_length[-1]),
-            body_position=body_position,
             aircraft_position=np.asarray(tow.position, float),
             aircraft_velocity=np.asarray(tow.velocity, float),
             payout_speed=float(winch.payout_speed),
             iterations=iterations,
-            body_outputs=dict(system.body.outputs(body_state)),
+            body_outputs=dict(system.body.outputs(x[:n_body])),
             aircraft_outputs={**tow.outputs, **winch.outputs()},
-            air_outputs=air,
         )
+        field = system.env.wind_field
+        if field is not None:  # the wind where the body is: its table at once
+            record.air_outputs = wind_outputs(field, tow.position, record.body_position, tow.time)
         self.last = record
         if self.records is not None:
             self.records.append(record)
