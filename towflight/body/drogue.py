@@ -8,6 +8,7 @@ trapezoidal rule so that it is centred in time like the box scheme (second order
 from __future__ import annotations
 
 from dataclasses import dataclass, field, replace
+from typing import ClassVar
 
 import numpy as np
 
@@ -116,6 +117,10 @@ class Drogue:
 
     def position(self, state: np.ndarray, end_position: np.ndarray) -> np.ndarray:
         return end_position
+
+    #: ``position`` is the cable's end: the results writer takes the body's positions from
+    #: the end nodes' without a call a level (results/records.py, ``StepRecord.body_at_end``)
+    centre_at_end: ClassVar[bool] = True
 
     def outputs(self, state: np.ndarray) -> dict[str, float]:
         return {}

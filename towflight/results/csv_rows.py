@@ -15,7 +15,7 @@ doubles).
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
+from collections.abc import Iterable, Mapping, Sequence
 from operator import attrgetter
 
 import numpy as np
@@ -46,6 +46,11 @@ def _spelled_integers(values: np.ndarray) -> np.ndarray:
     if largest >= _integers.size:
         _integers = np.array([b"%d" % k for k in range(2 * largest + 1)], dtype=object)
     return _integers[values]
+
+
+def _stacked(vectors: Iterable[np.ndarray], levels: int) -> np.ndarray:
+    """(levels, 3) from ``levels`` vectors of 3 (joined by one call)."""
+    return np.concatenate(list(vectors)).reshape(levels, 3)
 
 
 def row_columns(record: StepRecord) -> list[str]:
@@ -86,14 +91,17 @@ def format_rows(
         values[:, 1] = tension[np.arange(levels), counts - 1]
         values[:, 2] = tension[:, 0]
         ends = stacked["position_m"][:, 0]
-        values[:, 8:11] = list(map(StepRecord.body_position_at, records, ends))
+        if all(map(attrgetter("body_at_end"), records)):  # a drogue: no call a level
+            values[:, 8:11] = ends
+        else:
+            values[:, 8:11] = _stacked(map(StepRecord.body_position_at, records, ends), levels)
         values[:, 14:17] = stacked["velocity_m_s"][:, 0]
     length, payout, iterations = (
         np.fromiter(map(attrgetter(name), records), float, levels) for name in _SCALARS
     )
     values[:, 3] = length
     for name, first in _VECTORS:  # one call each: a list of (3,) arrays
-        values[:, first : first + 3] = np.array(list(map(attrgetter(name), records)))
+        values[:, first : first + 3] = _stacked(map(attrgetter(name), records), levels)
     values[:, 17] = payout
     if extra:
         values[:, FIXED_COLUMNS:] = [
@@ -103,19 +111,24 @@ def format_rows(
             ]
             for r in records
         ]
-    values[:, (COUNT_COLUMN, ITERATIONS_COLUMN)] = nan  # spelled as integers below
+    values[:, COUNT_COLUMN] = nan  # spelled as integers below
+    values[:, ITERATIONS_COLUMN] = nan
     magnitude = np.abs(values)
     # spelled otherwise by orjson (NaN fails both comparisons, so it is among them, and so
     # are the integer columns)
     respell = ~(magnitude >= 1e-4) | (magnitude >= 1e16)
     respell &= values != 0.0
-    spelling = np.empty(values.shape, dtype=object)
-    spelling[:, COUNT_COLUMN] = _spelled_integers(counts)
-    spelling[:, ITERATIONS_COLUMN] = _spelled_integers(iterations.astype(np.int64))
-    floats = respell.copy()
-    floats[:, (COUNT_COLUMN, ITERATIONS_COLUMN)] = False
-    spelling[floats] = [repr(value).encode() for value in values[floats].tolist()]
-    spelled = spelling[respell].tolist()  # in row order
+    # their spellings in row order, the order of orjson's nulls: every row's two integers,
+    # and repr of the few floats among them
+    where = np.flatnonzero(respell)
+    column = where % values.shape[1]
+    spelling = np.empty(where.size, dtype=object)
+    spelling[column == COUNT_COLUMN] = _spelled_integers(counts)
+    spelling[column == ITERATIONS_COLUMN] = _spelled_integers(iterations.astype(np.int64))
+    floats = (column != COUNT_COLUMN) & (column != ITERATIONS_COLUMN)
+    if floats.any():
+        spelling[floats] = [repr(v).encode() for v in values.ravel()[where[floats]].tolist()]
+    spelled = spelling.tolist()
     text = orjson.dumps(np.where(respell, nan, values), option=_NUMPY)
     text = text[2:-2].replace(b"],[", b"\n") + b"\n"
     pieces = text.split(b"null")

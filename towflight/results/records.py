@@ -217,6 +217,12 @@ class StepRecord:
         return np.asarray(self._body.position(self._body_state, end_position), float)
 
     @property
+    def body_at_end(self) -> bool:
+        """Is the body's centre the cable's end (a point body: ``centre_at_end``)? Then
+        ``body_position`` is ``position[0]``, and the writer takes it from there."""
+        return self._body_position is None and getattr(self._body, "centre_at_end", False)
+
+    @property
     def node_count(self) -> int:
         if self._nodes is None and self.node_state is not None:
             return int(self.node_state.arc_length.shape[0])

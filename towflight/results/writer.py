@@ -31,6 +31,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+import numpy.lib.format as npy
 import tomli_w
 
 from towflight.results.csv_rows import FIXED_COLUMNS, format_rows, row_columns
@@ -84,14 +85,18 @@ def append_bytes(path: Path, data: bytes) -> None:
 
 def write_npz(path: Path, arrays: dict[str, np.ndarray]) -> None:
     """An .npz (``numpy.load`` reads it) with a fixed timestamp, written atomically by
-    ``zipfile``: the same arrays give the same bytes."""
+    ``zipfile``: the same arrays give the same bytes. Each member is the .npy format 1.0
+    header and the array's bytes, handed to the archive as they lie in memory (what
+    ``numpy.lib.format.write_array`` writes for these arrays, without its copy)."""
     tmp = path.with_name(path.name + ".tmp")
     with zipfile.ZipFile(tmp, "w", compression=zipfile.ZIP_STORED) as archive:
         for name, value in arrays.items():
             info = zipfile.ZipInfo(f"{name}.npy", date_time=(1980, 1, 1, 0, 0, 0))
+            # contiguous first: a view of the chunk's tables gives the same bytes
+            value = np.ascontiguousarray(value)
             with archive.open(info, "w", force_zip64=True) as member:
-                # contiguous first: a view of the chunk's tables gives the same bytes
-                np.lib.format.write_array(member, np.ascontiguousarray(value), allow_pickle=False)
+                npy.write_array_header_1_0(member, npy.header_data_from_array_1_0(value))
+                member.write(value.reshape(-1).view(np.uint8))
     os.replace(tmp, path)
 
 

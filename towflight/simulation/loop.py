@@ -208,6 +208,8 @@ class Run(StepLadder):
         self.mesh = sim.mesh or GradedMesh.from_arc_lengths(self.system.arc_length)
         #: what derives the records' node tables (the cable's, whatever the mesh)
         self._tables = CableTables(sim.cable.compliance)
+        #: the strain a record keeps is the history's (StepSystem.damped_strain), else eT
+        self._damped = sim.cable.axial_damping > 0.0
         #: the length the winch's payout is counted from (the mesh's end at t = 0)
         self.initial_length = sim.initial_length
         self.last: StepRecord | None = None
@@ -235,24 +237,24 @@ class Run(StepLadder):
         self, x: np.ndarray, tow: TowPointState, winch: WinchState, iterations: int
     ) -> StepRecord:
         system = self.system
-        n_body = system.n_body
+        body_state, states = x[: system.n_body], x[system.n_body :]
+        history = system.history
         # deferred: the level's state kept by reference (x, the mesh, the strain and the tow
         # point are never changed once made), its node table derived where it is read (the
         # writer's flush derives a whole flush's in one call, results/records.py)
+        strain = history.strain if self._damped and history is not None else None
         record = StepRecord(
             time=tow.time,
-            node_state=NodeState(
-                system.arc_length, x[n_body:], system.damped_strain(), tow.position
-            ),
+            node_state=NodeState(system.arc_length, states, strain, tow.position),
             tables=self._tables,
             body=system.body,
-            body_state=x[:n_body],
+            body_state=body_state,
             cable_length=float(system.arc_length[-1]),
             aircraft_position=np.asarray(tow.position, float),
             aircraft_velocity=np.asarray(tow.velocity, float),
             payout_speed=float(winch.payout_speed),
             iterations=iterations,
-            body_outputs=dict(system.body.outputs(x[:n_body])),
+            body_outputs=dict(system.body.outputs(body_state)),
             aircraft_outputs={**tow.outputs, **winch.outputs()},
         )
         field = system.env.wind_field

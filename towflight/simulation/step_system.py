@@ -324,10 +324,6 @@ class StepSystem:
         damped = self._damped_strain()
         return self.cable.compliance * y[0] if damped is None else damped
 
-    def damped_strain(self) -> np.ndarray | None:
-        """The history's strain with axial damping; None: the paper's cable, strain eT."""
-        return self._damped_strain()
-
     def _damped_strain(self) -> np.ndarray | None:
         """The history's strain with axial damping; None: the paper's cable, strain eT."""
         if self.history is not None and self.cable.axial_damping > 0.0:
