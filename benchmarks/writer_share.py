@@ -37,6 +37,7 @@ its cost a level and a flush.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import cProfile
 import os
 import platform
@@ -50,6 +51,7 @@ from towflight import assemble, checkpoint, scenario
 from towflight.results.writer import ResultsWriter, chunk_levels_for
 from towflight.runner import run_scenario
 from towflight.simulation import Run
+from towflight.simulation.ladder import StepLadder
 
 CASE = Path(__file__).resolve().parent / "vs_moordyn.toml"
 
@@ -63,20 +65,47 @@ def load(nodes: int, duration: float | None, ratio_map: bool = False) -> dict:
     return scenario.load(CASE, overrides)
 
 
-def bare(sc: dict) -> tuple[float, float]:
+def bare(sc: dict, solve: SolveClock | None = None) -> tuple[float, float]:
     """(wall, CPU) s of the run computing only: no observer, no checkpoint, no record made
-    (the equilibrium start included)."""
+    (the equilibrium start included); ``solve``: its solves timed."""
     sim = assemble.simulation(sc)
     original = Run._record
     Run._record = lambda *_args: None  # type: ignore[method-assign]
     try:
-        wall, cpu = time.perf_counter(), time.process_time()
-        outcome = Run(sim, keep_records=False).run()
-        wall, cpu = time.perf_counter() - wall, time.process_time() - cpu
+        with solve or contextlib.nullcontext():
+            wall, cpu = time.perf_counter(), time.process_time()
+            outcome = Run(sim, keep_records=False).run()
+            wall, cpu = time.perf_counter() - wall, time.process_time() - cpu
     finally:
         Run._record = original  # type: ignore[method-assign]
     assert outcome.status == "completed", outcome.message
     return wall, cpu
+
+
+class SolveClock:
+    """CPU time of the steps' solves (``StepLadder._ladder_step``: the tow point, the winch
+    and the record are outside it): the same work in a bare run and a run to a folder, so
+    the difference is what the writing costs the solves indirectly (the caches it evicts)."""
+
+    def __init__(self) -> None:
+        self.cpu = 0.0
+
+    def __enter__(self) -> SolveClock:
+        clock, original = self, StepLadder._ladder_step
+        self.original = original
+
+        def step(*args, **kwargs):
+            started = time.process_time()
+            try:
+                return original(*args, **kwargs)
+            finally:
+                clock.cpu += time.process_time() - started
+
+        StepLadder._ladder_step = step  # type: ignore[method-assign]
+        return self
+
+    def __exit__(self, *_exc) -> None:
+        StepLadder._ladder_step = self.original  # type: ignore[method-assign]
 
 
 class WriterClock:
@@ -198,68 +227,91 @@ class WriterClock:
             setattr(owner, name, original)
 
 
-def to_folder(sc: dict, folder: Path) -> tuple[float, float]:
+def to_folder(sc: dict, folder: Path, background: bool) -> tuple[float, float]:
     """(wall, CPU) s of the same run streamed into ``folder`` (records, writer, flushes,
-    checkpoints), as ``towflight run`` does it."""
+    checkpoints), as ``towflight run`` does it; ``background``: the writer's thread."""
     sim = assemble.simulation(sc)
     wall, cpu = time.perf_counter(), time.process_time()
-    outcome = run_scenario(sim, sc, folder, quiet=True)
+    outcome = run_scenario(sim, sc, folder, quiet=True, background=background)
     wall, cpu = time.perf_counter() - wall, time.process_time() - cpu
     assert outcome.status == "completed", outcome.message
     return wall, cpu
 
 
-def to_folder_timed(sc: dict, folder: Path) -> tuple[float, ...]:
+def to_folder_timed(sc: dict, folder: Path, background: bool) -> tuple[float, ...]:
     """(CPU, the timed CPU, of it the records', flushes, levels, the clock's own CPU, the CPU
-    a flush with its checkpoint) of the
-    run to ``folder`` with the record's and the writer's calls timed; the timed figures
-    without the clock's own cost (``WriterClock.overhead``), which the run's CPU keeps."""
+    a flush with its checkpoint, the writer's thread's CPU, the solves' CPU) of the run to
+    ``folder`` with the record's and the writer's calls timed, and the solves; the timed
+    figures without the clock's own cost (``WriterClock.overhead``), which the run's CPU
+    keeps. With ``background`` the timed CPU includes the writer's thread's."""
     sim = assemble.simulation(sc)
     overhead = WriterClock.overhead()
-    with WriterClock() as clock:
-        cpu = time.process_time()
-        outcome = run_scenario(sim, sc, folder, quiet=True)
-        cpu = time.process_time() - cpu
+    workers = []
+    original_init = ResultsWriter.__init__
+
+    def init(writer, *args, **kwargs):
+        original_init(writer, *args, **kwargs)
+        workers.append(writer._worker)
+
+    ResultsWriter.__init__ = init  # type: ignore[method-assign]
+    try:
+        with WriterClock() as clock, SolveClock() as solve:
+            cpu = time.process_time()
+            outcome = run_scenario(sim, sc, folder, quiet=True, background=background)
+            cpu = time.process_time() - cpu
+    finally:
+        ResultsWriter.__init__ = original_init  # type: ignore[method-assign]
     assert outcome.status == "completed", outcome.message
     levels = outcome.steps // max(int(sim.output_every), 1) + 1
     own = clock.calls * overhead
-    timed = clock.cpu - own
+    thread = sum(w.cpu for w in workers if w is not None)
+    timed = clock.cpu - own + thread
     record = clock.record - clock.record_calls * overhead
     per_flush = clock.flush_cpu / max(clock.flushes, 1)
-    return cpu - own, timed, record, clock.flushes, levels, own, per_flush
+    return cpu - own, timed, record, clock.flushes, levels, own, per_flush, thread, solve.cpu
 
 
 HEADER = (
-    " nodes | bare wall  CPU s | folder wall  CPU s | difference wall CPU s, % of folder CPU |"
-    " timed CPU s, % of folder CPU | record us/level, rest us/level | flushes, ms a flush |"
-    " clock s"
+    " nodes | writer | bare wall  CPU s | folder wall  CPU s | difference: wall %, CPU %"
+    " (paired, of the folder run) | timed CPU %, of it the thread's | record, rest us/level"
+    " | flushes, ms a flush | solves' CPU: bare, folder s, difference % | clock s"
 )
 
 
 def share(sc: dict, repeats: int) -> None:
-    runs, folder, timed_runs = [], [], []
+    """Alternately, per repeat: a bare run, a bare run with its solves timed, then for the
+    writer inline and on its thread a run to a folder and one timed; medians printed."""
+    rows: dict[str, list[tuple[float, ...]]] = {"inline": [], "thread": []}
+    bare_solve = []
     with tempfile.TemporaryDirectory(prefix="writer-share-") as tmp:
         bare(sc)  # warm: numba's caches loaded, the first call's costs paid
-        to_folder(sc, Path(tmp) / "warm")  # the record's and the writer's too
+        to_folder(sc, Path(tmp) / "warm", True)  # the record's and the writer's too
         for k in range(repeats):
-            runs.append(bare(sc))
-            folder.append(to_folder(sc, Path(tmp) / f"run{k}"))
-            timed_runs.append(to_folder_timed(sc, Path(tmp) / f"timed{k}"))
-    bw, bc = (statistics.median(v) for v in zip(*runs, strict=True))
-    fw, fc = (statistics.median(v) for v in zip(*folder, strict=True))
-    tc, timed, record, flushes, levels, own, per_flush = (
-        statistics.median(v) for v in zip(*timed_runs, strict=True)
-    )
+            bw, bc = bare(sc)
+            solve = SolveClock()
+            bare(sc, solve)
+            bare_solve.append(solve.cpu)
+            for mode in rows:
+                fw, fc = to_folder(sc, Path(tmp) / f"{mode}{k}", mode == "thread")
+                timed = to_folder_timed(sc, Path(tmp) / f"timed-{mode}{k}", mode == "thread")
+                rows[mode].append((bw, bc, fw, fc, (fw - bw) / fw, (fc - bc) / fc, *timed))
     nodes = sc["cable"]["nodes"]
-    rest = timed - record
-    print(
-        f"{nodes:>6} | {bw:8.3f} {bc:8.3f} | {fw:8.3f} {fc:8.3f} | "
-        f"{fw - bw:7.3f} {fc - bc:7.3f} {100 * (fc - bc) / fc:6.1f} | "
-        f"{timed:7.4f} {100 * timed / tc:6.2f} | "
-        f"{1e6 * record / levels:7.1f} {1e6 * rest / levels:7.1f} | "
-        f"{flushes:5.0f} {1e3 * per_flush:6.2f} | {own:6.3f}",
-        flush=True,
-    )
+    solve_bare = statistics.median(bare_solve)
+    for mode, runs in rows.items():
+        (bw, bc, fw, fc, dw, dc, tc, timed, record, flushes, levels, own, per_flush, thread,
+         solve_folder) = (statistics.median(v) for v in zip(*runs, strict=True))  # fmt: skip
+        shares = [r[7] / r[6] for r in runs]
+        rest = timed - record
+        print(
+            f"{nodes:>6} | {mode:<6} | {bw:7.3f} {bc:7.3f} | {fw:7.3f} {fc:7.3f} | "
+            f"{100 * dw:6.1f} {100 * dc:6.1f} | "
+            f"{100 * statistics.median(shares):6.2f} {100 * thread / tc:6.2f} | "
+            f"{1e6 * record / levels:6.1f} {1e6 * rest / levels:6.1f} | "
+            f"{flushes:3.0f} {1e3 * per_flush:6.2f} | "
+            f"{solve_bare:6.3f} {solve_folder:6.3f} {100 * (solve_folder - solve_bare) / tc:5.1f} | "
+            f"{own:6.3f}",
+            flush=True,
+        )
 
 
 #: the writer's parts, as cProfile names them (file fragment, function)

@@ -16,6 +16,7 @@ from collections.abc import Iterator, Sequence
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 import tomli_w
 
 from towflight import __version__
@@ -23,6 +24,7 @@ from towflight import checkpoint as checkpoint_io
 from towflight.errors import RunInterrupted, TowflightError
 from towflight.results import StepObserver, load_scenario_file
 from towflight.results import writer as results_writer
+from towflight.results.background import ResultsWriteError
 from towflight.results.writer import ResultsWriter, chunk_levels_for
 from towflight.simulation import LoopState, Run, RunOutcome, Simulation
 
@@ -119,6 +121,7 @@ def run_scenario(
     keep_records: bool = False,
     resume: bool = False,
     flush_seconds: float | None = None,
+    background: bool | None = None,
 ) -> RunOutcome:
     """Simulate into ``out_dir``: timeseries.csv, cable/, scenario.toml, summary.json.
 
@@ -126,12 +129,18 @@ def run_scenario(
     part-way (flushed every ``flush_seconds`` of wall time, default
     ``results.writer.FLUSH_SECONDS``, and at every full chunk). ``keep_records`` also keeps
     every output level in the outcome (memory grows with the run: for short runs only).
-    ``resume`` continues the folder's last checkpoint.
+    ``resume`` continues the folder's last checkpoint. ``background`` (default
+    ``results.writer.BACKGROUND``): the flushes' file work on a thread of its own
+    (results/background.py); a failure there fails the run, saying so.
     """
     out = Path(out_dir)
     if flush_seconds is None:
         flush_seconds = results_writer.FLUSH_SECONDS
-    writer = ResultsWriter(out, chunk_levels_for(len(sim.arc_length)), flush_seconds)
+    if background is None:
+        background = results_writer.BACKGROUND
+    writer = ResultsWriter(
+        out, chunk_levels_for(len(sim.arc_length)), flush_seconds, background=background
+    )
     wall_before = 0.0
     resume_args = None
     if resume:
@@ -155,14 +164,24 @@ def run_scenario(
             return
         writer.flush()
         assert run.solver is not None
+        # taken now, saved once the flush's files are written (on the writer's thread, if
+        # it has one): copies, as the loop goes on meanwhile
         state = run.loop_state()
-        files = {
-            "levels": writer.levels,
-            "csv_bytes": writer.csv_bytes,
-            "columns": writer.columns,
-            "wall_time_s": wall_before + _now() - started,
-        }
-        checkpointer.save(state, run.tow_forces, run.solver.save_state(), files)
+        solver_state = {k: np.array(v) for k, v in run.solver.save_state().items()}
+        forces = list(run.tow_forces)
+        levels, columns = writer.levels, writer.columns
+        wall = wall_before + _now() - started
+
+        def save(csv_bytes: int) -> None:
+            files = {
+                "levels": levels,
+                "csv_bytes": csv_bytes,
+                "columns": columns,
+                "wall_time_s": wall,
+            }
+            checkpointer.save(state, forces, solver_state, files)
+
+        writer.then(save)
         run.tow_forces.clear()
 
     run = Run(sim, observers, on_output=on_output, keep_records=keep_records)
@@ -176,7 +195,14 @@ def run_scenario(
         saturations = autopilot_saturations(sim)
         if saturations is not None:
             summary_data["autopilot_saturation"] = [s.as_dict() for s in saturations]
-        writer.finish(summary_data)
+        try:
+            writer.finish(summary_data)
+        except ResultsWriteError as exc:  # the writer's thread failed: say so, keep the rest
+            writer.abandon()
+            if outcome.status == "completed":
+                outcome.status, outcome.message = "failed", str(exc)
+            with contextlib.suppress(OSError):
+                writer.write_summary(summary(outcome, scenario["name"], wall_before))
     if outcome.status == "completed":
         checkpointer.remove()
     return outcome

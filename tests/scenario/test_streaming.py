@@ -128,7 +128,7 @@ def test_the_folder_is_readable_while_the_run_goes(tmp_path):
     seen = []
 
     def reader(record):
-        # the writer flushed every level before this one (flush_seconds = 0)
+        # the writer flushed every level before this one (flush_seconds = 0, in this thread)
         if not (out / "timeseries.csv").exists():  # the first level: nothing flushed yet
             assert not seen
             seen.append((0, load_cable(out)["time_s"].size))
@@ -139,7 +139,9 @@ def test_the_folder_is_readable_while_the_run_goes(tmp_path):
         assert np.array_equal(rows, cable["time_s"])
         assert json.loads((out / "summary.json").read_text())["status"] == "running"
 
-    outcome = run_scenario(assemble.simulation(sc), sc, out, [reader], flush_seconds=0.0)
+    outcome = run_scenario(
+        assemble.simulation(sc), sc, out, [reader], flush_seconds=0.0, background=False
+    )
     assert outcome.status == "completed", outcome.message
     assert seen == [(k, k) for k in range(len(seen))]
     assert len(seen) == 21

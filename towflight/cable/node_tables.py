@@ -76,7 +76,7 @@ def node_tables(
 
 
 class LevelCable(Protocol):
-    """A level's cable (``results.records.NodeState``): the mesh, the node unknowns
+    """A level's cable (``results.deferred.NodeState``): the mesh, the node unknowns
     node-major, the damped strain (None: eT) and the tow point."""
 
     arc_length: np.ndarray
@@ -86,7 +86,7 @@ class LevelCable(Protocol):
 
 
 class CableTables:
-    """The node tables of one cable's levels (``results.records.NodeTables``): one level's
+    """The node tables of one cable's levels (``results.deferred.NodeTables``): one level's
     by ``box_scheme.node_table``, many levels' by ``node_tables``, from level states with
     ``arc_length``, ``states``, ``strain`` (None: eT) and ``aircraft_position``."""
 

@@ -107,7 +107,7 @@ def node_table(arc_length, states, ds, strain, compliance, aircraft_position):  
     return table
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)  # the results writer's thread runs it beside the loop
 def node_tables(  # noqa: PLR0913
     offsets,  # noqa: ANN001
     arc_lengths,  # noqa: ANN001

@@ -94,7 +94,8 @@ def format_rows(
         if all(map(attrgetter("body_at_end"), records)):  # a drogue: no call a level
             values[:, 8:11] = ends
         else:
-            values[:, 8:11] = _stacked(map(StepRecord.body_position_at, records, ends), levels)
+            at = (r.body_position_at(end) for r, end in zip(records, ends, strict=True))
+            values[:, 8:11] = _stacked(at, levels)
         values[:, 14:17] = stacked["velocity_m_s"][:, 0]
     length, payout, iterations = (
         np.fromiter(map(attrgetter(name), records), float, levels) for name in _SCALARS

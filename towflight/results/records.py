@@ -11,7 +11,7 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
-from typing import Protocol
+from typing import ClassVar, Protocol
 
 import numpy as np
 
@@ -37,133 +37,38 @@ NODE_COLUMNS = {
 VALUES_PER_NODE = 13
 
 
-class NodeState:
-    """A level's cable as the step left it, what its node table is derived from (kept by
-    reference: the loop never changes these arrays once a level is made).
-
-    arc_length: (N,) the mesh, s from the body end; states: (6 N,) the node unknowns
-    node-major (T, theta, phi, u_t, u_n, u_b a node); strain: (N,) the damped cable's strain,
-    or None for eT; aircraft_position: (3,) the tow point, where the positions start.
-    """
-
-    __slots__ = ("aircraft_position", "arc_length", "states", "strain")
-
-    def __init__(
-        self,
-        arc_length: np.ndarray,
-        states: np.ndarray,
-        strain: np.ndarray | None,
-        aircraft_position: np.ndarray,
-    ) -> None:
-        self.arc_length = arc_length
-        self.states = states
-        self.strain = strain
-        self.aircraft_position = aircraft_position
-
-
-class NodeTables(Protocol):
-    """What derives node tables from ``NodeState``s (the simulation gives it to a record):
-    one level's (an observer reading a record's nodes) or many levels' at once (the
-    writer's flush), the same values bit for bit."""
-
-    def table(self, state: NodeState) -> np.ndarray:
-        """The level's (N, 13) node table (columns ``NODE_COLUMNS``)."""
-        ...
-
-    def into(
-        self, states: Sequence[NodeState], columns: tuple[np.ndarray, ...], first: int
-    ) -> None:
-        """The levels' tables written into ``columns`` (cable/'s seven per-node arrays, in
-        ``layout.CABLE_ARRAYS``'s order, (rows, width[, 3])) from row ``first`` on, NaN past
-        each level's node count."""
-        ...
-
-
-class BodyPlace(Protocol):
-    """Where a body is, from its state and the cable's end (``TowedBody.position``)."""
-
-    def position(self, state: np.ndarray, end_position: np.ndarray) -> np.ndarray: ...
-
-
+@dataclass
 class StepRecord:
     """The whole system at one time level (fixed frame, SI units).
 
     Node 0 is the body end (s = 0), the last node the aircraft end (s = L). The per-node
     values are one (N, 13) array, ``nodes`` (columns ``NODE_COLUMNS``), which the properties
     ``arc_length``, ``position``, ``tension``, ``azimuth``, ``depression``, ``velocity_tnb``
-    and ``velocity`` view. A record and its arrays are never changed once made (observers
+    and ``velocity`` view: a level's per-node data is one array, gathered by the results
+    writer with one copy. A record and its arrays are never changed once made (observers
     keep them by reference); ``from_arrays`` makes one from the seven arrays.
 
-    The loop's records are **deferred**: they keep the level's ``NodeState`` and the
-    ``NodeTables`` that derives the table, which is made on first access to ``nodes`` (or
-    to ``body_position``, which needs the cable's end), so that a run pays for a level's
-    table only where something reads it: the results writer derives the tables of a whole
-    flush in one call (``node_state``, ``tables``, ``body_position_at``) and never makes a
-    record's own.
+    The simulation loop's records are ``deferred.DeferredRecord``s: the same fields, derived
+    from the level's state on first access (the results writer derives a whole flush's node
+    tables in one call and never makes a record's own).
     """
 
-    __slots__ = (
-        "_body",
-        "_body_position",
-        "_body_state",
-        "_nodes",
-        "air_outputs",
-        "aircraft_outputs",
-        "aircraft_position",
-        "aircraft_velocity",
-        "body_outputs",
-        "cable_length",
-        "iterations",
-        "node_state",
-        "payout_speed",
-        "tables",
-        "time",
-    )
+    #: what derives the node table of a deferred record (none: ``nodes`` is given)
+    tables: ClassVar[None] = None
+    node_state: ClassVar[None] = None
 
-    def __init__(  # noqa: PLR0913
-        self,
-        *,
-        time: float,
-        cable_length: float,  # unstretched length L, m
-        aircraft_position: np.ndarray,  # (3,) tow point, m
-        aircraft_velocity: np.ndarray,  # (3,) tow point velocity, m/s
-        payout_speed: float,  # u_c, m/s
-        iterations: int,  # nonlinear iterations of the step that produced this level
-        nodes: np.ndarray | None = None,  # (N, 13), columns NODE_COLUMNS
-        body_position: np.ndarray | None = None,  # (3,) centre of mass of the body, m
-        body_outputs: dict[str, float] | None = None,
-        aircraft_outputs: dict[str, float] | None = None,
-        air_outputs: dict[str, float] | None = None,
-        node_state: NodeState | None = None,
-        tables: NodeTables | None = None,
-        body: BodyPlace | None = None,
-        body_state: np.ndarray | None = None,
-    ) -> None:
-        """Either ``nodes`` and ``body_position`` given, or deferred: ``node_state`` and
-        ``tables`` (the table), ``body`` and ``body_state`` (its position). ``air_outputs``:
-        the wind at the aircraft and at the body (a wind field only; towflight/node_wind.py)."""
-        if nodes is None and (node_state is None or tables is None):
-            raise ValueError("a StepRecord needs its nodes, or a node state and its tables")
-        if body_position is None and (body is None or body_state is None):
-            raise ValueError("a StepRecord needs its body position, or the body and its state")
-        self.time = time
-        self._nodes = nodes
-        self.cable_length = cable_length
-        self._body_position = body_position
-        self.aircraft_position = aircraft_position
-        self.aircraft_velocity = aircraft_velocity
-        self.payout_speed = payout_speed
-        self.iterations = iterations
-        self.body_outputs = {} if body_outputs is None else body_outputs
-        self.aircraft_outputs = {} if aircraft_outputs is None else aircraft_outputs
-        self.air_outputs = {} if air_outputs is None else air_outputs
-        self.node_state = node_state
-        self.tables = tables
-        self._body = body
-        self._body_state = body_state
-
-    def __repr__(self) -> str:
-        return f"StepRecord(time={self.time!r}, {self.node_count} nodes)"
+    time: float
+    nodes: np.ndarray  # (N, 13) the per-node values, columns NODE_COLUMNS
+    cable_length: float  # unstretched length L, m
+    body_position: np.ndarray  # (3,) centre of mass of the body, m
+    aircraft_position: np.ndarray  # (3,) tow point, m
+    aircraft_velocity: np.ndarray  # (3,) tow point velocity, m/s
+    payout_speed: float  # u_c, m/s
+    iterations: int  # nonlinear iterations of the step that produced this level
+    body_outputs: dict[str, float] = field(default_factory=dict)
+    aircraft_outputs: dict[str, float] = field(default_factory=dict)
+    #: the wind at the aircraft and at the body (a wind field only; towflight/node_wind.py)
+    air_outputs: dict[str, float] = field(default_factory=dict)
 
     @classmethod
     def from_arrays(
@@ -192,41 +97,6 @@ class StepRecord:
         ):
             nodes[:, NODE_COLUMNS[name]] = value
         return cls(nodes=nodes, **scalars)  # type: ignore[arg-type]
-
-    @property
-    def nodes(self) -> np.ndarray:
-        """(N, 13) the per-node values, columns NODE_COLUMNS (derived on first access)."""
-        if self._nodes is None:
-            assert self.tables is not None and self.node_state is not None
-            self._nodes = self.tables.table(self.node_state)
-        return self._nodes
-
-    @property
-    def body_position(self) -> np.ndarray:
-        """(3,) centre of mass of the body, m (derived on first access)."""
-        if self._body_position is None:
-            self._body_position = self.body_position_at(self.nodes[0, 1:4])
-        return self._body_position
-
-    def body_position_at(self, end_position: np.ndarray) -> np.ndarray:
-        """The body's centre given the cable's end (this level's ``position[0]``, as the
-        writer derives it), not kept: ``end_position`` may be a view of the writer's arrays."""
-        if self._body_position is not None:
-            return self._body_position
-        assert self._body is not None and self._body_state is not None
-        return np.asarray(self._body.position(self._body_state, end_position), float)
-
-    @property
-    def body_at_end(self) -> bool:
-        """Is the body's centre the cable's end (a point body: ``centre_at_end``)? Then
-        ``body_position`` is ``position[0]``, and the writer takes it from there."""
-        return self._body_position is None and getattr(self._body, "centre_at_end", False)
-
-    @property
-    def node_count(self) -> int:
-        if self._nodes is None and self.node_state is not None:
-            return int(self.node_state.arc_length.shape[0])
-        return int(self.nodes.shape[0])
 
     @property
     def arc_length(self) -> np.ndarray:
@@ -262,6 +132,20 @@ class StepRecord:
     def velocity(self) -> np.ndarray:
         """(N, 3) node velocity in the fixed frame, m/s."""
         return self.nodes[:, 10:13]
+
+    @property
+    def node_count(self) -> int:
+        return int(self.nodes.shape[0])
+
+    @property
+    def body_at_end(self) -> bool:
+        """Is ``body_position`` the cable's end, ``position[0]`` (a point body, deferred)?"""
+        return False
+
+    def body_position_at(self, end_position: np.ndarray) -> np.ndarray:
+        """The body's centre given the cable's end (this level's ``position[0]``, as the
+        writer derives it)."""
+        return self.body_position
 
     def output(self, prefix: str, name: str) -> float:
         """The body's (``prefix`` "body") or aircraft's ("aircraft") output ``name``, looked

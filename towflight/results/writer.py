@@ -26,6 +26,8 @@ import os
 import shutil
 import time
 import zipfile
+from collections.abc import Callable
+from functools import partial
 from operator import attrgetter
 from pathlib import Path
 from typing import Any
@@ -34,6 +36,7 @@ import numpy as np
 import numpy.lib.format as npy
 import tomli_w
 
+from towflight.results.background import FileWorker, ResultsWriteError
 from towflight.results.csv_rows import FIXED_COLUMNS, format_rows, row_columns
 from towflight.results.layout import (
     CABLE_ARRAYS,
@@ -54,6 +57,8 @@ from towflight.results.records import NODE_COLUMNS, VALUES_PER_NODE, StepRecord
 
 #: wall time between flushes, s
 FLUSH_SECONDS = 1.0
+#: the flushes' file work on a thread of its own by default (runner.run_scenario)
+BACKGROUND = False
 #: bytes of per-node data a chunk aims at (a few MB: one chunk in memory at a time)
 CHUNK_BYTES = 4_000_000
 
@@ -134,7 +139,15 @@ class ResultsWriter:
         csv_bytes: length of timeseries.csv after the last flush.
     """
 
-    def __init__(self, out: Path, chunk_levels: int, flush_seconds: float = FLUSH_SECONDS):
+    def __init__(
+        self,
+        out: Path,
+        chunk_levels: int,
+        flush_seconds: float = FLUSH_SECONDS,
+        background: bool = False,
+    ):
+        """``background``: the file work of the flushes on a thread of its own
+        (results/background.py), in the same order; else in the loop's thread."""
         self.out = Path(out)
         self.chunk_levels = int(chunk_levels)
         self.flush_seconds = float(flush_seconds)
@@ -156,6 +169,7 @@ class ResultsWriter:
         self._filled = 0  # levels of the open chunk in its arrays
         self._written = 0  # of them, on disk (in its parts)
         self._last_flush = time.monotonic()
+        self._worker = FileWorker() if background else None
 
     # --- starting -----------------------------------------------------------------------
     def start_fresh(self, scenario: dict[str, Any], summary: dict[str, Any]) -> None:
@@ -216,14 +230,61 @@ class ResultsWriter:
         self._unwritten.append(record)
         self.levels += 1
         if self.levels % self.chunk_levels == 0:
-            self._close_chunk()
+            self._hand_over(close=True)
 
-    def _gather(self) -> None:
-        """Put the node tables of the levels in no part yet into the open chunk's arrays, with
+    # --- handing the levels over: the rest runs in order, here or on the worker's thread --
+    def _submit(self, job: Callable[[], None]) -> None:
+        if self._worker is None:
+            job()
+        else:
+            self._worker.submit(job)
+
+    def _hand_over(self, close: bool) -> None:
+        """The levels in no part yet to be written: as a part of the open chunk, or with
+        ``close`` the chunk whole (its parts then removed)."""
+        records, first = self._unwritten, self.levels - len(self._unwritten)
+        self._submit(partial(self._write_levels, records, first, close))
+        self._unwritten = []
+
+    def _write_levels(self, records: list[StepRecord], first: int, close: bool) -> None:
+        """(The writing side.) ``records``, levels ``first``..., into the open chunk's arrays
+        and their rows; then the part, or the whole chunk."""
+        index, start = divmod(first, self.chunk_levels)
+        if records:
+            assert start == self._filled, "levels handed over out of order"
+            assert self.columns is not None
+            self._gather(records)
+            block = self._block(self._written, self._filled)
+            self._rows.append(format_rows(records, self.columns[FIXED_COLUMNS:], block))
+        if close:
+            write_npz(chunk_path(self.out, index), self._block(0, self._filled))
+            for path in part_paths(self.out):  # after the whole file: a kill keeps one or other
+                if part_position(path)[0] == index:
+                    path.unlink()
+            self._filled = self._written = 0
+        elif records:
+            self._write_block(part_path(self.out, index, self._written), block)
+            self._written = self._filled
+
+    def _append_rows(self, header: bytes) -> None:
+        """(The writing side.) The pending rows appended to timeseries.csv (one write, whole
+        rows), after the header if it is not there yet."""
+        if self._rows or header:
+            data = header + b"".join(self._rows)
+            append_bytes(self.out / "timeseries.csv", data)
+            self.csv_bytes += len(data)
+            self._rows = []
+
+    def then(self, action: Callable[[int], None]) -> None:
+        """``action(csv_bytes)`` once everything handed over so far is written (the
+        checkpoint of a flush: csv_bytes, timeseries.csv's length then)."""
+        self._submit(lambda: action(self.csv_bytes))
+
+    def _gather(self, records: list[StepRecord]) -> None:
+        """Put the node tables of ``records`` into the open chunk's arrays, with
         their times and node counts: derived all at once from the levels' states when the
         records are deferred (one compiled call, ``StepRecord.tables``), else the records'
         tables joined by one ``np.concatenate`` and split (one copy an array)."""
-        records = self._unwritten
         start, stop = self._filled, self._filled + len(records)
         counts = np.fromiter(map(attrgetter("node_count"), records), np.int64, len(records))
         width = int(counts.max())
@@ -281,9 +342,6 @@ class ResultsWriter:
         )
 
     # --- flushing -----------------------------------------------------------------------
-    def _open_index(self) -> int:
-        return (self.levels - self._filled - len(self._unwritten)) // self.chunk_levels
-
     def _block(self, start: int, stop: int) -> dict[str, np.ndarray]:
         """The open chunk's levels [start, stop) as cable/'s arrays, as wide as their
         largest node count (views of the chunk's arrays, contiguous when as wide)."""
@@ -298,43 +356,13 @@ class ResultsWriter:
         path.parent.mkdir(exist_ok=True)
         write_npz(path, block)
 
-    def _unwritten_block(self) -> dict[str, np.ndarray]:
-        """The levels in no part yet (their rows of timeseries.csv made from them)."""
-        assert self.columns is not None
-        self._gather()
-        block = self._block(self._written, self._filled)
-        self._rows.append(format_rows(self._unwritten, self.columns[FIXED_COLUMNS:], block))
-        self._unwritten = []
-        return block
-
-    def _write_part(self) -> None:
-        """The open chunk's levels in no part yet, as one part file."""
-        start = self._written
-        block = self._unwritten_block()
-        self._write_block(part_path(self.out, self._open_index(), start), block)
-        self._written = self._filled
-
-    def _close_chunk(self) -> None:
-        """Write the open chunk whole (once), remove its parts and let its levels go."""
-        index = self._open_index()
-        if self._unwritten:
-            self._unwritten_block()
-        write_npz(chunk_path(self.out, index), self._block(0, self._filled))
-        for path in part_paths(self.out):  # after the whole file: a kill keeps one or the other
-            if part_position(path)[0] == index:
-                path.unlink()
-        self._filled = self._written = 0
-
     def flush(self) -> None:
         """Write the open chunk's new levels and append the pending rows (one write, whole
         rows)."""
         if self._unwritten:
-            self._write_part()
-        if self._rows or self._header:
-            data = self._header + b"".join(self._rows)
-            append_bytes(self.out / "timeseries.csv", data)
-            self.csv_bytes += len(data)
-            self._header, self._rows = b"", []
+            self._hand_over(close=False)
+        header, self._header = self._header, b""
+        self._submit(partial(self._append_rows, header))
         self._last_flush = time.monotonic()
 
     def write_summary(self, summary: dict[str, Any]) -> None:
@@ -344,15 +372,33 @@ class ResultsWriter:
 
     def finish(self, summary: dict[str, Any]) -> None:
         """Flush the rest and write the final summary.json (a header-only timeseries.csv if
-        the run never reached its first level)."""
+        the run never reached its first level); with a worker, wait for it and stop it.
+        Raises ``ResultsWriteError`` if a write on the worker's thread failed (then nothing
+        more is written: ``abandon``)."""
+        if self._worker is not None:
+            self._worker.check()
         if self.columns is None and self.levels == 0:
             self.columns = list(CONTRACT_COLUMNS)
             self._header = (",".join(CONTRACT_COLUMNS) + "\n").encode()
             (self.out / "timeseries.csv").unlink(missing_ok=True)
             self.csv_bytes = 0
-        if self._filled or self._unwritten:
-            self._close_chunk()  # the last chunk, short: whole, like the others
+        if self.levels % self.chunk_levels:
+            self._hand_over(close=True)  # the last chunk, short: whole, like the others
+        self.flush()
+        self._submit(self._end)
+        self._submit(partial(self.write_summary, summary))
+        self.close()
+
+    def _end(self) -> None:
         with contextlib.suppress(OSError):
             (self.out / CABLE_DIR / OPEN_DIR).rmdir()  # empty now
-        self.flush()
-        self.write_summary(summary)
+
+    def close(self) -> None:
+        """Wait for the writing thread, if any, and stop it (raises its failure)."""
+        if self._worker is not None:
+            self._worker.close()
+
+    def abandon(self) -> None:
+        """Stop the writing thread after a failure, without raising it again."""
+        with contextlib.suppress(ResultsWriteError):
+            self.close()

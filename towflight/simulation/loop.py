@@ -40,7 +40,7 @@ from towflight.node_wind import wind_outputs
 from towflight.numerics.broyden import QuasiNewtonSolver, SolverOptions
 from towflight.numerics.generalized_alpha import TimeLevels
 from towflight.results import StepObserver, StepRecord
-from towflight.results.records import NodeState
+from towflight.results.deferred import DeferredRecord, RunContext
 from towflight.simulation import predictor
 from towflight.simulation.diagnosis import check_cable_state
 from towflight.simulation.ladder import FallbackCounts, StepLadder
@@ -206,8 +206,11 @@ class Run(StepLadder):
             sim.cable, np.asarray(sim.arc_length, float), sim.body, sim.env, sim.levels
         )
         self.mesh = sim.mesh or GradedMesh.from_arc_lengths(self.system.arc_length)
-        #: what derives the records' node tables (the cable's, whatever the mesh)
-        self._tables = CableTables(sim.cable.compliance)
+        #: what the records share: their node tables' maker (the cable's, whatever the
+        #: mesh) and the body
+        self._context = RunContext(
+            CableTables(sim.cable.compliance), self.system.body, self.system.n_body
+        )
         #: the strain a record keeps is the history's (StepSystem.damped_strain), else eT
         self._damped = sim.cable.axial_damping > 0.0
         #: the length the winch's payout is counted from (the mesh's end at t = 0)
@@ -236,27 +239,12 @@ class Run(StepLadder):
     def _record(
         self, x: np.ndarray, tow: TowPointState, winch: WinchState, iterations: int
     ) -> StepRecord:
-        system = self.system
-        body_state, states = x[: system.n_body], x[system.n_body :]
-        history = system.history
-        # deferred: the level's state kept by reference (x, the mesh, the strain and the tow
-        # point are never changed once made), its node table derived where it is read (the
-        # writer's flush derives a whole flush's in one call, results/records.py)
+        system, history = self.system, self.system.history
+        # deferred: the level's state kept by reference (x, the mesh, the strain, the tow
+        # point's and the winch's states are never changed once made), every value derived
+        # where it is read (the writer derives a whole flush's node tables in one call)
         strain = history.strain if self._damped and history is not None else None
-        record = StepRecord(
-            time=tow.time,
-            node_state=NodeState(system.arc_length, states, strain, tow.position),
-            tables=self._tables,
-            body=system.body,
-            body_state=body_state,
-            cable_length=float(system.arc_length[-1]),
-            aircraft_position=np.asarray(tow.position, float),
-            aircraft_velocity=np.asarray(tow.velocity, float),
-            payout_speed=float(winch.payout_speed),
-            iterations=iterations,
-            body_outputs=dict(system.body.outputs(body_state)),
-            aircraft_outputs={**tow.outputs, **winch.outputs()},
-        )
+        record = DeferredRecord(self._context, tow, winch, x, system.arc_length, strain, iterations)
         field = system.env.wind_field
         if field is not None:  # the wind where the body is: its table at once
             record.air_outputs = wind_outputs(field, tow.position, record.body_position, tow.time)
