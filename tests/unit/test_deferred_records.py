@@ -20,7 +20,7 @@ from towflight import scenario as scenario_io
 from towflight.cable.box_scheme import node_table
 from towflight.cable.node_tables import node_tables
 from towflight.results import load_run, load_timeseries
-from towflight.results.deferred import DeferredRecord
+from towflight.results.deferred import DeferredRecord, Levels
 from towflight.results.records import NODE_COLUMNS, RunData
 from towflight.results.writer import write_npz
 from towflight.runner import run_scenario
@@ -90,8 +90,7 @@ def test_a_flushs_tables_are_each_levels_own_bit_for_bit(case):
                 (rows, width), 7.0)
         for name in COLUMNS
     )  # fmt: skip
-    states = [r.node_state for r in records]
-    records[0].context.tables.into(states, columns, 1)
+    Levels(records).tables_into(columns, 1)
     for k, record in enumerate(records, 1):
         table, count = _eager_table(record), record.node_count
         for name, column in zip(COLUMNS, columns, strict=True):
@@ -101,17 +100,29 @@ def test_a_flushs_tables_are_each_levels_own_bit_for_bit(case):
         assert np.array_equal(record.nodes, table)
     for column in columns:  # the rows around untouched
         assert (column[0] == 7.0).all() and (column[-1] == 7.0).all()
+    # the rows' other values, pulled out in one pass, are the records' fields
+    values = Levels(records).row_values()
+    for name, field in (
+        ("time_s", "time"),
+        ("cable_length_m", "cable_length"),
+        ("payout_speed_m_s", "payout_speed"),
+        ("solver_iterations", "iterations"),
+        ("aircraft_position_m", "aircraft_position"),
+        ("aircraft_velocity_m_s", "aircraft_velocity"),
+    ):
+        assert np.array_equal(values[name], np.array([getattr(r, field) for r in records]))
 
 
 def test_the_tables_call_refuses_inconsistent_levels():
     arc = np.linspace(0.0, 10.0, 4)
     columns = tuple(np.zeros((2, 4, 3) if k in (1, 5, 6) else (2, 4)) for k in range(7))
-    with pytest.raises(ValueError, match="levels"):
-        node_tables([arc], [np.ones(23)], [None], 1e-6, [np.zeros(3)], columns, 0)
+    one = np.zeros(3)
+    with pytest.raises(ValueError, match="levels"):  # an unknown short
+        node_tables([arc], [np.ones(26)], 3, [None], 1e-6, [one], columns, 0)
     with pytest.raises(ValueError, match="levels"):  # past the last row
-        node_tables([arc], [np.ones(24)], [None], 1e-6, [np.zeros(3)], columns, 2)
+        node_tables([arc], [np.ones(27)], 3, [None], 1e-6, [one], columns, 2)
     with pytest.raises(ValueError, match="levels"):  # wider than the arrays
-        node_tables([np.linspace(0, 1, 5)], [np.ones(30)], [None], 1e-6, [np.zeros(3)], columns, 0)
+        node_tables([np.linspace(0, 1, 5)], [np.ones(33)], 3, [None], 1e-6, [one], columns, 0)
 
 
 @pytest.mark.parametrize("case", ["payout", "module"])

@@ -21,9 +21,10 @@ from towflight.cable.box_scheme import node_table
 _NO_STRAIN = np.empty(0)
 
 
-def node_tables(
+def node_tables(  # noqa: PLR0913
     arc_lengths: Sequence[np.ndarray],
-    states: Sequence[np.ndarray],
+    unknowns: Sequence[np.ndarray],
+    n_body: int,
     strains: Sequence[np.ndarray | None],
     compliance: float,
     aircraft_positions: Sequence[np.ndarray],
@@ -33,13 +34,14 @@ def node_tables(
     """The node tables of many levels (each ``node_table``'s, bit for bit) in one compiled
     call, written into ``columns`` (s, position, T, theta, phi, (u_t, u_n, u_b), velocity:
     (rows, width) or (rows, width, 3) arrays) from row ``first`` on, NaN past each level's
-    node count. Level k: ``arc_lengths[k]`` (its ds their differences), ``states[k]``
-    node-major, ``strains[k]`` or None for eT, ``aircraft_positions[k]``."""
+    node count. Level k: ``arc_lengths[k]`` (its ds their differences), ``unknowns[k]`` (x:
+    ``n_body`` of the body, then the node states node-major), ``strains[k]`` or None for
+    eT, ``aircraft_positions[k]``."""
     levels = len(arc_lengths)
     counts = np.fromiter(map(len, arc_lengths), np.int64, levels)
     offsets = np.zeros(levels + 1, dtype=np.int64)
     np.cumsum(counts, out=offsets[1:])
-    flat_states = np.concatenate(states)
+    flat_unknowns = np.concatenate(unknowns)
     damped = np.fromiter((s is not None for s in strains), np.bool_, levels)
     flat_strains = _NO_STRAIN
     if damped.any():
@@ -49,7 +51,7 @@ def node_tables(
     positions = np.array(aircraft_positions, dtype=float)
     rows, width = columns[0].shape
     if (
-        flat_states.shape != (6 * offsets[-1],)
+        flat_unknowns.shape != (levels * n_body + 6 * offsets[-1],)
         or flat_strains.shape not in ((0,), (offsets[-1],))
         or positions.shape != (levels, 3)
         or first < 0
@@ -59,13 +61,14 @@ def node_tables(
         or any(c.shape[:2] != (rows, width) for c in columns)
     ):  # no bounds checks in the compiled call
         raise ValueError(
-            f"{levels} levels of {counts.tolist()} nodes, {flat_states.shape} states, rows "
+            f"{levels} levels of {counts.tolist()} nodes, {flat_unknowns.shape} unknowns, rows "
             f"{first}.. of {[c.shape for c in columns]}"
         )
     shape_kernels.node_tables(
         offsets,
         np.concatenate(arc_lengths).astype(float, copy=False),
-        flat_states.astype(float, copy=False),
+        flat_unknowns.astype(float, copy=False),
+        int(n_body),
         flat_strains,
         damped,
         float(compliance),
@@ -107,16 +110,18 @@ class CableTables:
             state.strain,
         )
 
-    def into(
-        self, states: Sequence[LevelCable], columns: tuple[np.ndarray, ...], first: int
+    def into(  # noqa: PLR0913
+        self,
+        arc_lengths: Sequence[np.ndarray],
+        unknowns: Sequence[np.ndarray],
+        n_body: int,
+        strains: Sequence[np.ndarray | None],
+        aircraft_positions: Sequence[np.ndarray],
+        columns: tuple[np.ndarray, ...],
+        first: int,
     ) -> None:
         """Many levels' tables into ``columns`` from row ``first`` on (``node_tables``)."""
         node_tables(
-            [s.arc_length for s in states],
-            [s.states for s in states],
-            [s.strain for s in states],
-            self.compliance,
-            [s.aircraft_position for s in states],
-            columns,
-            first,
-        )
+            arc_lengths, unknowns, n_body, strains, self.compliance, aircraft_positions,
+            columns, first,
+        )  # fmt: skip

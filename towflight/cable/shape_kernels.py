@@ -111,7 +111,8 @@ def node_table(arc_length, states, ds, strain, compliance, aircraft_position):  
 def node_tables(  # noqa: PLR0913
     offsets,  # noqa: ANN001
     arc_lengths,  # noqa: ANN001
-    states,  # noqa: ANN001
+    unknowns,  # noqa: ANN001
+    n_body,  # noqa: ANN001
     strains,  # noqa: ANN001
     damped,  # noqa: ANN001
     compliance,  # noqa: ANN001
@@ -123,7 +124,8 @@ def node_tables(  # noqa: PLR0913
     same ds = s_{j+1} - s_j as ``np.diff``) in one call, scattered into per-quantity arrays
     of levels x width rows. Level k has the nodes ``offsets[k]:offsets[k + 1]`` of the
     concatenated ``arc_lengths`` (and of ``strains``, read where ``damped[k]``; eT
-    elsewhere), their ``states`` node-major (6 a node), the tow point
+    elsewhere), its unknowns x (``n_body`` of the body, then the node states node-major, 6 a
+    node; the levels' x one after the other in ``unknowns``), the tow point
     ``aircraft_positions[k]``; it goes to row ``first + k`` of each of ``columns`` (a tuple
     of seven arrays: s, position (3), T, theta, phi, (u_t, u_n, u_b), velocity (3), each
     (rows, width) or (rows, width, 3)), NaN past its node count."""
@@ -146,7 +148,7 @@ def node_tables(  # noqa: PLR0913
         _fill_table(
             level,
             arc,
-            states[6 * start : 6 * (start + nodes)],
+            unknowns[(k + 1) * n_body + 6 * start : (k + 1) * n_body + 6 * (start + nodes)],
             ds,
             strain,
             compliance,

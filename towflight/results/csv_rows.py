@@ -73,7 +73,8 @@ def format_rows(
     optional columns ``extra`` from the levels' outputs (NaN where a level has none).
     ``stacked``: the same levels' cable/ arrays (``writer.stack_records``, or views of the
     writer's tables), if made already: the time, node count, end tensions and the body end's
-    velocity are read from them."""
+    velocity are read from them, and, when it has them (``deferred.Levels.row_values``, the
+    body's positions), the other per-level values."""
     if not records:
         return b""
     nan = float("nan")
@@ -91,18 +92,26 @@ def format_rows(
         values[:, 1] = tension[np.arange(levels), counts - 1]
         values[:, 2] = tension[:, 0]
         ends = stacked["position_m"][:, 0]
-        if all(map(attrgetter("body_at_end"), records)):  # a drogue: no call a level
+        if "body_position_m" in stacked:
+            values[:, 8:11] = stacked["body_position_m"]
+        elif all(map(attrgetter("body_at_end"), records)):  # a drogue: no call a level
             values[:, 8:11] = ends
         else:
             at = (r.body_position_at(end) for r, end in zip(records, ends, strict=True))
             values[:, 8:11] = _stacked(at, levels)
         values[:, 14:17] = stacked["velocity_m_s"][:, 0]
-    length, payout, iterations = (
-        np.fromiter(map(attrgetter(name), records), float, levels) for name in _SCALARS
-    )
+    if stacked is not None and "cable_length_m" in stacked:  # derived with the tables
+        length, payout = stacked["cable_length_m"], stacked["payout_speed_m_s"]
+        iterations = stacked["solver_iterations"]
+        values[:, 5:8] = stacked["aircraft_position_m"]
+        values[:, 11:14] = stacked["aircraft_velocity_m_s"]
+    else:
+        length, payout, iterations = (
+            np.fromiter(map(attrgetter(name), records), float, levels) for name in _SCALARS
+        )
+        for name, first in _VECTORS:  # one call each: a list of (3,) arrays
+            values[:, first : first + 3] = _stacked(map(attrgetter(name), records), levels)
     values[:, 3] = length
-    for name, first in _VECTORS:  # one call each: a list of (3,) arrays
-        values[:, first : first + 3] = _stacked(map(attrgetter(name), records), levels)
     values[:, 17] = payout
     if extra:
         values[:, FIXED_COLUMNS:] = [

@@ -16,6 +16,7 @@ that reads ``position`` pays for that level's table then.
 from __future__ import annotations
 
 from collections.abc import Sequence
+from operator import attrgetter
 from typing import Any, Protocol
 
 import numpy as np
@@ -54,12 +55,20 @@ class NodeTables(Protocol):
         """The level's (N, 13) node table (columns ``records.NODE_COLUMNS``)."""
         ...
 
-    def into(
-        self, states: Sequence[NodeState], columns: tuple[np.ndarray, ...], first: int
+    def into(  # noqa: PLR0913
+        self,
+        arc_lengths: Sequence[np.ndarray],
+        unknowns: Sequence[np.ndarray],
+        n_body: int,
+        strains: Sequence[np.ndarray | None],
+        aircraft_positions: Sequence[np.ndarray],
+        columns: tuple[np.ndarray, ...],
+        first: int,
     ) -> None:
-        """The levels' tables written into ``columns`` (cable/'s seven per-node arrays, in
-        ``layout.CABLE_ARRAYS``'s order, (rows, width[, 3])) from row ``first`` on, NaN past
-        each level's node count."""
+        """Many levels' tables (level k: its mesh, its unknowns x, ``n_body`` of them the
+        body's, its strain or None, its tow point) written into ``columns`` (cable/'s seven
+        per-node arrays, in ``layout.CABLE_ARRAYS``'s order, (rows, width[, 3])) from row
+        ``first`` on, NaN past each level's node count."""
         ...
 
 
@@ -207,3 +216,56 @@ class DeferredRecord(StepRecord):
 
     def __repr__(self) -> str:
         return f"DeferredRecord(time={self.time!r}, {self.node_count} nodes)"
+
+
+#: a deferred record's state, pulled out by one C-level call a record
+_STATE = attrgetter("context", "_arc_length", "_x", "_strain", "_tow", "_winch", "_iterations")
+
+
+class Levels:
+    """The states of many deferred records of one run, pulled out in one pass (what the
+    writer's flush reads instead of each record's fields; the same values)."""
+
+    def __init__(self, records: Sequence[DeferredRecord]) -> None:
+        contexts, self.arc_lengths, self.unknowns, self.strains, self.tows, self.winches, its = zip(
+            *map(_STATE, records), strict=True
+        )
+        self.context: RunContext = contexts[0]
+        if contexts.count(self.context) != len(contexts):
+            raise TypeError("the levels of more than one run")
+        self.iterations = its
+        self.counts = np.fromiter(map(len, self.arc_lengths), np.int64, len(records))
+
+    @classmethod
+    def of(cls, records: Sequence[StepRecord]) -> Levels | None:
+        """The records' states, or None unless all are deferred records of one run."""
+        try:
+            return cls(records)  # type: ignore[arg-type]
+        except (AttributeError, TypeError):
+            return None
+
+    def tables_into(self, columns: tuple[np.ndarray, ...], first: int) -> None:
+        """Their node tables into ``columns`` from row ``first`` on (``NodeTables.into``)."""
+        context = self.context
+        context.tables.into(
+            self.arc_lengths,
+            self.unknowns,
+            context.n_body,
+            self.strains,
+            [t.position for t in self.tows],
+            columns,
+            first,
+        )
+
+    def row_values(self) -> dict[str, np.ndarray]:
+        """The per-level values of their rows of timeseries.csv besides the node tables', by
+        their columns' names (as ``DeferredRecord``'s fields give them)."""
+        levels, tows = len(self.tows), self.tows
+        return {
+            "time_s": np.fromiter((t.time for t in tows), float, levels),
+            "cable_length_m": np.fromiter((a[-1] for a in self.arc_lengths), float, levels),
+            "payout_speed_m_s": np.fromiter((w.payout_speed for w in self.winches), float, levels),
+            "solver_iterations": np.fromiter(self.iterations, float, levels),
+            "aircraft_position_m": np.array([t.position for t in tows], dtype=float),
+            "aircraft_velocity_m_s": np.array([t.velocity for t in tows], dtype=float),
+        }

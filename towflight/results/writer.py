@@ -38,6 +38,7 @@ import tomli_w
 
 from towflight.results.background import FileWorker, ResultsWriteError
 from towflight.results.csv_rows import FIXED_COLUMNS, format_rows, row_columns
+from towflight.results.deferred import Levels
 from towflight.results.layout import (
     CABLE_ARRAYS,
     CABLE_DIR,
@@ -253,9 +254,10 @@ class ResultsWriter:
         if records:
             assert start == self._filled, "levels handed over out of order"
             assert self.columns is not None
-            self._gather(records)
+            rows = self._gather(records)
             block = self._block(self._written, self._filled)
-            self._rows.append(format_rows(records, self.columns[FIXED_COLUMNS:], block))
+            stacked = {**block, **rows}
+            self._rows.append(format_rows(records, self.columns[FIXED_COLUMNS:], stacked))
         if close:
             write_npz(chunk_path(self.out, index), self._block(0, self._filled))
             for path in part_paths(self.out):  # after the whole file: a kill keeps one or other
@@ -280,25 +282,41 @@ class ResultsWriter:
         checkpoint of a flush: csv_bytes, timeseries.csv's length then)."""
         self._submit(lambda: action(self.csv_bytes))
 
-    def _gather(self, records: list[StepRecord]) -> None:
-        """Put the node tables of ``records`` into the open chunk's arrays, with
-        their times and node counts: derived all at once from the levels' states when the
-        records are deferred (one compiled call, ``StepRecord.tables``), else the records'
-        tables joined by one ``np.concatenate`` and split (one copy an array)."""
+    def _gather(self, records: list[StepRecord]) -> dict[str, np.ndarray]:
+        """Put the node tables of ``records`` into the open chunk's arrays, with their times
+        and node counts: derived all at once from the levels' states when the records are the
+        loop's (deferred.py: one pass over the records, one compiled call), else the records'
+        tables joined by one ``np.concatenate`` and split (one copy an array). Returns the
+        rows' other values when derived with them (``Levels.row_values``), else {}."""
         start, stop = self._filled, self._filled + len(records)
-        counts = np.fromiter(map(attrgetter("node_count"), records), np.int64, len(records))
+        levels = Levels.of(records)
+        if levels is None:
+            counts = np.fromiter(map(attrgetter("node_count"), records), np.int64, stop - start)
+        else:
+            counts = levels.counts
         width = int(counts.max())
         if width > self._width:
             self._widen(width)
-        tables = records[0].tables
-        if tables is not None and all(r.tables is tables for r in records):
-            columns = tuple(self._arrays[name] for name in CABLE_ARRAYS)
-            tables.into(list(map(attrgetter("node_state"), records)), columns, start)
+        rows: dict[str, np.ndarray] = {}
+        if levels is not None:
+            levels.tables_into(tuple(self._arrays[name] for name in CABLE_ARRAYS), start)
+            rows = levels.row_values()
+            self._time[start:stop] = rows["time_s"]
+            ends = self._arrays["position_m"][start:stop, 0]
+            if levels.context.body_at_end:  # a point body: its centre is the end node
+                rows["body_position_m"] = ends
+            else:
+                rows["body_position_m"] = np.array(
+                    [r.body_position_at(e) for r, e in zip(records, ends, strict=True)]
+                )
         else:
             self._split_tables(records, start, counts)
-        self._time[start:stop] = np.fromiter(map(attrgetter("time"), records), float, stop - start)
+            self._time[start:stop] = np.fromiter(
+                map(attrgetter("time"), records), float, stop - start
+            )
         self._counts[start:stop] = counts
         self._filled = stop
+        return rows
 
     def _split_tables(self, records: list[StepRecord], start: int, counts: np.ndarray) -> None:
         """The records' own node tables split into the open chunk's arrays from ``start``."""
