@@ -7,25 +7,28 @@
     python benchmarks/writer_share.py --replay              # the writer alone, on real levels
 
 The case is benchmarks/vs_moordyn.toml (150 s, a turn entered over 5 s, dt = 0.1 s: 1501
-output levels) at the given node count. Per node count, alternately:
+output levels) at the given node count. Per node count and repeat, alternately:
 
 - the **bare** run: ``Run(...).run()`` with no observer, no checkpoint and the loop's record of
-  each output level (``Run._record``: the node table's positions and velocities, the
-  outputs, the ``StepRecord``) not made: only what the run computes;
-- the **folder** run: ``runner.run_scenario`` into a fresh folder, what ``towflight run
-  --quiet`` does after assembling: the record of every level, the results writer, its flushes
-  (once a wall-clock second, at every full chunk) and the checkpoints.
+  each output level (``Run._record``) not made: only what the run computes; and the same with
+  its solves timed (``SolveClock``: ``StepLadder._ladder_step``);
+- for the writer inline and on its thread (``run_scenario(background=...)``): the **folder**
+  run, ``runner.run_scenario`` into a fresh folder, what ``towflight run --quiet`` does after
+  assembling (a record every level, the results writer, its flushes once a wall-clock second
+  and at every full chunk, the checkpoints), and a **timed** folder run.
 
-Printed: the medians over the repeats of the wall and CPU (``time.process_time``, all
-threads) of each; their difference as a share of the folder run (the whole cost of writing,
-as the user sees it: noisy under load, two 2.5 s runs differ by 0.1-0.3 s of CPU at load 4);
-and the timed share, steadier: the CPU spent inside the record and the writer's calls in
-third runs, to a folder with the record's and the writer's calls timed (``WriterClock``:
-``Run._record``, the observer call, the flush-and-checkpoint hook, the start and the finish;
-the clock's own cost, "clock s", measured and taken out of both the timed CPU and that run's
-CPU) against that run's CPU, with the record's and the rest's cost a level, the number of
-flushes and the CPU of one (the part, the rows, the checkpoint; the chunk files written when
-a chunk fills are in the observer call, not here).
+Printed, medians over the repeats, per writer: wall and CPU (``time.process_time``, all
+threads) of the bare and the folder run; **the difference**, each folder run against the bare
+run of its repeat (paired), as a share of the folder run: the whole cost of writing as the
+user sees it, but noisy (the machine's speed drifts between two runs of the same code by
+10-30 % at a load of 2); **the timed share**, steadier: the CPU spent inside the record and the
+writer's calls (``WriterClock``: ``Run._record``, the observer call, the flush-and-checkpoint
+hook, the start and the finish; with the thread, the thread's own CPU, printed apart, added)
+against that run's CPU, the clock's own cost ("clock s", measured) taken out of both; the
+record's and the rest's cost a level, the flushes and the CPU of one (on the loop's thread);
+and the solves' CPU in the timed bare and the timed folder runs, and their difference as a
+share of the folder run: what writing costs the solves indirectly (the caches its work evicts,
+the memory the kept levels hold), which the difference holds and the timed share does not.
 
 ``--profile``: one run to a folder under cProfile; the cumulative time of the writer's parts
 against ``Run.run``'s. ``--replay``: the levels of one run recorded in memory, then fed to a
