@@ -2,7 +2,10 @@
 
 - ``records``: ``StepRecord`` (one output level, handed to the observers) and ``RunData``
   (a run as arrays, what the viewers and plots read);
-- ``writer``: ``ResultsWriter``, which streams the levels into a results folder;
+- ``deferred``: ``DeferredRecord``, the loop's records (the level's state kept, values derived
+  when read);
+- ``writer``: ``ResultsWriter``, which streams the levels into a results folder (its file work
+  optionally on a thread: ``background``);
 - ``reader``: ``load_timeseries``, ``load_cable``, ``load_run``, ``iter_run``;
 - ``layout``: the names of the folder's files and columns (docs/results-format.md).
 """
