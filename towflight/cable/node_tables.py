@@ -27,7 +27,7 @@ def node_tables(  # noqa: PLR0913
     n_body: int,
     strains: Sequence[np.ndarray | None],
     compliance: float,
-    aircraft_positions: Sequence[np.ndarray],
+    aircraft_positions: Sequence[np.ndarray] | np.ndarray,
     columns: tuple[np.ndarray, ...],
     first: int,
 ) -> None:
@@ -48,7 +48,7 @@ def node_tables(  # noqa: PLR0913
         flat_strains = np.concatenate(
             [np.zeros(n) if s is None else s for s, n in zip(strains, counts, strict=True)]
         )
-    positions = np.array(aircraft_positions, dtype=float)
+    positions = np.ascontiguousarray(aircraft_positions, dtype=float)
     rows, width = columns[0].shape
     if (
         flat_unknowns.shape != (levels * n_body + 6 * offsets[-1],)
@@ -116,7 +116,7 @@ class CableTables:
         unknowns: Sequence[np.ndarray],
         n_body: int,
         strains: Sequence[np.ndarray | None],
-        aircraft_positions: Sequence[np.ndarray],
+        aircraft_positions: Sequence[np.ndarray] | np.ndarray,
         columns: tuple[np.ndarray, ...],
         first: int,
     ) -> None:

@@ -61,7 +61,7 @@ class NodeTables(Protocol):
         unknowns: Sequence[np.ndarray],
         n_body: int,
         strains: Sequence[np.ndarray | None],
-        aircraft_positions: Sequence[np.ndarray],
+        aircraft_positions: Sequence[np.ndarray] | np.ndarray,
         columns: tuple[np.ndarray, ...],
         first: int,
     ) -> None:
@@ -235,6 +235,9 @@ class Levels:
             raise TypeError("the levels of more than one run")
         self.iterations = its
         self.counts = np.fromiter(map(len, self.arc_lengths), np.int64, len(records))
+        #: (levels, 3) the tow point's positions (where each table starts) and velocities
+        self.aircraft_positions = _joined([t.position for t in self.tows])
+        self.aircraft_velocities = _joined([t.velocity for t in self.tows])
 
     @classmethod
     def of(cls, records: Sequence[StepRecord]) -> Levels | None:
@@ -252,7 +255,7 @@ class Levels:
             self.unknowns,
             context.n_body,
             self.strains,
-            [t.position for t in self.tows],
+            self.aircraft_positions,
             columns,
             first,
         )
@@ -266,6 +269,12 @@ class Levels:
             "cable_length_m": np.fromiter((a[-1] for a in self.arc_lengths), float, levels),
             "payout_speed_m_s": np.fromiter((w.payout_speed for w in self.winches), float, levels),
             "solver_iterations": np.fromiter(self.iterations, float, levels),
-            "aircraft_position_m": np.array([t.position for t in tows], dtype=float),
-            "aircraft_velocity_m_s": np.array([t.velocity for t in tows], dtype=float),
+            "aircraft_position_m": self.aircraft_positions,
+            "aircraft_velocity_m_s": self.aircraft_velocities,
         }
+
+
+def _joined(vectors: list[np.ndarray]) -> np.ndarray:
+    """(levels, 3) float64 from ``levels`` vectors of 3 (one ``concatenate``: ``np.array``
+    of a list of arrays costs ~1 us an array)."""
+    return np.concatenate(vectors).astype(float, copy=False).reshape(len(vectors), 3)
