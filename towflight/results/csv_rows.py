@@ -15,7 +15,7 @@ doubles).
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
+from collections.abc import Iterable, Mapping, Sequence
 from operator import attrgetter
 
 import numpy as np
@@ -26,8 +26,9 @@ from towflight.results.records import StepRecord
 
 #: the scalars of a level read from its record (map and attrgetter: the per-level work in C)
 _SCALARS = ("cable_length", "payout_speed", "iterations")
-#: the three vectors of a level's row, in their columns' order
-_VECTORS = ("aircraft_position", "body_position", "aircraft_velocity")
+#: the tow point's two vectors of a level's row and their first columns (the body's
+#: position, columns 8-10, is derived from the cable's end)
+_VECTORS = (("aircraft_position", 5), ("aircraft_velocity", 11))
 #: the columns before the optional ones: the contract's, six velocities, payout, iterations
 FIXED_COLUMNS = len(CONTRACT_COLUMNS) + 8
 #: the integer columns (node count, solver iterations), written by str, not as floats
@@ -45,6 +46,11 @@ def _spelled_integers(values: np.ndarray) -> np.ndarray:
     if largest >= _integers.size:
         _integers = np.array([b"%d" % k for k in range(2 * largest + 1)], dtype=object)
     return _integers[values]
+
+
+def _stacked(vectors: Iterable[np.ndarray], levels: int) -> np.ndarray:
+    """(levels, 3) from ``levels`` vectors of 3 (joined by one call)."""
+    return np.concatenate(list(vectors)).reshape(levels, 3)
 
 
 def row_columns(record: StepRecord) -> list[str]:
@@ -67,7 +73,8 @@ def format_rows(
     optional columns ``extra`` from the levels' outputs (NaN where a level has none).
     ``stacked``: the same levels' cable/ arrays (``writer.stack_records``, or views of the
     writer's tables), if made already: the time, node count, end tensions and the body end's
-    velocity are read from them."""
+    velocity are read from them, and, when it has them (``deferred.Levels.row_values``, the
+    body's positions), the other per-level values."""
     if not records:
         return b""
     nan = float("nan")
@@ -76,6 +83,7 @@ def format_rows(
     if stacked is None:
         counts = np.array([r.node_count for r in records], dtype=np.int64)
         values[:, :3] = [(r.time, r.tension[-1], r.tension[0]) for r in records]
+        values[:, 8:11] = [r.body_position for r in records]
         values[:, 14:17] = [r.velocity[0] for r in records]
     else:
         counts = np.asarray(stacked["node_count"], dtype=np.int64)
@@ -83,13 +91,27 @@ def format_rows(
         values[:, 0] = stacked["time_s"]
         values[:, 1] = tension[np.arange(levels), counts - 1]
         values[:, 2] = tension[:, 0]
+        ends = stacked["position_m"][:, 0]
+        if "body_position_m" in stacked:
+            values[:, 8:11] = stacked["body_position_m"]
+        elif all(map(attrgetter("body_at_end"), records)):  # a drogue: no call a level
+            values[:, 8:11] = ends
+        else:
+            at = (r.body_position_at(end) for r, end in zip(records, ends, strict=True))
+            values[:, 8:11] = _stacked(at, levels)
         values[:, 14:17] = stacked["velocity_m_s"][:, 0]
-    length, payout, iterations = (
-        np.fromiter(map(attrgetter(name), records), float, levels) for name in _SCALARS
-    )
+    if stacked is not None and "cable_length_m" in stacked:  # derived with the tables
+        length, payout = stacked["cable_length_m"], stacked["payout_speed_m_s"]
+        iterations = stacked["solver_iterations"]
+        values[:, 5:8] = stacked["aircraft_position_m"]
+        values[:, 11:14] = stacked["aircraft_velocity_m_s"]
+    else:
+        length, payout, iterations = (
+            np.fromiter(map(attrgetter(name), records), float, levels) for name in _SCALARS
+        )
+        for name, first in _VECTORS:  # one call each: a list of (3,) arrays
+            values[:, first : first + 3] = _stacked(map(attrgetter(name), records), levels)
     values[:, 3] = length
-    for k, name in enumerate(_VECTORS):  # one call each: a list of (3,) arrays
-        values[:, 5 + 3 * k : 8 + 3 * k] = np.array(list(map(attrgetter(name), records)))
     values[:, 17] = payout
     if extra:
         values[:, FIXED_COLUMNS:] = [
@@ -99,19 +121,24 @@ def format_rows(
             ]
             for r in records
         ]
-    values[:, (COUNT_COLUMN, ITERATIONS_COLUMN)] = nan  # spelled as integers below
+    values[:, COUNT_COLUMN] = nan  # spelled as integers below
+    values[:, ITERATIONS_COLUMN] = nan
     magnitude = np.abs(values)
     # spelled otherwise by orjson (NaN fails both comparisons, so it is among them, and so
     # are the integer columns)
     respell = ~(magnitude >= 1e-4) | (magnitude >= 1e16)
     respell &= values != 0.0
-    spelling = np.empty(values.shape, dtype=object)
-    spelling[:, COUNT_COLUMN] = _spelled_integers(counts)
-    spelling[:, ITERATIONS_COLUMN] = _spelled_integers(iterations.astype(np.int64))
-    floats = respell.copy()
-    floats[:, (COUNT_COLUMN, ITERATIONS_COLUMN)] = False
-    spelling[floats] = [repr(value).encode() for value in values[floats].tolist()]
-    spelled = spelling[respell].tolist()  # in row order
+    # their spellings in row order, the order of orjson's nulls: every row's two integers,
+    # and repr of the few floats among them
+    where = np.flatnonzero(respell)
+    column = where % values.shape[1]
+    spelling = np.empty(where.size, dtype=object)
+    spelling[column == COUNT_COLUMN] = _spelled_integers(counts)
+    spelling[column == ITERATIONS_COLUMN] = _spelled_integers(iterations.astype(np.int64))
+    floats = (column != COUNT_COLUMN) & (column != ITERATIONS_COLUMN)
+    if floats.any():
+        spelling[floats] = [repr(v).encode() for v in values.ravel()[where[floats]].tolist()]
+    spelled = spelling.tolist()
     text = orjson.dumps(np.where(respell, nan, values), option=_NUMPY)
     text = text[2:-2].replace(b"],[", b"\n") + b"\n"
     pieces = text.split(b"null")

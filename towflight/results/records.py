@@ -11,7 +11,7 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
-from typing import Protocol
+from typing import ClassVar, Protocol
 
 import numpy as np
 
@@ -47,7 +47,15 @@ class StepRecord:
     and ``velocity`` view: a level's per-node data is one array, gathered by the results
     writer with one copy. A record and its arrays are never changed once made (observers
     keep them by reference); ``from_arrays`` makes one from the seven arrays.
+
+    The simulation loop's records are ``deferred.DeferredRecord``s: the same fields, derived
+    from the level's state on first access (the results writer derives a whole flush's node
+    tables in one call and never makes a record's own).
     """
+
+    #: what derives the node table of a deferred record (none: ``nodes`` is given)
+    tables: ClassVar[None] = None
+    node_state: ClassVar[None] = None
 
     time: float
     nodes: np.ndarray  # (N, 13) the per-node values, columns NODE_COLUMNS
@@ -128,6 +136,16 @@ class StepRecord:
     @property
     def node_count(self) -> int:
         return int(self.nodes.shape[0])
+
+    @property
+    def body_at_end(self) -> bool:
+        """Is ``body_position`` the cable's end, ``position[0]`` (a point body, deferred)?"""
+        return False
+
+    def body_position_at(self, end_position: np.ndarray) -> np.ndarray:
+        """The body's centre given the cable's end (this level's ``position[0]``, as the
+        writer derives it)."""
+        return self.body_position
 
     def output(self, prefix: str, name: str) -> float:
         """The body's (``prefix`` "body") or aircraft's ("aircraft") output ``name``, looked

@@ -32,6 +32,7 @@ import numpy as np
 from towflight.body.base import TowedBody
 from towflight.cable.history import CableHistory
 from towflight.cable.mesh import GradedMesh
+from towflight.cable.node_tables import CableTables
 from towflight.cable.properties import CableProperties
 from towflight.environment import Environment
 from towflight.errors import RunInterrupted, SolverError, TowflightError
@@ -39,6 +40,7 @@ from towflight.node_wind import wind_outputs
 from towflight.numerics.broyden import QuasiNewtonSolver, SolverOptions
 from towflight.numerics.generalized_alpha import TimeLevels
 from towflight.results import StepObserver, StepRecord
+from towflight.results.deferred import DeferredRecord, RunContext
 from towflight.simulation import predictor
 from towflight.simulation.diagnosis import check_cable_state
 from towflight.simulation.ladder import FallbackCounts, StepLadder
@@ -204,6 +206,13 @@ class Run(StepLadder):
             sim.cable, np.asarray(sim.arc_length, float), sim.body, sim.env, sim.levels
         )
         self.mesh = sim.mesh or GradedMesh.from_arc_lengths(self.system.arc_length)
+        #: what the records share: their node tables' maker (the cable's, whatever the
+        #: mesh) and the body
+        self._context = RunContext(
+            CableTables(sim.cable.compliance), self.system.body, self.system.n_body
+        )
+        #: the strain a record keeps is the history's (StepSystem.damped_strain), else eT
+        self._damped = sim.cable.axial_damping > 0.0
         #: the length the winch's payout is counted from (the mesh's end at t = 0)
         self.initial_length = sim.initial_length
         self.last: StepRecord | None = None
@@ -234,27 +243,15 @@ class Run(StepLadder):
     def _record(
         self, x: np.ndarray, tow: TowPointState, winch: WinchState, iterations: int
     ) -> StepRecord:
-        system = self.system
-        body_state = x[: system.n_body]
-        # the level's per-node values as one array, made by one compiled call (the writer
-        # gathers it with one copy)
-        nodes = system.node_table(x, tow.position)
-        body_position = np.asarray(system.body.position(body_state, nodes[0, 1:4]), float)
+        system, history = self.system, self.system.history
+        # deferred: the level's state kept by reference (x, the mesh, the strain, the tow
+        # point's and the winch's states are never changed once made), every value derived
+        # where it is read (the writer derives a whole flush's node tables in one call)
+        strain = history.strain if self._damped and history is not None else None
+        record = DeferredRecord(self._context, tow, winch, x, system.arc_length, strain, iterations)
         field = system.env.wind_field
-        air = {} if field is None else wind_outputs(field, tow.position, body_position, tow.time)
-        record = StepRecord(
-            time=tow.time,
-            nodes=nodes,
-            cable_length=float(system.arc_length[-1]),
-            body_position=body_position,
-            aircraft_position=np.asarray(tow.position, float),
-            aircraft_velocity=np.asarray(tow.velocity, float),
-            payout_speed=float(winch.payout_speed),
-            iterations=iterations,
-            body_outputs=dict(system.body.outputs(body_state)),
-            aircraft_outputs={**tow.outputs, **winch.outputs()},
-            air_outputs=air,
-        )
+        if field is not None:  # the wind where the body is: its table at once
+            record.air_outputs = wind_outputs(field, tow.position, record.body_position, tow.time)
         self.last = record
         if self.records is not None:
             self.records.append(record)
