@@ -92,16 +92,31 @@ def _resume_point(
     recorded = out / "scenario.toml"
     if not recorded.is_file():
         raise TowflightError(f"{out}: no scenario.toml, not the folder of a run to resume")
-    previous = load_scenario_file(out)
-    if tomli_w.dumps(previous) != tomli_w.dumps(scenario):
+    previous = _without_neutral_keys(load_scenario_file(out))
+    if tomli_w.dumps(previous) != tomli_w.dumps(_without_neutral_keys(scenario)):
         raise TowflightError(
             f"--resume: the scenario differs from the one {out} was run with "
-            f"({_first_difference(previous, scenario)}); resume with the same scenario and --set "
-            "options, or start a new run without --resume"
+            f"({_first_difference(previous, _without_neutral_keys(scenario))}); resume with the "
+            "same scenario and --set options, or start a new run without --resume"
         )
     state, forces, solver_state, files = checkpoint_io.load(out)
     writer.start_resumed(files["levels"], files["csv_bytes"], files["columns"])
     return (state, forces, solver_state), files
+
+
+#: keys that say where a run computes, not what: its results are the same bit for bit
+#: whatever their value (tests/scenario/test_coupled_process.py), so a folder may be resumed
+#: with another value, or from before the key existed
+RESULT_NEUTRAL_KEYS = (("tow", "jsbsim_process"),)
+
+
+def _without_neutral_keys(scenario: dict[str, Any]) -> dict[str, Any]:
+    kept = {section: dict(keys) if isinstance(keys, dict) else keys
+            for section, keys in scenario.items()}  # fmt: skip
+    for section, key in RESULT_NEUTRAL_KEYS:
+        if isinstance(kept.get(section), dict):
+            kept[section].pop(key, None)
+    return kept
 
 
 def _first_difference(a: Any, b: Any, where: str = "") -> str:

@@ -124,6 +124,30 @@ def test_jsbsim_run_resumes_identically(tmp_path, small_chunks, process):
     _interrupt_and_resume(sc, tmp_path, small_chunks + 3, 1e9)
 
 
+@pytest.mark.integration
+def test_where_jsbsim_flies_does_not_bar_a_resume(tmp_path, small_chunks):
+    """tow.jsbsim_process changes where the flight runs, not its results: a folder run in
+    the simulation's process, its scenario.toml as written before the key existed, resumes
+    with JSBSim in a process of its own, byte for byte the uninterrupted run."""
+    same = _scenario("coupled-level-turn", ["duration_s=3", "tow.jsbsim_process=same"])
+    reference, resumed = tmp_path / "reference", tmp_path / "resumed"
+    assert run_scenario(assemble.simulation(same), same, reference).status == "completed"
+    first = run_scenario(assemble.simulation(same), same, resumed, [stop_at(small_chunks + 3)])
+    assert first.status == "failed"
+    recorded = resumed / "scenario.toml"
+    lines = recorded.read_text().splitlines(keepends=True)
+    older = [line for line in lines if not line.startswith("jsbsim_process")]
+    assert len(older) == len(lines) - 1
+    recorded.write_text("".join(older))
+    separate = _scenario("coupled-level-turn", ["duration_s=3", "tow.jsbsim_process=separate"])
+    outcome = run_scenario(assemble.simulation(separate), separate, resumed, resume=True)
+    assert outcome.status == "completed", outcome.message
+    resumed_files, reference_files = folder_files(resumed), folder_files(reference)
+    # the folder keeps the scenario it was started with
+    assert resumed_files.pop("scenario.toml") != reference_files.pop("scenario.toml")
+    assert resumed_files == reference_files
+
+
 def test_the_folder_is_readable_while_the_run_goes(tmp_path):
     sc = _scenario("level-turn", ["duration_s=2"])
     out = tmp_path / "live"
