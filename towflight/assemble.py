@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import os
-import threading
 from dataclasses import replace
 from typing import Any
 
@@ -162,36 +160,19 @@ def tow_point(sc: dict[str, Any]) -> TowPoint:
 JSBSIM_ATTRIBUTES = ("saturations", "frame", "mass_kg", "tow_point_body_m", "trim_report")
 
 
-#: auto's load: the one-minute load average below which the machine counts as idle
-IDLE_LOAD = 0.5
-
-
 def flies_in_own_process(choice: str) -> bool:
-    """[tow] jsbsim_process: same (the default), separate, or auto: separate when the
-    platform can fork, this process has no other thread (forking a threaded process, a
-    sweep's worker or one with a live viewer, is not safe in general), may run on two or more
-    cores and the machine is nearly idle (``IDLE_LOAD``). The child gains only on a core of
-    its own: with the other core even partly busy the scheduler runs it on the simulation's
-    core and the run is slower than in-process (docs/performance.md, "Round 6: coupled"); the
-    results are the same bit for bit either way."""
+    """[tow] jsbsim_process: same (the default) or separate. The results are the same bit
+    for bit either way; separate was slower than in-process on every measurement of this
+    project's two-core machine, busy or idle (docs/performance.md, "Round 6: coupled"), so
+    no choice is made for the user from the machine's state."""
     from towflight.towpoint import process
 
-    if choice == "same":
-        return False
-    if choice == "separate":
-        if not process.AVAILABLE:
-            raise ScenarioError(
-                '[tow] jsbsim_process = "separate" needs a platform that can fork (Linux, '
-                'macOS); use "same" or "auto"'
-            )
-        return True
-    if not process.AVAILABLE or threading.active_count() > 1:
-        return False
-    if hasattr(os, "sched_getaffinity"):
-        cores = len(os.sched_getaffinity(0))
-    else:
-        cores = os.cpu_count() or 1
-    return cores >= 2 and os.getloadavg()[0] < IDLE_LOAD
+    if choice == "separate" and not process.AVAILABLE:
+        raise ScenarioError(
+            '[tow] jsbsim_process = "separate" needs a platform that can fork (Linux, '
+            'macOS); use "same"'
+        )
+    return choice == "separate"
 
 
 def jsbsim_tow_point(sc: dict[str, Any]) -> TowPoint:

@@ -307,32 +307,23 @@ def test_a_run_whose_child_raises_keeps_its_steps_and_the_tow_point_keeps_its_at
     assert not tow.running and tow.flown == 9  # kept at close, for the summary
 
 
-def test_where_jsbsim_flies_is_the_scenario_s_choice_and_auto_wants_an_idle_machine(monkeypatch):
+def test_where_jsbsim_flies_is_the_scenario_s_choice(monkeypatch):
     from towflight import assemble
     from towflight import scenario as scenario_io
     from towflight.errors import ScenarioError
+    from towflight.towpoint import process
 
     assert assemble.flies_in_own_process("separate") and not assemble.flies_in_own_process("same")
-    import threading
-
-    monkeypatch.setattr(threading, "active_count", lambda: 1)  # (earlier tests leave threads)
-    monkeypatch.setattr(os, "sched_getaffinity", lambda pid: {0, 1})
-    monkeypatch.setattr(os, "getloadavg", lambda: (0.3, 0.3, 0.3))
-    assert assemble.flies_in_own_process("auto")
-    monkeypatch.setattr(os, "getloadavg", lambda: (0.8, 0.3, 0.3))  # the machine is busy
-    assert not assemble.flies_in_own_process("auto")
-    monkeypatch.setattr(os, "getloadavg", lambda: (0.3, 0.3, 0.3))
-    monkeypatch.setattr(os, "sched_getaffinity", lambda pid: {0})  # one core
-    assert not assemble.flies_in_own_process("auto")
-    monkeypatch.setattr(os, "sched_getaffinity", lambda pid: {0, 1})
-    monkeypatch.setattr(threading, "active_count", lambda: 2)  # forking a threaded process
-    assert not assemble.flies_in_own_process("auto")
+    monkeypatch.setattr(process, "AVAILABLE", False)  # a platform that cannot fork
+    with pytest.raises(ScenarioError, match='jsbsim_process = "separate" needs a platform'):
+        assemble.flies_in_own_process("separate")
+    assert not assemble.flies_in_own_process("same")
     with pytest.raises(ScenarioError) as raised:
         scenario_io.load(
             ROOT / "scenarios" / "coupled-level-turn.toml", ["tow.jsbsim_process=elsewhere"]
         )
     assert "[tow] jsbsim_process" in str(raised.value)
-    assert "same, separate, auto" in str(raised.value)
+    assert "use one of same, separate" in str(raised.value)
     # the default: in the simulation's process
     sc = scenario_io.load(ROOT / "scenarios" / "coupled-level-turn.toml")
     assert sc["tow"]["jsbsim_process"] == "same"

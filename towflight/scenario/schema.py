@@ -221,10 +221,9 @@ SECTIONS: dict[str, dict[str, Field]] = {
             "string",
             "same",
             "jsbsim mode: where JSBSim flies: same (in the simulation's process), separate (a "
-            "forked process of its own: the same results bit for bit; faster only with a core "
-            "to spare), auto (separate when the platform can fork and the machine is nearly "
-            "idle: the one-minute load average below 0.5)",
-            choices=("same", "separate", "auto"),
+            "forked process of its own: the same results bit for bit; slower than same on every "
+            "measurement of the project's two-core machine, busy or idle)",
+            choices=("same", "separate"),
         ),
         "replay_file": Field(
             "string",

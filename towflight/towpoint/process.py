@@ -28,7 +28,7 @@ starts a new interpreter and imports numpy, numba and jsbsim again: ``python
 benchmarks/coupled_ratio.py --startup``). Where the platform cannot fork (Windows) the
 coupled run flies in-process. Forking is safe here because the parent has no other thread
 when the run is assembled (towflight starts none on the run's path, numba's threading layer
-is never initialised: no kernel is ``parallel``; ``assemble`` forks under "auto" only then); a
+is never initialised: no kernel is ``parallel``); a
 start after ``close`` forks again from wherever the parent then is. The
 recipe need not pickle (the child inherits it), but it is kept picklable (a module-level
 builder, the scenario as data) so that a spawn could use it.
