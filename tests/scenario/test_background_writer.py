@@ -9,6 +9,7 @@ import threading
 from pathlib import Path
 
 import pytest
+import test_streaming
 
 from towflight import assemble
 from towflight import scenario as scenario_io
@@ -19,21 +20,9 @@ from towflight.results.background import FileWorker, ResultsWriteError
 from towflight.runner import run_scenario
 
 SCENARIOS = Path(__file__).resolve().parents[2] / "scenarios"
-#: paper 1, shortened: the turn entry and the start of the payout (node insertions)
-PAYOUT = [
-    "duration_s=6",
-    "tow.payout_speed_m_s={times_s=[0.5, 1.5], values=[0.0, 10.0], interp='cosine'}",
-    "tow.turn_rate_rad_s={times_s=[1.0, 1.0], values=[0.0, 0.0748]}",
-]
-
-
-def folder_files(out: Path) -> dict[str, bytes]:
-    """Every file of a results folder, summary.json without its wall time."""
-    files = {str(p.relative_to(out)): p.read_bytes() for p in sorted(out.rglob("*")) if p.is_file()}
-    summary = json.loads(files.pop("summary.json"))
-    summary.pop("wall_time_s")
-    files["summary.json"] = json.dumps(summary).encode()
-    return files
+#: paper 1, shortened (node insertions), and a folder's files: test_streaming's
+PAYOUT = test_streaming.PAYOUT
+folder_files = test_streaming.folder_files
 
 
 @pytest.fixture
