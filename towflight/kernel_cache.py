@@ -136,7 +136,10 @@ def ensure_fresh(package: Path) -> int | None:
     or the cache folder is not writable (nothing to keep current there).
     """
     stamp_path = _stamp_path(package)
-    if not os.access(stamp_path.parent if stamp_path.parent.exists() else package, os.W_OK):
+    existing = stamp_path.parent
+    while not existing.exists() and existing != existing.parent:
+        existing = existing.parent  # a NUMBA_CACHE_DIR not made yet: where it would be made
+    if not os.access(existing, os.W_OK):
         return None  # numba keeps a read-only package's caches elsewhere (see above)
     try:
         stamp = json.loads(stamp_path.read_text())
