@@ -311,3 +311,55 @@ def test_narrowed_factors_follow_their_definition_and_leave_the_solve_unchanged(
     assert np.array_equal(lu.solve(rhs), whole)
     restored = BandedLU.from_factors(lu.lu, lu.piv, kl, ku)
     assert np.array_equal(restored.narrow[0], narrow) and restored.narrow[2:] == lu.narrow[2:]
+
+
+@pytest.mark.parametrize(
+    ("size", "kl", "ku", "emptied"),
+    [
+        (1, 0, 0, ()),
+        (40, 3, 1, ()),
+        (120, 4, 3, (0, 1, -1)),
+        (300, 8, 8, (0, -1)),
+        (60, 11, 2, (-1, -2)),
+    ],
+)
+def test_the_factorisation_takes_the_reach_that_a_search_of_its_factors_finds(
+    size: int, kl: int, ku: int, emptied: tuple[int, ...]
+) -> None:
+    """``band_factor_reach`` takes the factors' reach column by column as it finishes them:
+    the same (lower, upper) as ``band_reach``'s search of the finished factors and as the
+    nonzero rows of the band storage, and the same factors and pivots as ``band_factor``;
+    with outer diagonals of the matrix emptied (as a step Jacobian's blocks leave them)
+    and without."""
+    from towflight.numerics.banded_kernels import band_factor_reach, band_reach
+
+    ab, _ = _band_matrix(size, kl, ku, seed=size + kl)
+    for row in emptied:  # a diagonal of the matrix: rows kl ... 2 kl + ku of the storage
+        ab[kl + row if row >= 0 else ab.shape[0] + row, :] = 0.0
+    factors = np.array(ab, order="F")
+    piv, info, lower, upper = band_factor_reach(factors, kl, ku)
+    plain = np.array(ab, order="F")
+    plain_piv, plain_info = band_factor(plain, kl, ku)
+    assert np.array_equal(factors, plain) and np.array_equal(piv, plain_piv)
+    assert info == plain_info == 0
+    assert (lower, upper) == band_reach(factors, kl, ku)
+    kd = kl + ku
+    rows = np.flatnonzero(np.any(factors != 0.0, axis=1))
+    assert (lower, upper) == (max(rows.max() - kd, 0), max(kd - rows.min(), 0))
+    if emptied:
+        assert lower < kl or upper < kd, "the test should narrow the band"
+
+
+def test_all_finite_finds_every_kind_of_non_finite_entry_anywhere() -> None:
+    """The branch-free test: NaN, +inf, -inf in the first, a middle and the last entry of a
+    Fortran-ordered band; finite extremes (the largest double, subnormals, -0.0) pass."""
+    from towflight.numerics.banded_kernels import all_finite
+
+    ab = np.asfortranarray(np.random.default_rng(4).standard_normal((25, 300)))
+    ab[3, 7], ab[4, 8], ab[5, 9] = np.finfo(float).max, 5e-324, -0.0
+    assert all_finite(ab)
+    for bad in (np.nan, np.inf, -np.inf):
+        for place in ((0, 0), (12, 150), (24, 299)):
+            spoilt = ab.copy(order="F")
+            spoilt[place] = bad
+            assert not all_finite(spoilt), (bad, place)

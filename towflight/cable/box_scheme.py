@@ -185,14 +185,20 @@ class CellEquations:
         diagonal: int,
         row0: int,
         col0: int,
+        residual: np.ndarray | None = None,
     ) -> None:
         """Forward differences of the cells in their own unknowns into the band storage ``ab``
         (``kernels.cell_jacobian``): ``nodes``, ``steps`` (N, 6) the new states and their
         difference steps; cell j's rows start at row0 + 6 j and node n's columns at
-        col0 + 6 n; entry (r, c) sits at ab[diagonal + r - c, c]."""
-        kernels.cell_jacobian(
-            *self._arguments(np.array(nodes, dtype=float)), steps, ab, diagonal, row0, col0
-        )
+        col0 + 6 n; entry (r, c) sits at ab[diagonal + r - c, c]. ``residual``: the cells'
+        residuals at ``nodes``, cell-major (6 (N-1),), when the caller has them (the solver
+        does: the residual at the point of the Jacobian); None evaluates them here."""
+        arguments = self._arguments(np.array(nodes, dtype=float))
+        if residual is None:
+            residual = np.empty(6 * (arguments[0].shape[0] - 1))
+            kernels.cell_residuals(*arguments, residual)
+        base = np.ascontiguousarray(residual, dtype=float)
+        kernels.cell_jacobian(*arguments, base, steps, ab, diagonal, row0, col0)
 
 
 def node_positions(

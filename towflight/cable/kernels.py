@@ -209,6 +209,7 @@ def cell_jacobian(  # noqa: ANN201, PLR0913
     rho,
     wind,
     params,
+    base,
     steps,
     ab,
     diagonal,
@@ -217,7 +218,9 @@ def cell_jacobian(  # noqa: ANN201, PLR0913
 ):
     """Forward differences of every cell's residuals in its own 12 unknowns, into the LAPACK
     band storage ``ab`` (row ``diagonal`` + r - c holds entry (r, c)); cell j's rows start at
-    row0 + 6 j, node n's unknowns at col0 + 6 n. ``steps`` (N, 6): the difference steps.
+    row0 + 6 j, node n's unknowns at col0 + 6 n. ``steps`` (N, 6): the difference steps;
+    ``base`` (6 (N-1),): the cells' residuals at ``nodes`` (``cell_residuals``' output: the
+    step's residual has them, so each cell is evaluated only at its perturbed states).
 
     A cell's residual r = y_b - y_a - ds A(ybar) ybar_t - ds b(ybar) (``_cell``) depends on
     its two nodes' new states through y_b - y_a and through the centre's state, rate and
@@ -229,15 +232,12 @@ def cell_jacobian(  # noqa: ANN201, PLR0913
 
     e_k the k-th unit vector (y_b - y_a at the equations' level is alpha_f (y_b - y_a) new
     plus old terms): node b's six columns follow from node a's differences, and each cell is
-    evaluated 7 times (13 for a moving last cell, both nodes differenced). The identity is
-    checked against differences of both nodes in tests/unit/test_kernels.py."""
+    evaluated 6 times (12 for a moving last cell, both nodes differenced) besides ``base``.
+    The identity is checked against differences of both nodes in tests/unit/test_kernels.py."""
     af, end_speed = levels[0], levels[4]
     last = nodes.shape[0] - 2  # the last cell, whose end may move
     work = np.empty((3, 6))
     for j in range(nodes.shape[0] - 1):
-        base = _cell(
-            j, nodes, old, levels, strain_old, strain_intercept, ds, rho, wind, params, work
-        )
         fixed = j != last or end_speed == 0.0
         for n in range(j, j + 1 if fixed else j + 2):
             for k in range(6):
@@ -261,7 +261,7 @@ def cell_jacobian(  # noqa: ANN201, PLR0913
                 column = col0 + 6 * n + k
                 row = diagonal + row0 + 6 * j - column
                 for i in range(6):
-                    ab[row + i, column] = (r[i] - base[i]) / h
+                    ab[row + i, column] = (r[i] - base[6 * j + i]) / h
                 if fixed:  # node b's column: the same but for y_b - y_a's own term
                     for i in range(6):
                         ab[row - 6 + i, column + 6] = ab[row + i, column]

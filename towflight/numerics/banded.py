@@ -16,7 +16,7 @@ import numpy as np
 
 from towflight.numerics.banded_kernels import (
     all_finite,
-    band_factor,
+    band_factor_reach,
     band_reach,
     band_solve,
     band_solve_transposed,
@@ -140,10 +140,10 @@ class BandedLU:
             self.lu = np.asfortranarray(ab, dtype=np.float64)
         else:
             self.lu = np.array(ab, dtype=np.float64, order="F")
-        self.piv, info = band_factor(self.lu, kl, ku)
+        self.piv, info, lower, upper = band_factor_reach(self.lu, kl, ku)
         if info > 0:
             raise np.linalg.LinAlgError(f"singular Jacobian (zero pivot at unknown {info - 1})")
-        self.narrow = _narrowed(self.lu, self.piv, kl, ku, narrow)
+        self.narrow = _narrowed(self.lu, self.piv, kl, ku, narrow, (lower, upper))
 
     @classmethod
     def from_factors(cls, lu: np.ndarray, piv: np.ndarray, kl: int, ku: int) -> BandedLU:
@@ -163,13 +163,19 @@ class BandedLU:
 
 
 def _narrowed(
-    lu: np.ndarray, piv: np.ndarray, kl: int, ku: int, out: np.ndarray | None = None
+    lu: np.ndarray,
+    piv: np.ndarray,
+    kl: int,
+    ku: int,
+    out: np.ndarray | None = None,
+    reach: tuple[int, int] | None = None,
 ) -> tuple[np.ndarray, np.ndarray, int, int]:
     """(lu, piv, kl, ku) of the same factors in the fewest rows of dgbtrf's layout: kl the
-    reach of L's multipliers, kl + ku that of U (``banded_kernels.band_reach``); the rows
-    left out hold exact zeros, so the substitutions give bitwise the same result. In ``out``
-    if it is a Fortran-ordered array of their shape, else in a new one."""
-    lower, upper = band_reach(lu, kl, ku)
+    reach of L's multipliers, kl + ku that of U (``banded_kernels.band_reach``, or ``reach``
+    when the factorisation took it); the rows left out hold exact zeros, so the
+    substitutions give bitwise the same result. In ``out`` if it is a Fortran-ordered array
+    of their shape, else in a new one."""
+    lower, upper = band_reach(lu, kl, ku) if reach is None else reach
     narrow_kl, narrow_ku = lower, max(upper - lower, 0)
     diagonal = kl + ku
     rows = slice(diagonal - narrow_kl - narrow_ku, diagonal + narrow_kl + 1)

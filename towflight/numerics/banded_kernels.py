@@ -25,8 +25,6 @@ band (a few tens of entries per column) the call overhead dominates: dgbtrs took
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 from numba import njit
 
@@ -34,12 +32,15 @@ from numba import njit
 @njit(cache=True)
 def all_finite(ab):  # noqa: ANN001, ANN201
     """Whether every entry of the 2-d array is finite (np.isfinite's test without its
-    boolean temporary: 6000 x 25 entries a Jacobian)."""
+    boolean temporary: 6000 x 25 entries a Jacobian). v - v is 0 for a finite v and NaN for
+    an infinite or NaN one; the flags are or-ed without a branch an entry, so the loop is
+    vectorised (a quarter to a half off the early-exit loop's time)."""
+    bad = False
     for j in range(ab.shape[1]):
         for i in range(ab.shape[0]):
-            if not math.isfinite(ab[i, j]):
-                return False
-    return True
+            v = ab[i, j]
+            bad |= (v - v) != 0.0
+    return not bad
 
 
 #: the widest band the substitutions keep in registers (``_forward_window``,
@@ -88,6 +89,17 @@ def band_factor(ab, kl, ku):  # noqa: ANN001, ANN201
     pivots 0-based (row j was interchanged with row pivots[j]), info 0, or k + 1 when U's
     k-th diagonal is exactly zero (the first such k; the factorisation still completes, as
     LAPACK's)."""
+    piv, info, _, _ = band_factor_reach(ab, kl, ku)
+    return piv, info
+
+
+@njit(cache=True)
+def band_factor_reach(ab, kl, ku):  # noqa: ANN001, ANN201
+    """``band_factor`` that also returns the factors' reach, (pivots, info, lower, upper):
+    ``band_reach``'s answer, taken column by column as each column is finished (its
+    multipliers scaled, its part of U interchanged into place: later columns change
+    neither), while the column is in the cache, instead of by a pass of its own over the
+    factors afterwards (~0.1 ms at 6000 unknowns, docs/performance.md round 7)."""
     n = ab.shape[1]
     kv = ku + kl  # the row of the diagonal
     piv = np.empty(n, dtype=np.int32)
@@ -98,6 +110,7 @@ def band_factor(ab, kl, ku):  # noqa: ANN001, ANN201
         for i in range(kv - j, kl):
             ab[i, j] = 0.0
     ju = 0  # the last column of U that the interchanges so far reach
+    lower, upper = 0, 0  # the reach of the finished columns' nonzeros below and above
     for j in range(n):
         if j + kv < n:
             for i in range(kl):
@@ -142,7 +155,16 @@ def band_factor(ab, kl, ku):  # noqa: ANN001, ANN201
                                 ab[kv + i - t, c] -= ab[kv + 1 + i, j] * u
         elif info == 0:
             info = j + 1
-    return piv, info
+        # column j is final: how far its nonzeros reach (``band_reach``'s loops)
+        for i in range(min(kl, n - 1 - j), lower, -1):
+            if ab[kv + i, j] != 0.0:
+                lower = i
+                break
+        for i in range(min(kv, j), upper, -1):
+            if ab[kv - i, j] != 0.0:
+                upper = i
+                break
+    return piv, info, lower, upper
 
 
 @njit(cache=True)

@@ -246,6 +246,8 @@ class StepSystem:
             else:
                 ab = np.zeros(shape, order="F")
             steps = 1.49e-8 * np.maximum(np.abs(x), scales)
+            # f0 is the residual at x (the solver's invariant): its cell rows are the cells'
+            # values there, so the differences need no evaluation at x itself
             cells.jacobian(
                 x[n_body:].reshape(nodes, 6),
                 steps[n_body:].reshape(nodes, 6),
@@ -253,6 +255,7 @@ class StepSystem:
                 diagonal,
                 n_body + 3,
                 n_body,
+                f0[n_body + 3 : size - 3],
             )
             if compiled is not None:  # the boundary rows of a drogue's step, compiled
                 drogue_step.boundary_jacobian(x, f0, steps, ab, diagonal, compiled)
