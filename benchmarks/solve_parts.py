@@ -10,7 +10,9 @@ CPU, microseconds): the step's Jacobian (``banded_jacobian``: the cells' differe
 boundary rows), its LU (``BandedLU``), one banded solve (on the narrowed factors and on the
 whole band), one residual, the product-form inverse with two kept terms, and one Broyden
 update; and two steps' whole solves, repeated from their start (the first after 4 s that
-rebuilds the Jacobian, and the first that does not). Then the scaling case's
+rebuilds the Jacobian, and the first that does not; the solver's state put back before each
+repeat, off the clock), and a refresh as the solver makes it (the Jacobian and its LU in the
+retiring factors' storage). Then the scaling case's
 solve counts (iterations and Jacobians a step), the wall time of its steps after 4 s split
 into the solve, the record and the rest (the step's Python, the tow point, the history), and
 the floor of the scheme's step: one compiled residual and one banded solve in place, the
@@ -99,10 +101,13 @@ def capture(nodes: int) -> dict:
     return kept
 
 
-def timed(call, repeats: int) -> tuple[float, float]:  # noqa: ANN001
-    """(median wall us, median CPU us) of ``call()``."""
+def timed(call, repeats: int, setup=None) -> tuple[float, float]:  # noqa: ANN001
+    """(median wall us, median CPU us) of ``call()``, ``setup()`` (if any) before each call
+    and off the clocks."""
     walls, cpus = [], []
     for _ in range(repeats):
+        if setup is not None:
+            setup()
         w, c = time.perf_counter(), time.process_time()
         call()
         cpus.append(time.process_time() - c)
@@ -130,14 +135,34 @@ def parts(nodes: int, repeats: int) -> None:
 
     step_stats = {}
 
+    def restore(key: str) -> None:
+        solver, _, _, _, state = kept[key]
+        solver.restore_state(state)  # off the clock: it copies and narrows the factors
+
     def whole_solve(key: str) -> None:
-        solver, step_fun, x0, method, state = kept[key]
-        solver.restore_state(state)
+        solver, step_fun, x0, method, _ = kept[key]
         step_stats[key] = solver.solve(step_fun, x0, method)[1]
 
+    # a refresh as the solver makes it: the Jacobian into the retiring factors' storage,
+    # factored there, narrowed into the retiring narrowed storage (QuasiNewtonSolver._refresh)
+    storage, narrowed = np.array(lu.lu, order="F"), np.array(narrow[0], order="F")
+
+    def refresh() -> None:
+        fun.banded_jacobian(x, f, scales, storage)
+        BandedLU(storage, kl, ku, overwrite=True, narrow=narrowed)
+
     rows = [
-        ("a step's solve, quasi-Newton", lambda: whole_solve("quasi-Newton")),
-        ("a step's solve, with a Jacobian", lambda: whole_solve("refreshing")),
+        (
+            "a step's solve, quasi-Newton",
+            lambda: whole_solve("quasi-Newton"),
+            lambda: restore("quasi-Newton"),
+        ),
+        (
+            "a step's solve, with a Jacobian",
+            lambda: whole_solve("refreshing"),
+            lambda: restore("refreshing"),
+        ),
+        ("a refresh (Jacobian and LU in place)", refresh),
         ("Jacobian (cells + boundary)", lambda: fun.banded_jacobian(x, f, scales)),
         ("LU (BandedLU, copying)", lambda: BandedLU(ab, kl, ku)),
         ("banded solve (narrowed)", lambda: band_solve(*narrow, f)),
@@ -150,9 +175,11 @@ def parts(nodes: int, repeats: int) -> None:
         ("residual (Python wrapper)", evaluate),
     ]
     print(f"{nodes} nodes, {n} unknowns, kl = {kl}, ku = {ku}; load {os.getloadavg()[0]:.2f}")
-    for name, call in rows:
+    for name, call, *setup in rows:
+        for prepare in setup:
+            prepare()
         call()
-        wall, cpu = timed(call, repeats)
+        wall, cpu = timed(call, repeats, *setup)
         print(f"  {name:<32}{wall:>10.1f} us wall{cpu:>10.1f} us CPU")
     for key, stats in step_stats.items():
         print(f"  the {key} step: {stats.iterations} iterations, {stats.jacobians} Jacobians")

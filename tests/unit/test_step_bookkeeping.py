@@ -46,7 +46,10 @@ def _np_min_verdict(tension: np.ndarray, depression: np.ndarray) -> int:
     return INSIDE
 
 
-@pytest.mark.parametrize("case", ["taut", "slack", "zero", "vertical", "nan", "nan and slack"])
+@pytest.mark.parametrize(
+    "case",
+    ["taut", "slack", "zero", "vertical", "nan", "nan and slack", "at the limit", "past pi"],
+)
 def test_the_domain_check_answers_as_np_min(case):
     y = _states()
     tension, depression = y[0].copy(), y[2].copy()
@@ -60,11 +63,23 @@ def test_the_domain_check_answers_as_np_min(case):
         depression[2] = np.nan
     elif case == "nan and slack":  # np.min is NaN, so neither test fails
         tension[3], tension[4] = np.nan, -1.0
+    elif case == "at the limit":  # either side of acos(limit), where the cosines are skipped
+        edge = np.arccos(VERTICAL_COS_LIMIT)
+        depression[3], depression[6] = -np.nextafter(edge, 0.0), edge * (1.0 - 2e-6)
+        depression[8] = np.nextafter(edge, 4.0)
+    elif case == "past pi":  # a depression beyond pi: its cosine decides
+        depression[:] = np.pi + 0.3
     verdict = domain_violation(tension, depression, VERTICAL_COS_LIMIT)
     assert verdict == _np_min_verdict(tension, depression)
-    assert verdict == {"taut": INSIDE, "slack": SLACK, "zero": SLACK, "vertical": VERTICAL}.get(
-        case, INSIDE
-    )
+    expected = {"slack": SLACK, "zero": SLACK, "vertical": VERTICAL, "at the limit": VERTICAL}
+    assert verdict == expected.get(case, INSIDE)
+    for limit in (0.0, 0.3, 0.999, 1.0, 1.5):  # other limits, the same answers as np.min's
+        answer = domain_violation(tension, depression, limit)
+        minimum = np.min(np.abs(np.cos(depression)))
+        if np.min(tension) <= 0.0:
+            assert answer == SLACK
+        else:
+            assert answer == (VERTICAL if minimum < limit else INSIDE), limit
 
 
 def test_check_cable_state_names_the_node():

@@ -36,8 +36,15 @@ def domain_violation(tension, depression, cos_limit):  # noqa: ANN001, ANN201
         lowest = min(lowest, value)
     if lowest <= 0.0:
         return SLACK
+    # |phi| below acos(cos_limit) (less a margin far above cos's rounding) has
+    # |cos(phi)| > cos_limit for certain: cos is even and falls on [0, pi]. Only the other
+    # nodes (none in a taut tow) need their cosine: the answer is the same, without a
+    # cosine a node every step (~20 us at 1000 nodes, docs/performance.md round 7)
+    safe = math.acos(cos_limit) * (1.0 - 1e-6) if cos_limit <= 1.0 else -1.0
     flattest = math.inf
     for phi in depression:
+        if abs(phi) <= safe:
+            continue
         c = abs(math.cos(phi))
         if c != c:
             flattest = c
