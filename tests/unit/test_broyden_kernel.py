@@ -10,10 +10,10 @@ from towflight.numerics.banded import BandedPattern
 from towflight.numerics.broyden import QuasiNewtonSolver, SolverOptions, start_iteration
 
 
-def _start(x0, *, fresh=True, newton=False, options=None):
+def _start(x0, *, fresh=True, newton=False, options=None, chord=False):
     opts = options or SolverOptions()
     vectors, terms, counts, reals = bk.workspace(x0.size, opts.refresh_after)
-    start_iteration(vectors, counts, reals, x0, opts, fresh, newton)
+    start_iteration(vectors, counts, reals, x0, opts, fresh, newton, chord)
     return vectors, terms, counts, reals
 
 
@@ -141,6 +141,41 @@ def test_an_update_whose_denominator_vanishes_is_skipped():
     assert counts[bk.ITERATIONS] == 1 and counts[bk.BACKTRACKS] == 0
     # the next direction is H F_new with the unchanged H
     assert np.allclose(vectors[bk.Z], h @ np.array([0.0, -0.5]), rtol=1e-14)
+
+
+def test_the_chord_iteration_takes_every_direction_from_the_kept_lu():
+    """From a kept LU of J(x0) (not fresh), the chord iteration's every direction is
+    -J(x0)^-1 F at the current point (the banded solve's bits: no rank-one term is ever
+    kept, no update skipped), its steps are full ones, it converges linearly, more slowly
+    than Broyden's from the same LU, and to the root."""
+    from towflight.numerics.banded_kernels import band_solve
+
+    root = np.linspace(-1.0, 1.0, 6)
+    fun, jacobian = _coupled_atan(root)
+    x0 = root + 0.05
+    factors = _factors(jacobian(x0))
+    work = _start(x0, fresh=False, chord=True)
+    vectors, terms, counts, reals = work
+    ones = np.ones(root.size)
+    steps = []
+    while True:
+        action = bk.advance(vectors, terms, *factors, ones, counts, reals)
+        if action != bk.EVALUATE:
+            break
+        if counts[bk.STATE] == bk.AWAIT_TRIAL and reals[bk.SEARCH + 1] == 0.0:
+            # a new search: its direction from the kept factors alone
+            expected = -band_solve(*factors, vectors[bk.F])
+            assert np.array_equal(vectors[bk.DIRECTION], expected)
+            steps.append(np.linalg.norm(expected))
+        vectors[bk.F_TRIAL] = fun(vectors[bk.X_TRIAL])
+    assert action == bk.CONVERGED and np.max(np.abs(vectors[bk.X] - root)) < 1e-9
+    assert counts[bk.TERMS] == 0 and counts[bk.SKIPPED_UPDATES] == 0
+    assert counts[bk.JACOBIANS] == 0 and counts[bk.BACKTRACKS] == 0
+    ratios = [b / a for a, b in zip(steps, steps[1:], strict=False)]
+    assert all(r < 0.5 for r in ratios) and max(ratios) > 1e-3  # linear, not quadratic
+    broyden_work = _start(x0, fresh=False)
+    _drive(fun, jacobian, broyden_work, factors=factors)
+    assert broyden_work[2][bk.ITERATIONS] < counts[bk.ITERATIONS]
 
 
 def test_the_jacobian_is_rebuilt_after_refresh_after_iterations():

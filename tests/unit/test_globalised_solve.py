@@ -213,5 +213,5 @@ def test_equilibrium_falls_back_to_the_homotopy_and_says_so_when_all_fails(monke
 
 
 def test_an_unknown_method_is_refused_rather_than_run_as_broyden():
-    with pytest.raises(ValueError, match="must be one of broyden, newton"):
+    with pytest.raises(ValueError, match="must be one of broyden, chord, newton"):
         SolverOptions(method="newtn")

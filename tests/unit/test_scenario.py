@@ -91,7 +91,7 @@ def test_overrides_are_read_as_toml_and_bare_words_as_strings(tmp_path):
         (
             "# defaults",
             ["solver.method=bisection"],
-            "[solver] method: 'bisection' is not allowed; use one of broyden, newton",
+            "[solver] method: 'bisection' is not allowed; use one of broyden, chord, newton",
         ),
         (
             "[cable]\ncompliance_1_N = true",

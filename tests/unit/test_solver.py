@@ -91,7 +91,7 @@ def test_product_form_inverse_equals_dense_broyden_update():
     assert np.allclose(solver._apply(v, w_list, s_list), np.linalg.solve(J_dense, v), rtol=1e-9)
 
 
-@pytest.mark.parametrize("method", ["broyden", "newton"])
+@pytest.mark.parametrize("method", ["broyden", "chord", "newton"])
 def test_step_solve_reaches_the_tolerance(system_and_state, method):
     system, x_old, _ = system_and_state
     tow_velocity = np.array([149.0, 5.0, -0.5])
@@ -110,12 +110,12 @@ def test_step_solve_reaches_the_tolerance(system_and_state, method):
     assert np.allclose(from_triad(y[3:6, -1], y[1, -1], y[2, -1]), tow_velocity, atol=1e-8)
 
 
-def test_broyden_and_newton_agree(system_and_state):
+def test_broyden_chord_and_newton_agree(system_and_state):
     system, x_old, _ = system_and_state
     fun = system.step_equations(x_old, np.array([149.0, 5.0, -0.5]), 0.0, 0.1)
     unknown_scales, row_scales = system.scales(1000.0, 150.0)
     results = []
-    for method in ("broyden", "newton"):
+    for method in ("broyden", "chord", "newton"):
         solver = QuasiNewtonSolver(
             system.pattern,
             unknown_scales,
@@ -124,9 +124,10 @@ def test_broyden_and_newton_agree(system_and_state):
         )
         results.append(solver.solve(fun, x_old)[0])
     # both at 1e-12 scaled residual; the Jacobian's condition (~1e3) bounds the difference
-    assert np.allclose(
-        results[0] / np.maximum(unknown_scales, 1e-300), results[1] / unknown_scales, atol=1e-8
-    )
+    for other in results[1:]:
+        assert np.allclose(
+            results[0] / np.maximum(unknown_scales, 1e-300), other / unknown_scales, atol=1e-8
+        )
 
 
 def test_refresh_builds_in_the_retiring_factors_storage(system_and_state):

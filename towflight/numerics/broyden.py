@@ -8,7 +8,10 @@ its inverse through Sherman-Morrison:
 with w = (s - H y) / (s^T H y), kept in product form, H_k = (I + w_{k-1} s_{k-1}^T) ...
 (I + w_0 s_0^T) H_0, with H_0 the banded LU of the last finite-difference Jacobian. Each
 iteration costs one banded solve and O(k n) for the k stored steps: O(nodes), never a dense
-solve (numerics/broyden_kernel.py). Newton rebuilds the Jacobian every iteration.
+solve (numerics/broyden_kernel.py). Newton rebuilds the Jacobian every iteration. The chord
+iteration keeps H = H_0 (the kept LU, no update): the same safeguards and refresh rules, each
+direction one banded solve and nothing else (docs/performance.md, round 7: on the cable's
+steps it needs no more iterations than Broyden's).
 
 Safeguards (issue 9), none of which changes an iteration that converges normally:
 - a step is accepted only if it lowers the scaled residual norm (``line_search.backtrack``):
@@ -33,7 +36,7 @@ import numpy as np
 from towflight.numerics import broyden_kernel as kernel
 from towflight.numerics.banded import BandedLU, BandedPattern, finite_difference_jacobian
 
-METHODS = ("broyden", "newton")
+METHODS = ("broyden", "chord", "newton")
 
 
 def _floats(v: np.ndarray) -> np.ndarray:
@@ -63,7 +66,8 @@ class SolverOptions:
     """Settings of the per-step nonlinear solve and of the time loop's fallbacks.
 
     Attributes:
-        method: "broyden" (default, the paper's) or "newton".
+        method: "broyden" (default, the paper's), "chord" (the kept LU without rank-one
+            updates) or "newton".
         tolerance: converged when every residual, divided by its row scale, is below this.
         max_iterations: residual evaluations allowed per solve (Jacobian evaluations aside),
             line-search trials included.
@@ -111,14 +115,17 @@ def start_iteration(
     options: SolverOptions,
     fresh: bool,
     newton: bool,
+    chord: bool = False,
 ) -> None:
     """Put a solve's start into the kernel's workspace (numerics/broyden_kernel.py): the
     first iterate, zeroed counters, the options' limits; ``fresh``: the kept LU is the
-    Jacobian at x0 (or there is none yet), ``newton``: Newton's method instead of Broyden's."""
+    Jacobian at x0 (or there is none yet), ``newton``: Newton's method instead of Broyden's,
+    ``chord``: the chord iteration (the kept LU, no rank-one updates)."""
     vectors[kernel.X] = x0
     counts[:] = 0
     counts[kernel.FRESH] = fresh
     counts[kernel.NEWTON] = newton
+    counts[kernel.CHORD] = chord
     counts[kernel.MAX_ITERATION_COUNT] = options.max_iterations
     counts[kernel.MAX_JACOBIAN_COUNT] = options.max_jacobians
     counts[kernel.REFRESH_AFTER] = options.refresh_after
@@ -231,11 +238,12 @@ class QuasiNewtonSolver:
         the solve returns to Python only for Jacobians and at the end.
         """
         opts = self.options
-        newton = (method or opts.method) == "newton"
+        method = method or opts.method
+        newton = method == "newton"
         x0 = np.asarray(x0, dtype=float)
         vectors, terms, counts, reals = self._workspace(x0.shape[0])
         fresh = self._stale or self._lu is None or newton
-        start_iteration(vectors, counts, reals, x0, opts, fresh, newton)
+        start_iteration(vectors, counts, reals, x0, opts, fresh, newton, method == "chord")
         row_scales = _floats(self.row_scales)
         drive = getattr(fun, "compiled_driver", None) or kernel.advance
         lu, piv, kl, ku = self._factors()

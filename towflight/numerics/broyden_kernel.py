@@ -84,8 +84,9 @@ STEPS, DIRECTIONS = 0, 1
     REFRESH_AFTER,
     QUASI_NEWTON_TRIALS,
     NEWTON_TRIALS,
-) = range(18)
-COUNTS = 18
+    CHORD,
+) = range(19)
+COUNTS = 19
 
 # ``reals`` (float64): the options, the accepted point's norm and merit, the line search's
 # alpha and evaluations (judge_trial's ``search``: SEARCH + STEP, SEARCH + EVALUATIONS)
@@ -180,8 +181,9 @@ def _fresh_direction(vectors, lu, piv, kl, ku, counts, reals):  # noqa: ANN001, 
 def advance(vectors, terms, lu, piv, kl, ku, row_scales, counts, reals):  # noqa: ANN001, ANN201, PLR0911, PLR0912
     """One leg of the iteration, up to the next thing it needs (module docstring).
 
-    Before the first call: vectors[X] the initial guess, counts zero but for the options
-    and FRESH (1: the kept LU is stale or absent, or the method is Newton), reals[TOLERANCE]
+    Before the first call: vectors[X] the initial guess, counts zero but for the options,
+    FRESH (1: the kept LU is stale or absent, or the method is Newton) and CHORD (1: the
+    chord iteration, every direction from the kept LU alone, no update), reals[TOLERANCE]
     and reals[SAFEGUARD_SQUARED]. ``lu``, ``piv`` are dgbtrf's factors (unused until after
     the first REFRESH when FRESH is 1).
     """
@@ -260,6 +262,13 @@ def advance(vectors, terms, lu, piv, kl, ku, row_scales, counts, reals):  # noqa
             return FAILED
         counts[STATE] = AWAIT_JACOBIAN
         return REFRESH
+    counts[FRESH] = 0
+    if counts[CHORD]:
+        # the chord iteration: the kept LU's direction, no rank-one term (z = H_0 F)
+        z = vectors[Z]
+        copy_to(z, f)
+        band_solve_in_place(lu, piv, kl, ku, z)
+        return _start_search(vectors, counts, reals)
     skipped = broyden_update(
         lu,
         piv,
@@ -277,7 +286,6 @@ def advance(vectors, terms, lu, piv, kl, ku, row_scales, counts, reals):  # noqa
         counts[SKIPPED_UPDATES] += 1
     else:
         counts[TERMS] += 1
-    counts[FRESH] = 0
     return _start_search(vectors, counts, reals)
 
 

@@ -247,7 +247,11 @@ SECTIONS: dict[str, dict[str, Field]] = {
     },
     "solver": {
         "method": Field(
-            "string", "broyden", "per-step nonlinear solver", choices=("broyden", "newton")
+            "string",
+            "broyden",
+            "per-step nonlinear solver: broyden (the paper's), chord (the kept Jacobian's LU "
+            "without Broyden's updates) or newton",
+            choices=("broyden", "chord", "newton"),
         ),
         "tolerance": Field("number", 1e-10, "scaled residual at convergence", between(1e-14, 1e-3)),
         "max_iterations": Field("integer", 60, "iterations allowed per step", at_least(1)),
