@@ -95,17 +95,20 @@ def test_subdivided_steps_reproduce_the_run_with_the_smaller_step(monkeypatch, b
     assert_same_levels(coarse, fine, 2**halvings)
 
 
-def test_newton_restart_solves_the_steps_broyden_cannot(monkeypatch):
+@pytest.mark.parametrize("first", ["chord", "broyden"])
+def test_newton_restart_solves_the_steps_broyden_cannot(monkeypatch, first):
+    """The first rung (the default chord iteration, or Broyden's) forced to fail on every
+    step: the Newton restart solves them all, as a Newton run does."""
     reference = run(manoeuvre(0.1), method="newton")
     solve = QuasiNewtonSolver.solve
 
-    def broyden_fails(self, fun, x0, method=None):
-        if (method or self.options.method) == "broyden":
-            raise ConvergenceError("forced failure of Broyden", 1.0)
+    def first_rung_fails(self, fun, x0, method=None):
+        if (method or self.options.method) == first:
+            raise ConvergenceError(f"forced failure of {first}", 1.0)
         return solve(self, fun, x0, method)
 
-    monkeypatch.setattr(QuasiNewtonSolver, "solve", broyden_fails)
-    outcome = run(manoeuvre(0.1))
+    monkeypatch.setattr(QuasiNewtonSolver, "solve", first_rung_fails)
+    outcome = run(manoeuvre(0.1), method=first)
     assert outcome.status == "completed", outcome.message
     assert outcome.fallbacks.newton_restarts == outcome.steps
     assert outcome.fallbacks.subdivided_steps == 0
@@ -130,7 +133,7 @@ def test_a_step_that_nothing_solves_is_the_solvers_failure_not_the_cables(monkey
     assert message.startswith(
         "the step from t = 0.500 s to 0.600 s (step 6) did not converge: the solver failed"
     )
-    for rung in ("Broyden with line search", "Newton restart", "subdivided down to dt/64"):
+    for rung in ("Chord with line search", "Newton restart", "subdivided down to dt/64"):
         assert rung in message, rung
     assert "last converged state (t = 0.5297 s) is taut" in message  # 0.5 + 19 dt/64
     assert "slack" not in message and "far from vertical" in message

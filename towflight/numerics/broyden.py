@@ -66,8 +66,9 @@ class SolverOptions:
     """Settings of the per-step nonlinear solve and of the time loop's fallbacks.
 
     Attributes:
-        method: "broyden" (default, the paper's), "chord" (the kept LU without rank-one
-            updates) or "newton".
+        method: "chord" (default: the kept LU without rank-one updates; on the cable's
+            steps no more iterations than Broyden's, docs/performance.md round 7),
+            "broyden" (the paper's) or "newton".
         tolerance: converged when every residual, divided by its row scale, is below this.
         max_iterations: residual evaluations allowed per solve (Jacobian evaluations aside),
             line-search trials included.
@@ -81,7 +82,7 @@ class SolverOptions:
         max_halvings: then subdivide the step down to dt / 2^max_halvings (0: never).
     """
 
-    method: str = "broyden"
+    method: str = "chord"
     tolerance: float = 1e-10
     max_iterations: int = 60
     refresh_after: int = 8

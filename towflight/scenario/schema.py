@@ -248,9 +248,10 @@ SECTIONS: dict[str, dict[str, Field]] = {
     "solver": {
         "method": Field(
             "string",
-            "broyden",
-            "per-step nonlinear solver: broyden (the paper's), chord (the kept Jacobian's LU "
-            "without Broyden's updates) or newton",
+            "chord",
+            "per-step nonlinear solver: chord (the kept Jacobian's LU without rank-one "
+            "updates: on the cable's steps as few iterations as Broyden's, each cheaper), "
+            "broyden (the paper's) or newton",
             choices=("broyden", "chord", "newton"),
         ),
         "tolerance": Field("number", 1e-10, "scaled residual at convergence", between(1e-14, 1e-3)),
