@@ -3,7 +3,7 @@
     python benchmarks/solve_parts.py                  # 1000 nodes
     python benchmarks/solve_parts.py --nodes 300 2000 --repeats 200
 
-Runs benchmarks/scaling.py's case (the turn entered over 1 s-3 s) for 5 s, keeps the system
+Runs benchmarks/scaling.py's case (the turn entered over 1 s-3 s) for 10 s, keeps the system
 of the first Jacobian rebuild after 4 s (the residual function, the iterate, its residual
 and the difference scales) and times, each as the median of ``--repeats`` calls (wall and
 CPU, microseconds): the step's Jacobian (``banded_jacobian``: the cells' differences and the
@@ -91,13 +91,15 @@ def capture(nodes: int) -> dict:
     broyden.QuasiNewtonSolver.solve = solve
     loop.Run._step, loop.Run._record = step, record
     try:
-        scaling.run(nodes, 5.0)
+        scaling.run(nodes, 10.0)
     finally:
         broyden.QuasiNewtonSolver._refresh = original_refresh
         broyden.QuasiNewtonSolver.solve = original_solve
         loop.Run._step, loop.Run._record = original_step, original_record
     kept["counts"] = counts
     kept["clocks"] = clocks
+    if "fun" not in kept or "quasi-Newton" not in kept:
+        raise SystemExit(f"{nodes} nodes: no Jacobian rebuild, or no step without one, after 4 s")
     return kept
 
 
