@@ -89,7 +89,7 @@ def main() -> None:
         f"{'CPU us/step/node':>18}"
         + ("  method       iterations Jacobians" if args.methods else "")
     )
-    run(31, 0.5)  # imports, compiled kernels' load
+    run(31, 3.0)  # imports, compiled kernels' load (the turn's refreshes load the Jacobian's)
     for nodes in args.nodes:
         runs: dict = {method: [] for method in methods}
         counts: dict = {}

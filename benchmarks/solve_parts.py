@@ -229,7 +229,7 @@ def main() -> None:
     parser.add_argument("--nodes", type=int, nargs="+", default=[1000])
     parser.add_argument("--repeats", type=int, default=100)
     args = parser.parse_args()
-    scaling.run(31, 0.5)  # imports, compiled kernels' load
+    scaling.run(31, 3.0)  # imports, compiled kernels' load (the Jacobian's with the turn)
     drogue_step  # noqa: B018 (imported for its compiled kernels' load)
     for nodes in args.nodes:
         parts(nodes, args.repeats)
