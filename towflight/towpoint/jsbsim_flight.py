@@ -29,6 +29,7 @@ from towflight.towpoint import jsbsim_units as units
 from towflight.towpoint.autopilot import Autopilot
 from towflight.towpoint.autopilot_kernel import autopilot_step
 from towflight.towpoint.base import TowPointState
+from towflight.towpoint.jsbsim_direct import autopilot_io, direct_access
 from towflight.towpoint.jsbsim_nodes import PropertyNodes
 from towflight.weather.field import WindField
 
@@ -96,6 +97,9 @@ class Flight:
         tow_point_body_m: the tow point's offset from the CG, body axes, m.
         dt: JSBSim's time step, s.
         wind_field: a wind varying in space and time set in JSBSim before each step, or None.
+        direct: read and write the autopilot's properties in compiled code
+            (``jsbsim_direct``) when this jsbsim build allows it; False: through the Python
+            bindings (the same floats, slower).
     """
 
     def __init__(
@@ -106,6 +110,7 @@ class Flight:
         tow_point_body_m: np.ndarray,
         dt: float,
         wind_field: WindField | None,
+        direct: bool = True,
     ) -> None:
         self.fdm = fdm
         self.nodes = nodes
@@ -115,6 +120,8 @@ class Flight:
         self.wind_field = wind_field
         self._tow_point = tuple(float(v) for v in tow_point_body_m)
         self._getters = nodes.state + nodes.measurement
+        #: the nodes' C++ accessors for ``jsbsim_direct.autopilot_io``; None: the Python loop
+        self.direct_access = direct_access(nodes) if direct else None
         #: the cable force held over the step (N, fixed frame), as floats
         self._force = (0.0, 0.0, 0.0)
         # the fixed frame: the start's local NED axes, origin at the tow point now
@@ -155,8 +162,12 @@ class Flight:
         This runs at the flight model's rate (12 times a 0.1 s cable step): the measurement
         is read through the cached property nodes, the autopilot is the compiled kernel on
         the autopilot's own state (the saturation log is written only when a limit's state
-        changes).
+        changes). With ``direct_access`` the reads, the autopilot and the writes are one
+        compiled call (``jsbsim_direct.autopilot_io``), the same floats.
         """
+        if self.direct_access is not None:
+            self._fly_direct(target_steps)
+            return
         autopilot = self.autopilot
         state, program = autopilot.state, autopilot.program
         run = self.fdm.run
@@ -197,6 +208,27 @@ class Flight:
                 elevator(elevator_cmd)
                 aileron(aileron_cmd)
                 rudder(rudder_cmd)
+                run()
+                steps += 1
+        finally:
+            self.steps = steps
+
+    def _fly_direct(self, target_steps: int) -> None:
+        """``fly_to_step`` with the property traffic and the autopilot compiled."""
+        autopilot = self.autopilot
+        state, program, access = autopilot.state, autopilot.program, self.direct_access
+        run = self.fdm.run
+        dt = self.dt
+        steps = self.steps
+        set_wind = self._set_wind if self.wind_field is not None else None
+        try:
+            while steps < target_steps:
+                if set_wind is not None:  # the field's wind at the aircraft, mid-step
+                    set_wind((steps + 0.5) * dt)
+                time = steps * dt
+                changed = autopilot_io(state, program, time, access)
+                if changed:
+                    autopilot.note_saturations(time, changed)
                 run()
                 steps += 1
         finally:

@@ -1,0 +1,93 @@
+"""The autopilot's property traffic in compiled code (towpoint/jsbsim_direct.py) flies the
+aircraft exactly as the Python loop through the bindings does, and is refused where the
+jsbsim build is not what it assumes."""
+
+from __future__ import annotations
+
+import struct
+
+import numpy as np
+import pytest
+
+from towflight.schedule import Schedule
+from towflight.towpoint import jsbsim_direct
+from towflight.towpoint.jsbsim_aircraft import JSBSimTowPoint
+from towflight.towpoint.jsbsim_nodes import PropertyNodes
+
+pytestmark = pytest.mark.integration
+
+#: a cable force of the 1 kN class that grows and swings sideways, so that every input moves
+FORCE = np.array([-900.0, 0.0, 450.0])
+
+
+def _flight(direct: bool, turn: Schedule, climb: Schedule) -> tuple[list, JSBSimTowPoint]:
+    """8 s of cable steps (a roll into a turn past the bank limit and a climb), each state's
+    position, velocity and outputs as bytes, and the tow point."""
+    tow = JSBSimTowPoint(
+        speed_m_s=Schedule.constant(150.0), turn_rate_rad_s=turn, climb_rate_m_s=climb
+    )
+    tow.start(FORCE)
+    if direct:
+        assert tow._flight.direct_access is not None, (
+            "this jsbsim build was not taken for the compiled property access "
+            "(jsbsim_direct.direct_access returned None): the flight runs the Python loop"
+        )
+    else:
+        tow._flight.direct_access = None
+    states = []
+    for k in range(1, 81):
+        force = FORCE * (1.0 + 0.01 * k) + np.array([0.0, 30.0 * np.sin(0.3 * k), 0.0])
+        state = tow.advance(0.1 * k, force)
+        values = [*state.position, *state.velocity, *state.outputs.values()]
+        states.append(struct.pack(f"{len(values)}d", *values))
+    return states, tow
+
+
+def test_compiled_property_traffic_flies_bit_for_bit_as_the_python_loop() -> None:
+    # a turn demanding more bank than the limit (the saturation log is written) and a climb
+    turn = Schedule((1.0, 3.0), (0.0, 0.2), "cosine")
+    climb = Schedule((4.0, 5.0), (0.0, 5.0))
+    direct, direct_tow = _flight(True, turn, climb)
+    python, python_tow = _flight(False, turn, climb)
+    assert direct == python
+    assert np.array_equal(direct_tow.autopilot.state, python_tow.autopilot.state)
+    assert direct_tow.saturations == python_tow.saturations
+    assert any(s.limit == "bank" for s in direct_tow.saturations)  # the log was exercised
+
+
+def test_a_node_read_and_written_through_the_accessors_is_the_bindings_node() -> None:
+    tow = JSBSimTowPoint()
+    tow.start(FORCE)
+    nodes = tow._flight.nodes
+    access = tow._flight.direct_access
+    for index, read in enumerate(nodes.measurement, start=jsbsim_direct.MEASUREMENT):
+        assert jsbsim_direct.read_node(access, index) == read()
+    elevator = nodes.surfaces[0].__self__
+    jsbsim_direct.write_node(access, jsbsim_direct.SURFACES, -0.123)
+    assert elevator.get_double_value() == -0.123
+
+
+class _NotAWrapper:
+    """Has the bindings' methods but is no ``_jsbsim.FGPropertyNode``."""
+
+    def get_double_value(self) -> float:
+        return 1.0
+
+    def set_double_value(self, value: float) -> bool:
+        return True
+
+
+def test_wrappers_of_another_layout_are_refused() -> None:
+    tow = JSBSimTowPoint()
+    tow.start(FORCE)
+    nodes = tow._flight.nodes
+    fake = _NotAWrapper()
+    nodes.measurement = (fake.get_double_value, *nodes.measurement[1:])
+    assert jsbsim_direct.direct_access(nodes) is None
+
+
+def test_the_measurement_layout_is_the_property_nodes_order() -> None:
+    # autopilot_io reads access[MEASUREMENT + k] as PropertyNodes.MEASUREMENT[k]
+    assert PropertyNodes.MEASUREMENT[0] == "velocities/vt-fps"
+    assert PropertyNodes.MEASUREMENT[9:] == ("velocities/v-east-fps", "velocities/v-north-fps")
+    assert jsbsim_direct.THROTTLES - jsbsim_direct.SURFACES == len(PropertyNodes.SURFACES)

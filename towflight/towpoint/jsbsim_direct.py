@@ -1,0 +1,180 @@
+"""The autopilot's property traffic in compiled code: JSBSim's property nodes read and written
+through their C++ accessors, not through Python.
+
+Each JSBSim step (120 a second) the flight reads 11 properties, runs the autopilot and writes
+4-5 commands (``jsbsim_flight.Flight.fly_to_step``). Through the Python bindings that is 16
+calls into ``_jsbsim`` and a numba call with 14 arguments and a tuple back: about 5 us a
+JSBSim step with warm caches, and 20 us inside a coupled run, where each of these layers
+(the interpreter, numba's dispatcher, the Cython wrappers) finds its caches cold after
+JSBSim's step and the cable's solve (docs/performance.md, "Round 7: the coupled run").
+``autopilot_io`` does the whole of it in one compiled call: it calls JSBSim's own
+``SGPropertyNode::getDoubleValue()`` and ``setDoubleValue(double)`` on the same nodes (the
+functions the bindings call), converts the units and takes the ground track as the Python
+loop did, and runs ``autopilot_kernel.autopilot_step`` on the same floats: the commands and
+the flight are the same bit for bit (tests/unit/test_jsbsim_direct.py). ``fdm.run()`` stays a
+Python call, so a JSBSim error still arrives as the bindings' Python exception.
+
+The accessors' addresses are the exported symbols of the jsbsim extension module; a node's
+``SGPropertyNode*`` is the pointer its Python wrapper (``_jsbsim.FGPropertyNode``: the object
+header, Cython's method table, then one ``SGSharedPtr``) holds. ``direct_access`` checks that
+layout and reads every node both ways before it is trusted; any difference (another jsbsim
+build) returns None, and the flight keeps the Python loop. The pointers stay valid while the
+wrappers live: ``PropertyNodes`` keeps them (its bound methods hold them), and each ``SGSharedPtr``
+holds a reference on its node.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import math
+import struct
+import sys
+
+import numpy as np
+from llvmlite import ir
+from numba import njit, types
+from numba.extending import intrinsic
+
+from towflight.towpoint import jsbsim_units as units
+from towflight.towpoint.autopilot_kernel import autopilot_step
+from towflight.towpoint.jsbsim_nodes import PropertyNodes
+
+#: the exported C++ accessors (Itanium ABI names) of the jsbsim extension module
+GET_DOUBLE = (
+    "_ZNK14SGPropertyNode14getDoubleValueEv"  # double SGPropertyNode::getDoubleValue() const
+)
+SET_DOUBLE = "_ZN14SGPropertyNode14setDoubleValueEd"  # bool SGPropertyNode::setDoubleValue(double)
+
+# ``access`` (uint64): the two accessors, then the nodes: the measurement (PropertyNodes'
+# order), the elevator, aileron and rudder commands, then each engine's throttle command
+GETTER, SETTER, MEASUREMENT = 0, 1, 2
+SURFACES = MEASUREMENT + len(PropertyNodes.MEASUREMENT)
+THROTTLES = SURFACES + len(PropertyNodes.SURFACES)
+
+_METRES_PER_FOOT = units.METRES_PER_FOOT
+_WORD = struct.calcsize("P")
+
+
+@intrinsic
+def _get_double(typingctx, function, node):  # noqa: ANN001, ANN202, ARG001
+    """``((double (*)(const SGPropertyNode*)) function)(node)``: a member function called with
+    ``this`` as its first argument (the Itanium C++ ABI)."""
+    signature = types.float64(types.uint64, types.uint64)
+
+    def codegen(context, builder, sig, args):  # noqa: ANN001, ANN202, ARG001
+        pointer = ir.IntType(8).as_pointer()
+        callee = builder.inttoptr(args[0], ir.FunctionType(ir.DoubleType(), [pointer]).as_pointer())
+        return builder.call(callee, [builder.inttoptr(args[1], pointer)])
+
+    return signature, codegen
+
+
+@intrinsic
+def _set_double(typingctx, function, node, value):  # noqa: ANN001, ANN202, ARG001
+    """``((bool (*)(SGPropertyNode*, double)) function)(node, value)``, its result dropped."""
+    signature = types.void(types.uint64, types.uint64, types.float64)
+
+    def codegen(context, builder, sig, args):  # noqa: ANN001, ANN202, ARG001
+        pointer = ir.IntType(8).as_pointer()
+        function_type = ir.FunctionType(ir.IntType(8), [pointer, ir.DoubleType()])
+        callee = builder.inttoptr(args[0], function_type.as_pointer())
+        builder.call(callee, [builder.inttoptr(args[1], pointer), args[2]])
+        return context.get_dummy_value()
+
+    return signature, codegen
+
+
+@njit(cache=True)
+def read_node(access: np.ndarray, index: int) -> float:
+    """The value of ``access[index]``'s node, through ``getDoubleValue``."""
+    return _get_double(access[GETTER], access[index])
+
+
+@njit(cache=True)
+def write_node(access: np.ndarray, index: int, value: float) -> None:
+    """Set ``access[index]``'s node to ``value``, through ``setDoubleValue``."""
+    _set_double(access[SETTER], access[index], value)
+
+
+@njit(cache=True)
+def autopilot_io(state: np.ndarray, program: np.ndarray, time: float, access: np.ndarray) -> int:
+    """One autopilot call before a JSBSim step: the measurement read from JSBSim, the commands
+    written to it (throttles, then elevator, aileron, rudder, as ``Flight.fly_to_step``'s
+    Python loop); returns the saturation bits that changed (``autopilot_step``)."""
+    get, a = access[GETTER], MEASUREMENT
+    ft = _METRES_PER_FOOT
+    throttle, elevator, aileron, rudder, changed = autopilot_step(
+        state,
+        program,
+        time,
+        _get_double(get, access[a]) * ft,  # true airspeed
+        _get_double(get, access[a + 1]),  # height above sea level, m
+        -_get_double(get, access[a + 2]) * ft,  # climb rate
+        _get_double(get, access[a + 3]),  # roll
+        _get_double(get, access[a + 4]),  # p
+        _get_double(get, access[a + 5]),  # q
+        _get_double(get, access[a + 6]),  # r
+        _get_double(get, access[a + 7]),  # turn rate
+        _get_double(get, access[a + 8]),  # sideslip
+        # the ground track from north: atan2(east, north)
+        math.atan2(_get_double(get, access[a + 9]), _get_double(get, access[a + 10])),
+        True,
+    )
+    put = access[SETTER]
+    for k in range(THROTTLES, access.shape[0]):
+        _set_double(put, access[k], throttle)
+    _set_double(put, access[SURFACES], elevator)
+    _set_double(put, access[SURFACES + 1], aileron)
+    _set_double(put, access[SURFACES + 2], rudder)
+    return changed
+
+
+def _node_pointer(node: object) -> int | None:
+    """The ``SGPropertyNode*`` a ``_jsbsim.FGPropertyNode`` wrapper holds, or None when the
+    wrapper is not laid out as header, method table, one pointer."""
+    kind = type(node)
+    if kind.__name__ != "FGPropertyNode" or kind.__basicsize__ != 4 * _WORD:
+        return None
+    words = struct.unpack(f"{4}P", ctypes.string_at(id(node), 4 * _WORD))
+    if words[1] != id(kind) or words[3] == 0 or words[3] % _WORD:
+        return None
+    return words[3]
+
+
+def _accessors(module_file: str) -> tuple[int, int] | None:
+    try:
+        library = ctypes.CDLL(module_file)
+        getter, setter = getattr(library, GET_DOUBLE), getattr(library, SET_DOUBLE)
+    except (OSError, AttributeError):
+        return None
+    return ctypes.cast(getter, ctypes.c_void_p).value, ctypes.cast(setter, ctypes.c_void_p).value
+
+
+def direct_access(nodes: PropertyNodes) -> np.ndarray | None:
+    """The ``access`` array of ``autopilot_io`` for these nodes, or None when this jsbsim
+    build does not match what it assumes: every node's wrapper as expected, of one method
+    table, the accessors found, and each node read through them equal to its Python read,
+    bit for bit, and each command node written through them (its value plus a quarter) read
+    back through Python, then given its value again."""
+    setters = (*nodes.surfaces, *nodes.throttles)
+    wrappers = [getter.__self__ for getter in nodes.measurement] + [s.__self__ for s in setters]
+    pointers = [_node_pointer(wrapper) for wrapper in wrappers]
+    tables = {struct.unpack("P", ctypes.string_at(id(w) + 2 * _WORD, _WORD))[0] for w in wrappers}
+    module = sys.modules.get(type(wrappers[0]).__module__)
+    accessors = _accessors(getattr(module, "__file__", None) or "")
+    if None in pointers or len(tables) != 1 or accessors is None:
+        return None
+    access = np.array([*accessors, *pointers], dtype=np.uint64)
+    python_reads = [wrapper.get_double_value for wrapper in wrappers]
+    for index, read in enumerate(python_reads, start=MEASUREMENT):
+        if struct.pack("d", read_node(access, index)) != struct.pack("d", read()):
+            return None
+    commands = wrappers[SURFACES - MEASUREMENT :]
+    for index, wrapper in enumerate(commands, start=SURFACES):
+        value = wrapper.get_double_value()
+        write_node(access, index, value + 0.25)
+        written = wrapper.get_double_value()
+        wrapper.set_double_value(value)
+        if written != value + 0.25:
+            return None
+    return access
