@@ -90,4 +90,4 @@ def test_the_measurement_layout_is_the_property_nodes_order() -> None:
     # autopilot_io reads access[MEASUREMENT + k] as PropertyNodes.MEASUREMENT[k]
     assert PropertyNodes.MEASUREMENT[0] == "velocities/vt-fps"
     assert PropertyNodes.MEASUREMENT[9:] == ("velocities/v-east-fps", "velocities/v-north-fps")
-    assert jsbsim_direct.THROTTLES - jsbsim_direct.SURFACES == len(PropertyNodes.SURFACES)
+    assert len(PropertyNodes.SURFACES) == jsbsim_direct.THROTTLES - jsbsim_direct.SURFACES
