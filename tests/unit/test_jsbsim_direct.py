@@ -83,7 +83,7 @@ def test_wrappers_of_another_layout_are_refused() -> None:
     nodes = tow._flight.nodes
     fake = _NotAWrapper()
     nodes.measurement = (fake.get_double_value, *nodes.measurement[1:])
-    assert jsbsim_direct.direct_access(nodes) is None
+    assert jsbsim_direct.direct_access(nodes, tow.fdm.run) is None
 
 
 def test_the_measurement_layout_is_the_property_nodes_order() -> None:
@@ -91,3 +91,29 @@ def test_the_measurement_layout_is_the_property_nodes_order() -> None:
     assert PropertyNodes.MEASUREMENT[0] == "velocities/vt-fps"
     assert PropertyNodes.MEASUREMENT[9:] == ("velocities/v-east-fps", "velocities/v-north-fps")
     assert len(PropertyNodes.SURFACES) == jsbsim_direct.THROTTLES - jsbsim_direct.SURFACES
+
+
+class _JSBSimFailure(RuntimeError):
+    """What a failing ``fdm.run()`` raises here."""
+
+
+def test_an_error_of_jsbsims_step_is_raised_as_such_with_the_steps_done_kept() -> None:
+    # the compiled loop calls fdm.run() through Python: its exception arrives unchanged
+    tow = JSBSimTowPoint()
+    tow.start(FORCE)
+    flight = tow._flight
+    run, calls = flight.fdm.run, []
+
+    def failing_run() -> bool:
+        if len(calls) == 17:
+            raise _JSBSimFailure("JSBSim failed")
+        calls.append(1)
+        return run()
+
+    flight._run = failing_run
+    flight.direct_access = jsbsim_direct.direct_access(flight.nodes, flight._run)
+    assert flight.direct_access is not None
+    tow.advance(0.1, FORCE)  # 12 steps
+    with pytest.raises(_JSBSimFailure, match="JSBSim failed"):
+        tow.advance(0.2, FORCE)
+    assert flight.steps == 17

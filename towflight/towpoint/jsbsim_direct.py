@@ -29,6 +29,7 @@ import ctypes
 import math
 import struct
 import sys
+from collections.abc import Callable
 
 import numpy as np
 from llvmlite import ir
@@ -39,17 +40,20 @@ from towflight.towpoint import jsbsim_units as units
 from towflight.towpoint.autopilot_kernel import autopilot_step
 from towflight.towpoint.jsbsim_nodes import PropertyNodes
 
-#: the exported C++ accessors (Itanium ABI names) of the jsbsim extension module
-GET_DOUBLE = (
-    "_ZNK14SGPropertyNode14getDoubleValueEv"  # double SGPropertyNode::getDoubleValue() const
-)
-SET_DOUBLE = "_ZN14SGPropertyNode14setDoubleValueEd"  # bool SGPropertyNode::setDoubleValue(double)
+#: the exported C++ accessors of the jsbsim extension module (Itanium ABI names):
+#: double SGPropertyNode::getDoubleValue() const, bool SGPropertyNode::setDoubleValue(double)
+GET_DOUBLE = "_ZNK14SGPropertyNode14getDoubleValueEv"
+SET_DOUBLE = "_ZN14SGPropertyNode14setDoubleValueEd"
 
-# ``access`` (uint64): the two accessors, then the nodes: the measurement (PropertyNodes'
-# order), the elevator, aileron and rudder commands, then each engine's throttle command
-GETTER, SETTER, MEASUREMENT = 0, 1, 2
+# ``access`` (uint64): the two accessors; Python's PyObject_CallNoArgs and Py_DecRef and the
+# model's bound ``run`` (JSBSim's step, called as Python calls it); then the nodes: the
+# measurement (PropertyNodes' order), the elevator, aileron and rudder commands, then each
+# engine's throttle command
+GETTER, SETTER, CALL, DECREF, RUN, MEASUREMENT = range(6)
 SURFACES = MEASUREMENT + len(PropertyNodes.MEASUREMENT)
 THROTTLES = SURFACES + len(PropertyNodes.SURFACES)
+# ``progress`` (int64): the steps done, and the saturation bits changed at the last of them
+STEPS, CHANGED = 0, 1
 
 _METRES_PER_FOOT = units.METRES_PER_FOOT
 _WORD = struct.calcsize("P")
@@ -79,6 +83,35 @@ def _set_double(typingctx, function, node, value):  # noqa: ANN001, ANN202, ARG0
         function_type = ir.FunctionType(ir.IntType(8), [pointer, ir.DoubleType()])
         callee = builder.inttoptr(args[0], function_type.as_pointer())
         builder.call(callee, [builder.inttoptr(args[1], pointer), args[2]])
+        return context.get_dummy_value()
+
+    return signature, codegen
+
+
+@intrinsic
+def _call_no_args(typingctx, function, callable_object):  # noqa: ANN001, ANN202, ARG001
+    """``((PyObject* (*)(PyObject*)) function)(callable_object)``: PyObject_CallNoArgs, the
+    new reference (0 with Python's error indicator set if the call raised)."""
+    signature = types.uint64(types.uint64, types.uint64)
+
+    def codegen(context, builder, sig, args):  # noqa: ANN001, ANN202, ARG001
+        pointer = ir.IntType(8).as_pointer()
+        callee = builder.inttoptr(args[0], ir.FunctionType(pointer, [pointer]).as_pointer())
+        result = builder.call(callee, [builder.inttoptr(args[1], pointer)])
+        return builder.ptrtoint(result, ir.IntType(64))
+
+    return signature, codegen
+
+
+@intrinsic
+def _release(typingctx, function, reference):  # noqa: ANN001, ANN202, ARG001
+    """``((void (*)(PyObject*)) function)(reference)``: Py_DecRef."""
+    signature = types.void(types.uint64, types.uint64)
+
+    def codegen(context, builder, sig, args):  # noqa: ANN001, ANN202, ARG001
+        pointer = ir.IntType(8).as_pointer()
+        callee = builder.inttoptr(args[0], ir.FunctionType(ir.VoidType(), [pointer]).as_pointer())
+        builder.call(callee, [builder.inttoptr(args[1], pointer)])
         return context.get_dummy_value()
 
     return signature, codegen
@@ -129,6 +162,36 @@ def autopilot_io(state: np.ndarray, program: np.ndarray, time: float, access: np
     return changed
 
 
+@njit(cache=True)
+def fly_steps(  # noqa: PLR0913
+    state: np.ndarray,
+    program: np.ndarray,
+    access: np.ndarray,
+    steps: int,
+    target_steps: int,
+    dt: float,
+    progress: np.ndarray,
+) -> None:
+    """JSBSim's steps from step number ``steps`` up to ``target_steps``, ``autopilot_io``
+    before each one, as ``Flight.fly_to_step``'s loop; the steps done and the saturation
+    bits changed go to ``progress`` (``STEPS``, ``CHANGED``). It stops after a step at
+    which a saturation changed (the caller logs it and calls again), and where ``run``
+    raised: Python's error indicator is then set, and the caller gets JSBSim's exception
+    as the cause of a SystemError (``progress`` holds the steps done before it)."""
+    progress[STEPS], progress[CHANGED] = steps, 0
+    while steps < target_steps:
+        changed = autopilot_io(state, program, steps * dt, access)
+        result = _call_no_args(access[CALL], access[RUN])
+        if result == 0:
+            return
+        _release(access[DECREF], result)
+        steps += 1
+        progress[STEPS] = steps
+        if changed:
+            progress[CHANGED] = changed
+            return
+
+
 def _node_pointer(node: object) -> int | None:
     """The ``SGPropertyNode*`` a ``_jsbsim.FGPropertyNode`` wrapper holds, or None when the
     wrapper is not laid out as header, method table, one pointer."""
@@ -150,8 +213,9 @@ def _accessors(module_file: str) -> tuple[int, int] | None:
     return ctypes.cast(getter, ctypes.c_void_p).value, ctypes.cast(setter, ctypes.c_void_p).value
 
 
-def direct_access(nodes: PropertyNodes) -> np.ndarray | None:
-    """The ``access`` array of ``autopilot_io`` for these nodes, or None when this jsbsim
+def direct_access(nodes: PropertyNodes, run: Callable[[], bool]) -> np.ndarray | None:
+    """The ``access`` array of ``fly_steps`` for these nodes and the model's ``run`` (the
+    caller keeps ``run`` alive as long as the array), or None when this jsbsim
     build does not match what it assumes: every node's wrapper as expected, of one method
     table, the accessors found, and each node read through them equal to its Python read,
     bit for bit, and each command node written through them (its value plus a quarter) read
@@ -164,7 +228,9 @@ def direct_access(nodes: PropertyNodes) -> np.ndarray | None:
     accessors = _accessors(getattr(module, "__file__", None) or "")
     if None in pointers or len(tables) != 1 or accessors is None:
         return None
-    access = np.array([*accessors, *pointers], dtype=np.uint64)
+    python_api = (ctypes.pythonapi.PyObject_CallNoArgs, ctypes.pythonapi.Py_DecRef)
+    calls = [ctypes.cast(function, ctypes.c_void_p).value for function in python_api]
+    access = np.array([*accessors, *calls, id(run), *pointers], dtype=np.uint64)
     python_reads = [wrapper.get_double_value for wrapper in wrappers]
     for index, read in enumerate(python_reads, start=MEASUREMENT):
         if struct.pack("d", read_node(access, index)) != struct.pack("d", read()):

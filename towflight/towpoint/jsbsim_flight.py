@@ -25,11 +25,11 @@ import jsbsim
 import numpy as np
 
 from towflight.rotation import body_to_fixed_rows
+from towflight.towpoint import jsbsim_direct
 from towflight.towpoint import jsbsim_units as units
 from towflight.towpoint.autopilot import Autopilot
 from towflight.towpoint.autopilot_kernel import autopilot_step
 from towflight.towpoint.base import TowPointState
-from towflight.towpoint.jsbsim_direct import autopilot_io, direct_access
 from towflight.towpoint.jsbsim_nodes import PropertyNodes
 from towflight.weather.field import WindField
 
@@ -120,8 +120,10 @@ class Flight:
         self.wind_field = wind_field
         self._tow_point = tuple(float(v) for v in tow_point_body_m)
         self._getters = nodes.state + nodes.measurement
+        self._run = fdm.run  # the bound method ``direct_access`` holds the address of
         #: the nodes' C++ accessors for ``jsbsim_direct.autopilot_io``; None: the Python loop
-        self.direct_access = direct_access(nodes) if direct else None
+        self.direct_access = jsbsim_direct.direct_access(nodes, self._run) if direct else None
+        self._progress = np.zeros(2, dtype=np.int64)
         #: the cable force held over the step (N, fixed frame), as floats
         self._force = (0.0, 0.0, 0.0)
         # the fixed frame: the start's local NED axes, origin at the tow point now
@@ -214,25 +216,40 @@ class Flight:
             self.steps = steps
 
     def _fly_direct(self, target_steps: int) -> None:
-        """``fly_to_step`` with the property traffic and the autopilot compiled."""
+        """``fly_to_step`` compiled: the property traffic, the autopilot and the calls of
+        ``fdm.run()`` in ``jsbsim_direct.fly_steps``, back in Python only to log a
+        saturation. With a wind field (set from Python before each step) each step's
+        property traffic and autopilot are one compiled call."""
         autopilot = self.autopilot
         state, program, access = autopilot.state, autopilot.program, self.direct_access
-        run = self.fdm.run
         dt = self.dt
-        steps = self.steps
-        set_wind = self._set_wind if self.wind_field is not None else None
-        try:
-            while steps < target_steps:
-                if set_wind is not None:  # the field's wind at the aircraft, mid-step
-                    set_wind((steps + 0.5) * dt)
-                time = steps * dt
-                changed = autopilot_io(state, program, time, access)
-                if changed:
-                    autopilot.note_saturations(time, changed)
-                run()
-                steps += 1
-        finally:
-            self.steps = steps
+        if self.wind_field is not None:
+            steps = self.steps
+            try:
+                while steps < target_steps:
+                    self._set_wind((steps + 0.5) * dt)  # the field's wind at the aircraft
+                    changed = jsbsim_direct.autopilot_io(state, program, steps * dt, access)
+                    if changed:
+                        autopilot.note_saturations(steps * dt, changed)
+                    self._run()
+                    steps += 1
+            finally:
+                self.steps = steps
+            return
+        progress = self._progress
+        fly_steps = jsbsim_direct.fly_steps
+        while self.steps < target_steps:
+            try:
+                fly_steps(state, program, access, self.steps, target_steps, dt, progress)
+            except SystemError as error:  # fdm.run() raised: its own exception, as it raised it
+                self.steps = int(progress[jsbsim_direct.STEPS])
+                if error.__cause__ is None:
+                    raise
+                raise error.__cause__ from None
+            self.steps = int(progress[jsbsim_direct.STEPS])
+            changed = int(progress[jsbsim_direct.CHANGED])
+            if changed:
+                autopilot.note_saturations((self.steps - 1) * dt, changed)
 
     def _set_wind(self, time: float) -> None:
         """JSBSim's wind for its next step: the field's at the aircraft at ``time``."""
