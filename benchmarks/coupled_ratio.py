@@ -23,9 +23,13 @@ cable step). Each repeat runs, alternately:
 - ``replay``: the ``same`` run's cable again, its tow point the states that run recorded (the
   same objects: the cable sees the same boundary values bit for bit, so the solve takes the
   same iterations), with no flight (a dictionary look-up a step).
+- ``python loop``: as ``same``, the autopilot's property traffic and JSBSim's steps by the
+  Python loop through the bindings instead of ``towpoint/jsbsim_direct.py``'s compiled loop
+  (the same flight bit for bit: what the compiled loop saves).
 
 The ratio the issue asks for is a coupled run's wall time over ``prescribed``'s: ``same``
-(the default) and ``separate`` are both printed. Inside the runs, the tow point's part is its timed ``start`` and
+(the default) and ``separate`` are both printed, and for ``same`` and ``python loop`` also the
+median of each repeat's own ratio (the machine's speed drifts between repeats under load). Inside the runs, the tow point's part is its timed ``start`` and
 ``advance``, the cable's part the rest: the replay's cable part minus the prescribed one is
 what the coupled cable solve costs beyond the prescribed one (its iterations); the ``same``
 run's cable part minus the replay's is what the flight costs the cable's code by sharing the
@@ -62,7 +66,7 @@ from run import TURN, jsbsim_tow_point, straight_then_turn  # benchmarks/run.py,
 
 from towflight.environment import Environment
 from towflight.schedule import Schedule
-from towflight.towpoint import process
+from towflight.towpoint import jsbsim_direct, process
 from towflight.towpoint.base import TowPointState
 from towflight.towpoint.prescribed import PrescribedPath
 from towflight.towpoint.process import Recipe, TowPointProcess
@@ -165,6 +169,32 @@ class TimedRuns:
         return " ".join(f"{1e-3 * ns / cable_steps:.0f}" for ns in self.ns)
 
 
+def timed_runs(flight) -> TimedRuns:
+    """The flight's ``fdm.run()`` timed by its place in the step (``TimedRuns``), called by the
+    flight's compiled loop (``jsbsim_direct.fly_steps``) or by its Python loop."""
+    runs = TimedRuns(flight.fdm)
+    flight.fdm = runs
+    flight._run = runs.run
+    if flight.direct_access is not None:
+        flight.direct_access = jsbsim_direct.direct_access(flight.nodes, flight._run)
+    return runs
+
+
+def python_loop_tow_point():
+    """``run.jsbsim_tow_point`` flying by the Python loop through the bindings
+    (``Flight.fly_to_step`` without ``jsbsim_direct``): the same flight, bit for bit."""
+    tow = jsbsim_tow_point()
+    original_start = tow.start
+
+    def start(tow_force: np.ndarray) -> TowPointState:
+        state = original_start(tow_force)
+        tow._flight.direct_access = None
+        return state
+
+    tow.start = start
+    return tow
+
+
 def run_positions(duration: float, env: Environment) -> None:
     """Each ``fdm.run()`` of a cable step in thread CPU (us), by its place in the step:
     inside the coupled run, alone (zero force), and alone with 8 MB swept between cable steps
@@ -173,11 +203,12 @@ def run_positions(duration: float, env: Environment) -> None:
     original_start = tow.start
 
     def start(tow_force: np.ndarray) -> TowPointState:
+        nonlocal runs
         state = original_start(tow_force)
-        tow._flight.fdm = runs  # the flight's model, timed (the tow point keeps its own)
+        runs = timed_runs(tow._flight)  # the flight's model, timed (the tow point keeps its own)
         return state
 
-    runs = TimedRuns(tow.fdm)
+    runs = None
     tow.start = start
     straight_then_turn(31, duration, tow=tow, env=env)
     print(f"fdm.run() by place in the cable step, us: in the coupled run {runs.us_a_call()}")
@@ -185,7 +216,7 @@ def run_positions(duration: float, env: Environment) -> None:
     for label, sweep in (("alone", False), ("alone, 8 MB swept between cable steps", True)):
         tow = jsbsim_tow_point()
         tow.start(np.zeros(3))
-        runs = tow._flight.fdm = TimedRuns(tow._flight.fdm)
+        runs = timed_runs(tow._flight)
         for n in range(1, int(round(duration / CABLE_DT_S)) + 1):
             if sweep:
                 swept.sum()
@@ -211,10 +242,10 @@ def timed(function, *args, **kwargs) -> tuple[float, float, object]:
     return time.perf_counter() - wall, time.process_time() - cpu, result
 
 
-def flight_alone(duration: float) -> tuple[float, float, int, int]:
+def flight_alone(duration: float, python: bool = False) -> tuple[float, float, int, int]:
     """Wall and CPU time of the JSBSim flight without a cable (zero force), its number of
-    cable steps and of JSBSim steps."""
-    tow = jsbsim_tow_point()
+    cable steps and of JSBSim steps (``python``: by the Python loop)."""
+    tow = python_loop_tow_point() if python else jsbsim_tow_point()
     tow.start(np.zeros(3))
     steps = int(round(duration / CABLE_DT_S))
     zero = np.zeros(3)
@@ -356,12 +387,12 @@ def main() -> None:
     if args.run_positions:
         run_positions(args.duration, env)
         return
-    variants = ("prescribed", "separate", "same", "replay")
+    variants = ("prescribed", "separate", "same", "replay", "python loop")
     if args.pipe_wake:
         variants = (*variants, "pipe wake")
     if args.pinned:
         variants = (*variants, "pinned")
-    names = (*variants, "flight", "fdm.run", "_state")
+    names = (*variants, "flight", "flight, Python loop", "fdm.run", "_state")
     runs: dict[str, list[tuple[float, float]]] = {k: [] for k in names}
     tow_cpu: dict[str, list[float]] = {k: [] for k in variants}
     tow_wall: dict[str, list[float]] = {k: [] for k in variants}
@@ -385,6 +416,8 @@ def main() -> None:
                 os.sched_setaffinity(0, {first})
             elif variant == "same":
                 tow = same = TimedTowPoint(jsbsim_tow_point())
+            elif variant == "python loop":
+                tow = TimedTowPoint(python_loop_tow_point())
             else:
                 tow = TimedTowPoint(RecordedTowPoint(same))
             wall, cpu, solves[variant] = timed(
@@ -399,6 +432,7 @@ def main() -> None:
         if not args.no_parts:
             wall, cpu, cable_steps, jsbsim_steps = flight_alone(args.duration)
             runs["flight"].append((wall, cpu))
+            runs["flight, Python loop"].append(flight_alone(args.duration, python=True)[:2])
             runs["fdm.run"].append(fdm_run_alone(jsbsim_steps))
             runs["_state"].append(state_alone(cable_steps))
     busy_after, wall = machine_busy(), time.perf_counter() - wall_before
@@ -421,6 +455,16 @@ def main() -> None:
     print(
         f"wall: prescribed {p:.3f} s, separate {s:.3f} s, same {c:.3f} s, replay of the same "
         f"run's cable {r:.3f} s: coupled / prescribed {s / p:.2f} (separate), {c / p:.2f} (same)"
+    )
+    rounds = {
+        k: statistics.median(x[0] / y[0] for x, y in zip(runs[k], runs["prescribed"], strict=True))
+        for k in ("same", "python loop")
+    }
+    print(
+        f"wall: same, the autopilot's loop in Python (no jsbsim_direct) "
+        f"{median['python loop'][0]:.3f} s: coupled / prescribed "
+        f"{median['python loop'][0] / p:.2f}; the median of each repeat's own ratio: same "
+        f"{rounds['same']:.2f}, Python loop {rounds['python loop']:.2f}"
     )
     p, s, c, r = (median[k][1] for k in variants[:4])
 
@@ -471,12 +515,19 @@ def main() -> None:
     for i, clock in enumerate(("wall", "CPU")):
         per_cable_step = {k: 1e3 * median[k][i] / cable_steps for k in median}
         rest = per_cable_step["flight"] - per_cable_step["fdm.run"] - per_cable_step["_state"]
+        python_rest = (
+            per_cable_step["flight, Python loop"]
+            - per_cable_step["fdm.run"]
+            - per_cable_step["_state"]
+        )
         print(
             f"{clock}: flight without a cable {per_cable_step['flight']:.3f} ms a cable step "
             f"({JSBSIM_STEPS_PER_CABLE_STEP} JSBSim steps): fdm.run() "
             f"{per_cable_step['fdm.run']:.3f}, _state {per_cable_step['_state']:.3f}, the "
             f"autopilot with its property traffic and the force {rest:.3f} ms "
-            f"({1e3 * rest / JSBSIM_STEPS_PER_CABLE_STEP:.1f} us a JSBSim step)"
+            f"({1e3 * rest / JSBSIM_STEPS_PER_CABLE_STEP:.1f} us a JSBSim step); by the "
+            f"Python loop {per_cable_step['flight, Python loop']:.3f} ms, its autopilot part "
+            f"{python_rest:.3f} ms ({1e3 * python_rest / JSBSIM_STEPS_PER_CABLE_STEP:.1f} us)"
         )
 
 
