@@ -11,6 +11,7 @@ yaw, pitch, roll.
 import math
 
 import numpy as np
+from numba.extending import register_jitable
 
 
 def body_to_fixed(yaw: float, pitch: float, roll: float) -> np.ndarray:
@@ -18,11 +19,13 @@ def body_to_fixed(yaw: float, pitch: float, roll: float) -> np.ndarray:
     return np.array(body_to_fixed_rows(yaw, pitch, roll)).reshape(3, 3)
 
 
+@register_jitable
 def body_to_fixed_rows(
     yaw: float, pitch: float, roll: float
 ) -> tuple[float, float, float, float, float, float, float, float, float]:
     """The nine entries of ``body_to_fixed`` row by row, as plain floats (the fast path of the
-    module's residual, evaluated many times per step)."""
+    module's residual, evaluated many times per step). A Python function, which compiled code
+    may call too (``register_jitable``: the JSBSim tow point's state, towpoint/jsbsim_flight.py)."""
     s_psi, c_psi = math.sin(yaw), math.cos(yaw)
     s_th, c_th = math.sin(pitch), math.cos(pitch)
     s_ph, c_ph = math.sin(roll), math.cos(roll)

@@ -11,6 +11,7 @@ import pytest
 
 from towflight.schedule import Schedule
 from towflight.towpoint import jsbsim_direct
+from towflight.towpoint import jsbsim_units as units
 from towflight.towpoint.jsbsim_aircraft import JSBSimTowPoint
 from towflight.towpoint.jsbsim_nodes import PropertyNodes
 
@@ -90,10 +91,12 @@ def test_the_measurement_layout_is_the_property_nodes_order() -> None:
     # autopilot_io reads access[MEASUREMENT + k] as PropertyNodes.MEASUREMENT[k]
     assert PropertyNodes.MEASUREMENT[0] == "velocities/vt-fps"
     assert PropertyNodes.MEASUREMENT[9:] == ("velocities/v-east-fps", "velocities/v-north-fps")
-    assert len(PropertyNodes.SURFACES) == jsbsim_direct.THROTTLES - jsbsim_direct.SURFACES
+    assert len(PropertyNodes.SURFACES) == jsbsim_direct.FORCE - jsbsim_direct.SURFACES
+    assert jsbsim_direct.STATE - jsbsim_direct.FORCE == 3  # x, y, z
+    assert len(PropertyNodes.STATE) == jsbsim_direct.THROTTLES - jsbsim_direct.STATE
 
 
-class _JSBSimFailure(RuntimeError):
+class _JSBSimError(RuntimeError):
     """What a failing ``fdm.run()`` raises here."""
 
 
@@ -106,7 +109,7 @@ def test_an_error_of_jsbsims_step_is_raised_as_such_with_the_steps_done_kept() -
 
     def failing_run() -> bool:
         if len(calls) == 17:
-            raise _JSBSimFailure("JSBSim failed")
+            raise _JSBSimError("JSBSim failed")
         calls.append(1)
         return run()
 
@@ -114,6 +117,18 @@ def test_an_error_of_jsbsims_step_is_raised_as_such_with_the_steps_done_kept() -
     flight.direct_access = jsbsim_direct.direct_access(flight.nodes, flight._run)
     assert flight.direct_access is not None
     tow.advance(0.1, FORCE)  # 12 steps
-    with pytest.raises(_JSBSimFailure, match="JSBSim failed"):
+    with pytest.raises(_JSBSimError, match="JSBSim failed"):
         tow.advance(0.2, FORCE)
     assert flight.steps == 17
+
+
+def test_the_tow_force_is_written_in_pounds_through_the_accessors() -> None:
+    tow = JSBSimTowPoint()
+    tow.start(FORCE)
+    flight = tow._flight
+    assert flight.direct_access is not None
+    force = np.array([-1234.5, 67.8, 910.1])
+    flight.write_force(force)
+    _, x, y, z = (setter.__self__ for setter in flight.nodes.force)
+    written = [node.get_double_value() for node in (x, y, z)]
+    assert written == [units.newtons_to_pounds(float(f)) for f in force]

@@ -47,11 +47,13 @@ SET_DOUBLE = "_ZN14SGPropertyNode14setDoubleValueEd"
 
 # ``access`` (uint64): the two accessors; Python's PyObject_CallNoArgs and Py_DecRef and the
 # model's bound ``run`` (JSBSim's step, called as Python calls it); then the nodes: the
-# measurement (PropertyNodes' order), the elevator, aileron and rudder commands, then each
-# engine's throttle command
+# measurement (PropertyNodes' order), the elevator, aileron and rudder commands, the tow
+# force's x, y, z, the state (``PropertyNodes.STATE``), then each engine's throttle command
 GETTER, SETTER, CALL, DECREF, RUN, MEASUREMENT = range(6)
 SURFACES = MEASUREMENT + len(PropertyNodes.MEASUREMENT)
-THROTTLES = SURFACES + len(PropertyNodes.SURFACES)
+FORCE = SURFACES + len(PropertyNodes.SURFACES)
+STATE = FORCE + 3
+THROTTLES = STATE + len(PropertyNodes.STATE)
 # ``progress`` (int64): the steps done, and the saturation bits changed at the last of them
 STEPS, CHANGED = 0, 1
 
@@ -127,6 +129,16 @@ def read_node(access: np.ndarray, index: int) -> float:
 def write_node(access: np.ndarray, index: int, value: float) -> None:
     """Set ``access[index]``'s node to ``value``, through ``setDoubleValue``."""
     _set_double(access[SETTER], access[index], value)
+
+
+@njit(cache=True)
+def write_force(access: np.ndarray, x_n: float, y_n: float, z_n: float) -> None:
+    """The tow force's components (N, LOCAL axes) written in lbf (``jsbsim_units.
+    newtons_to_pounds``' arithmetic), as ``Flight.write_force`` writes them."""
+    put, pound = access[SETTER], units.NEWTONS_PER_POUND_FORCE
+    _set_double(put, access[FORCE], x_n / pound)
+    _set_double(put, access[FORCE + 1], y_n / pound)
+    _set_double(put, access[FORCE + 2], z_n / pound)
 
 
 @njit(cache=True)
@@ -215,13 +227,14 @@ def _accessors(module_file: str) -> tuple[int, int] | None:
 
 def direct_access(nodes: PropertyNodes, run: Callable[[], bool]) -> np.ndarray | None:
     """The ``access`` array of ``fly_steps`` for these nodes and the model's ``run`` (the
-    caller keeps ``run`` alive as long as the array), or None when this jsbsim
-    build does not match what it assumes: every node's wrapper as expected, of one method
-    table, the accessors found, and each node read through them equal to its Python read,
-    bit for bit, and each command node written through them (its value plus a quarter) read
-    back through Python, then given its value again."""
-    setters = (*nodes.surfaces, *nodes.throttles)
-    wrappers = [getter.__self__ for getter in nodes.measurement] + [s.__self__ for s in setters]
+    caller keeps ``run`` alive as long as the array), or None when this jsbsim build does
+    not match what it assumes: every node's wrapper as expected and of one method table, the
+    accessors found, each node read through them equal to its Python read bit for bit, and
+    each node written (the commands, the tow force) written through them (its value plus a
+    quarter), read back through Python and given its value again."""
+    force = nodes.force[1:]  # x, y, z (the magnitude 1 written at the trim stays)
+    bound = (*nodes.measurement, *nodes.surfaces, *force, *nodes.state, *nodes.throttles)
+    wrappers = [method.__self__ for method in bound]
     pointers = [_node_pointer(wrapper) for wrapper in wrappers]
     tables = {struct.unpack("P", ctypes.string_at(id(w) + 2 * _WORD, _WORD))[0] for w in wrappers}
     module = sys.modules.get(type(wrappers[0]).__module__)
@@ -231,16 +244,17 @@ def direct_access(nodes: PropertyNodes, run: Callable[[], bool]) -> np.ndarray |
     python_api = (ctypes.pythonapi.PyObject_CallNoArgs, ctypes.pythonapi.Py_DecRef)
     calls = [ctypes.cast(function, ctypes.c_void_p).value for function in python_api]
     access = np.array([*accessors, *calls, id(run), *pointers], dtype=np.uint64)
-    python_reads = [wrapper.get_double_value for wrapper in wrappers]
-    for index, read in enumerate(python_reads, start=MEASUREMENT):
-        if struct.pack("d", read_node(access, index)) != struct.pack("d", read()):
+    for index, wrapper in enumerate(wrappers, start=MEASUREMENT):
+        through_accessor = read_node(access, index)
+        if struct.pack("d", through_accessor) != struct.pack("d", wrapper.get_double_value()):
             return None
-    commands = wrappers[SURFACES - MEASUREMENT :]
-    for index, wrapper in enumerate(commands, start=SURFACES):
+    written = [*range(SURFACES, STATE), *range(THROTTLES, access.size)]
+    for index in written:
+        wrapper = wrappers[index - MEASUREMENT]
         value = wrapper.get_double_value()
         write_node(access, index, value + 0.25)
-        written = wrapper.get_double_value()
+        seen = wrapper.get_double_value()
         wrapper.set_double_value(value)
-        if written != value + 0.25:
+        if seen != value + 0.25:
             return None
     return access

@@ -23,6 +23,8 @@ from collections.abc import Sequence
 
 import jsbsim
 import numpy as np
+from numba import njit
+from numba.extending import register_jitable
 
 from towflight.rotation import body_to_fixed_rows
 from towflight.towpoint import jsbsim_direct
@@ -49,6 +51,7 @@ def write_tow_force(nodes: PropertyNodes, force_fixed_n: np.ndarray) -> None:
     z(units.newtons_to_pounds(float(force_fixed_n[2])))
 
 
+@register_jitable
 def tow_point_motion(
     state: Sequence[float],
     measurement: Sequence[float],
@@ -85,6 +88,58 @@ def tow_point_motion(
         ft * v_down + (c6 * wx + c7 * wy + c8 * wz),
     )
     return point, down, velocity
+
+
+@register_jitable
+def fixed_motion(
+    state: Sequence[float], measurement: Sequence[float], frame: Sequence[float]
+) -> tuple[tuple[float, float, float], tuple[float, float, float]]:
+    """The tow point's position and velocity in the fixed frame (m, m/s) from the properties
+    (as ``tow_point_motion``) and ``frame`` = (the tow point's offset from the CG in body
+    axes, m; the fixed frame's origin in ECEF, m; the first two rows of its ECEF-to-fixed
+    rotation; the origin's altitude, m): the horizontal position is the origin's offset
+    rotated into the start's axes, the vertical the altitude change (module docstring)."""
+    tow_point = (frame[0], frame[1], frame[2])
+    point, offset_down, velocity = tow_point_motion(state, measurement, tow_point)
+    x, y, z = point[0] - frame[3], point[1] - frame[4], point[2] - frame[5]
+    f0, f1, f2, f3, f4, f5 = frame[6], frame[7], frame[8], frame[9], frame[10], frame[11]
+    altitude = measurement[1] - offset_down
+    position = (f0 * x + f1 * y + f2 * z, f3 * x + f4 * y + f5 * z, frame[12] - altitude)
+    return position, velocity
+
+
+@njit(cache=True)
+def read_motion(
+    access: np.ndarray, frame: np.ndarray
+) -> tuple[tuple[float, float, float], tuple[float, float, float], tuple[float, ...]]:
+    """``fixed_motion`` on the properties read through JSBSim's accessors (``jsbsim_direct``),
+    and the outputs' properties: roll, pitch, yaw (rad), true airspeed (ft/s), throttle."""
+    s, m = jsbsim_direct.STATE, jsbsim_direct.MEASUREMENT
+    state = (
+        jsbsim_direct.read_node(access, s),
+        jsbsim_direct.read_node(access, s + 1),
+        jsbsim_direct.read_node(access, s + 2),
+        jsbsim_direct.read_node(access, s + 3),
+        jsbsim_direct.read_node(access, s + 4),
+        jsbsim_direct.read_node(access, s + 5),
+        jsbsim_direct.read_node(access, s + 6),
+        jsbsim_direct.read_node(access, s + 7),
+    )
+    measurement = (
+        jsbsim_direct.read_node(access, m),
+        jsbsim_direct.read_node(access, m + 1),
+        jsbsim_direct.read_node(access, m + 2),
+        jsbsim_direct.read_node(access, m + 3),
+        jsbsim_direct.read_node(access, m + 4),
+        jsbsim_direct.read_node(access, m + 5),
+        jsbsim_direct.read_node(access, m + 6),
+        jsbsim_direct.read_node(access, m + 7),
+        jsbsim_direct.read_node(access, m + 8),
+        jsbsim_direct.read_node(access, m + 9),
+        jsbsim_direct.read_node(access, m + 10),
+    )
+    position, velocity = fixed_motion(state, measurement, frame)
+    return position, velocity, (measurement[3], state[3], state[2], measurement[0], state[7])
 
 
 class Flight:
@@ -130,10 +185,11 @@ class Flight:
         state, measurement = self._read()
         lat0, lon0 = state[0], state[1]
         point, offset_down, _ = tow_point_motion(state, measurement, self._tow_point)
-        self._origin = point
         self.frame = units.FixedFrame(np.array(point), lat0, lon0)
-        self._ecef_to_fixed = units.ecef_to_ned_rows(lat0, lon0)
-        self._origin_altitude_m = measurement[1] - offset_down
+        ecef_to_fixed = units.ecef_to_ned_rows(lat0, lon0)[:6]
+        #: ``fixed_motion``'s frame, as floats and as the compiled ``read_motion`` takes it
+        self._frame = (*self._tow_point, *point, *ecef_to_fixed, measurement[1] - offset_down)
+        self._frame_array = np.array(self._frame)
         #: the last state's (time, position, velocity), for the wind within a cable step
         self.last_fix: tuple[float, np.ndarray, np.ndarray] | None = None
 
@@ -152,6 +208,9 @@ class Flight:
         in lbf (``write_tow_force``'s arithmetic; the magnitude 1 it wrote at the trim stays)."""
         self.force_fixed = force_fixed_n
         fx, fy, fz = self._force
+        if self.direct_access is not None:
+            jsbsim_direct.write_force(self.direct_access, fx, fy, fz)
+            return
         _, x, y, z = self.nodes.force
         to_pounds = units.newtons_to_pounds
         x(to_pounds(fx))
@@ -269,26 +328,26 @@ class Flight:
 
     def state(self, time: float) -> TowPointState:
         """The tow point's state now, labelled ``time`` (s)."""
-        state, measurement = self._read()
-        point, offset_down, velocity = tow_point_motion(state, measurement, self._tow_point)
-        ox, oy, oz = self._origin
-        x, y, z = point[0] - ox, point[1] - oy, point[2] - oz
-        f0, f1, f2, f3, f4, f5, _, _, _ = self._ecef_to_fixed
-        altitude = measurement[1] - offset_down
-        position = np.array(
-            (f0 * x + f1 * y + f2 * z, f3 * x + f4 * y + f5 * z, self._origin_altitude_m - altitude)
-        )
+        if self.direct_access is not None:
+            motion, velocity, values = read_motion(self.direct_access, self._frame_array)
+            roll, pitch, yaw, airspeed_fps, throttle = values
+        else:
+            state, measurement = self._read()
+            motion, velocity = fixed_motion(state, measurement, self._frame)
+            roll, pitch, yaw = measurement[3], state[3], state[2]
+            airspeed_fps, throttle = measurement[0], state[7]
+        position = np.array(motion)
         velocity_array = np.array(velocity)
         if self.wind_field is not None:  # only the wind within the next step uses the fix
             self.last_fix = (float(time), position.copy(), velocity_array.copy())
         fx, fy, fz = self._force
         outputs = {
-            "aircraft_roll_rad": measurement[3],
-            "aircraft_pitch_rad": state[3],
+            "aircraft_roll_rad": roll,
+            "aircraft_pitch_rad": pitch,
             # heading in (-pi, pi], continuous through the start's heading (north)
-            "aircraft_yaw_rad": math.remainder(state[2], 2.0 * math.pi),
-            "aircraft_airspeed_m_s": measurement[0] * units.METRES_PER_FOOT,
-            "aircraft_throttle": state[7],
+            "aircraft_yaw_rad": math.remainder(yaw, 2.0 * math.pi),
+            "aircraft_airspeed_m_s": airspeed_fps * units.METRES_PER_FOOT,
+            "aircraft_throttle": throttle,
             "tow_force_x_N": fx,
             "tow_force_y_N": fy,
             "tow_force_z_N": fz,

@@ -25,6 +25,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+from numba.extending import register_jitable
 
 METRES_PER_FOOT = 0.3048
 NEWTONS_PER_POUND_FORCE = 4.4482216
@@ -56,12 +57,13 @@ def ecef_to_ned_matrix(latitude_geodetic_rad: float, longitude_rad: float) -> np
     return np.array(ecef_to_ned_rows(latitude_geodetic_rad, longitude_rad)).reshape(3, 3)
 
 
+@register_jitable
 def ecef_to_ned_rows(
     latitude_geodetic_rad: float, longitude_rad: float
 ) -> tuple[float, float, float, float, float, float, float, float, float]:
     """The nine entries of ``ecef_to_ned_matrix`` row by row, as plain floats (the tow point's
     state is computed on floats once a cable step, where 3x3 numpy arrays cost more than the
-    arithmetic)."""
+    arithmetic; compiled code may call it too, ``register_jitable``)."""
     sin_lat, cos_lat = math.sin(latitude_geodetic_rad), math.cos(latitude_geodetic_rad)
     sin_lon, cos_lon = math.sin(longitude_rad), math.cos(longitude_rad)
     return (
