@@ -1,26 +1,30 @@
-"""The autopilot's property traffic in compiled code: JSBSim's property nodes read and written
+"""A cable step's JSBSim steps in compiled code: JSBSim's property nodes read and written
 through their C++ accessors, not through Python.
 
 Each JSBSim step (120 a second) the flight reads 11 properties, runs the autopilot and writes
 4-5 commands (``jsbsim_flight.Flight.fly_to_step``). Through the Python bindings that is 16
-calls into ``_jsbsim`` and a numba call with 14 arguments and a tuple back: about 5 us a
-JSBSim step with warm caches, and 20 us inside a coupled run, where each of these layers
-(the interpreter, numba's dispatcher, the Cython wrappers) finds its caches cold after
+calls into ``_jsbsim``, a numba call with 14 arguments and a tuple back, and ``fdm.run()``:
+about 5 us a JSBSim step besides JSBSim's own with warm caches, 20 us inside a coupled run,
+where the interpreter, numba's dispatcher and the Cython wrappers find their caches cold after
 JSBSim's step and the cable's solve (docs/performance.md, "Round 7: the coupled run").
-``autopilot_io`` does the whole of it in one compiled call: it calls JSBSim's own
-``SGPropertyNode::getDoubleValue()`` and ``setDoubleValue(double)`` on the same nodes (the
-functions the bindings call), converts the units and takes the ground track as the Python
-loop did, and runs ``autopilot_kernel.autopilot_step`` on the same floats: the commands and
-the flight are the same bit for bit (tests/unit/test_jsbsim_direct.py). ``fdm.run()`` stays a
-Python call, so a JSBSim error still arrives as the bindings' Python exception.
+``fly_steps`` does a cable step's JSBSim steps in one compiled call: before each one
+``autopilot_io`` calls JSBSim's own ``SGPropertyNode::getDoubleValue()`` and
+``setDoubleValue(double)`` on the same nodes (the functions the bindings call), converts the
+units and takes the ground track as the Python loop did, and runs the same
+``autopilot_kernel.autopilot_step`` on the same floats; then it calls the model's bound
+``fdm.run`` through Python's C API, so a JSBSim error still arrives as the bindings' Python
+exception. ``write_force`` writes the cable force the same way (and ``jsbsim_flight.
+read_motion`` reads the tow point's state). The flight is the same bit for bit
+(tests/unit/test_jsbsim_direct.py).
 
 The accessors' addresses are the exported symbols of the jsbsim extension module; a node's
 ``SGPropertyNode*`` is the pointer its Python wrapper (``_jsbsim.FGPropertyNode``: the object
 header, Cython's method table, then one ``SGSharedPtr``) holds. ``direct_access`` checks that
-layout and reads every node both ways before it is trusted; any difference (another jsbsim
-build) returns None, and the flight keeps the Python loop. The pointers stay valid while the
-wrappers live: ``PropertyNodes`` keeps them (its bound methods hold them), and each ``SGSharedPtr``
-holds a reference on its node.
+layout, reads every node both ways and writes every written node once before it is trusted;
+any difference (another jsbsim build) returns None, and the flight keeps the Python loop. The
+pointers stay valid while the wrappers live: ``PropertyNodes`` keeps them (its bound methods
+hold them), and each ``SGSharedPtr`` holds a reference on its node; the flight keeps the bound
+``fdm.run`` whose address ``access`` holds.
 """
 
 from __future__ import annotations

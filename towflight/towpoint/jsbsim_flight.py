@@ -5,7 +5,11 @@ Each cable step the tow point (``jsbsim_aircraft.JSBSimTowPoint``) writes the ca
 (``write_force``), flies JSBSim's steps up to the cable step's end (``fly_to_step``: before each
 one the compiled autopilot, ``autopilot_kernel.autopilot_step``, on the measurement read through
 cached property nodes) and reads the tow point's state (``state``), on plain floats: a 3x3
-numpy product costs a microsecond, more than its arithmetic.
+numpy product costs a microsecond, more than its arithmetic. Where this jsbsim build allows it
+(``jsbsim_direct.direct_access``) the three run in compiled code, the properties read and
+written through JSBSim's own accessors: ``jsbsim_direct.fly_steps``, ``write_force`` and
+``read_motion``, the same arithmetic (the kinematics are ``register_jitable`` Python functions
+that both paths call), the same floats.
 
 Frames (``jsbsim_units``): the fixed frame is the local NED axes at the start, origin at the tow
 point at t = 0, on a flat earth as the cable model assumes. The horizontal position is the
