@@ -464,7 +464,9 @@ def main() -> None:
         f"wall: same, the autopilot's loop in Python (no jsbsim_direct) "
         f"{median['python loop'][0]:.3f} s: coupled / prescribed "
         f"{median['python loop'][0] / p:.2f}; the median of each repeat's own ratio: same "
-        f"{rounds['same']:.2f}, Python loop {rounds['python loop']:.2f}"
+        f"{rounds['same']:.2f}, Python loop {rounds['python loop']:.2f}; CPU: Python loop "
+        f"{median['python loop'][1]:.3f} s, coupled / prescribed "
+        f"{median['python loop'][1] / median['prescribed'][1]:.2f}"
     )
     p, s, c, r = (median[k][1] for k in variants[:4])
 
