@@ -14,6 +14,7 @@ from towflight.towpoint import jsbsim_direct
 from towflight.towpoint import jsbsim_units as units
 from towflight.towpoint.jsbsim_aircraft import JSBSimTowPoint
 from towflight.towpoint.jsbsim_nodes import PropertyNodes
+from towflight.weather.gust import SpatialGust
 
 pytestmark = pytest.mark.integration
 
@@ -21,11 +22,16 @@ pytestmark = pytest.mark.integration
 FORCE = np.array([-900.0, 0.0, 450.0])
 
 
-def _flight(direct: bool, turn: Schedule, climb: Schedule) -> tuple[list, JSBSimTowPoint]:
+def _flight(
+    direct: bool, turn: Schedule, climb: Schedule, wind_field: object = None
+) -> tuple[list, JSBSimTowPoint]:
     """8 s of cable steps (a roll into a turn past the bank limit and a climb), each state's
     position, velocity and outputs as bytes, and the tow point."""
     tow = JSBSimTowPoint(
-        speed_m_s=Schedule.constant(150.0), turn_rate_rad_s=turn, climb_rate_m_s=climb
+        speed_m_s=Schedule.constant(150.0),
+        turn_rate_rad_s=turn,
+        climb_rate_m_s=climb,
+        wind_field=wind_field,
     )
     tow.start(FORCE)
     if direct:
@@ -54,6 +60,17 @@ def test_compiled_property_traffic_flies_bit_for_bit_as_the_python_loop() -> Non
     assert np.array_equal(direct_tow.autopilot.state, python_tow.autopilot.state)
     assert direct_tow.saturations == python_tow.saturations
     assert any(s.limit == "bank" for s in direct_tow.saturations)  # the log was exercised
+
+
+def test_with_a_wind_field_too() -> None:
+    # the wind is set from Python before each JSBSim step; each step's traffic is compiled
+    gust = SpatialGust(8.0, (0.0, 0.6, -0.8), 300.0, 200.0)
+    turn, climb = Schedule.constant(0.0), Schedule.constant(0.0)
+    direct, direct_tow = _flight(True, turn, climb, gust)
+    python, _ = _flight(False, turn, climb, gust)
+    assert direct == python
+    assert direct_tow._flight.last_fix is not None  # the field's path ran
+    assert _flight(True, turn, climb)[0] != direct  # and the gust was felt
 
 
 def test_a_node_read_and_written_through_the_accessors_is_the_bindings_node() -> None:
