@@ -156,9 +156,9 @@ class Flight:
         tow_point_body_m: the tow point's offset from the CG, body axes, m.
         dt: JSBSim's time step, s.
         wind_field: a wind varying in space and time set in JSBSim before each step, or None.
-        direct: read and write the autopilot's properties in compiled code
-            (``jsbsim_direct``) when this jsbsim build allows it; False: through the Python
-            bindings (the same floats, slower).
+        direct: fly, write the force and read the state in compiled code (``jsbsim_direct``)
+            when this jsbsim build allows it; False: through the Python bindings (the same
+            floats, slower).
     """
 
     def __init__(
@@ -180,7 +180,8 @@ class Flight:
         self._tow_point = tuple(float(v) for v in tow_point_body_m)
         self._getters = nodes.state + nodes.measurement
         self._run = fdm.run  # the bound method ``direct_access`` holds the address of
-        #: the nodes' C++ accessors for ``jsbsim_direct.autopilot_io``; None: the Python loop
+        #: the nodes' C++ accessors for ``jsbsim_direct``'s compiled loop, force and state;
+        #: None: through the Python bindings
         self.direct_access = jsbsim_direct.direct_access(nodes, self._run) if direct else None
         self._progress = np.zeros(2, dtype=np.int64)
         #: the cable force held over the step (N, fixed frame), as floats
@@ -227,8 +228,8 @@ class Flight:
         This runs at the flight model's rate (12 times a 0.1 s cable step): the measurement
         is read through the cached property nodes, the autopilot is the compiled kernel on
         the autopilot's own state (the saturation log is written only when a limit's state
-        changes). With ``direct_access`` the reads, the autopilot and the writes are one
-        compiled call (``jsbsim_direct.autopilot_io``), the same floats.
+        changes). With ``direct_access`` the reads, the autopilot, the writes and the calls of
+        ``fdm.run()`` are one compiled call (``jsbsim_direct.fly_steps``), the same floats.
         """
         if self.direct_access is not None:
             self._fly_direct(target_steps)
