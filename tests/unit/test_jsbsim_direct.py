@@ -104,6 +104,16 @@ def test_wrappers_of_another_layout_are_refused() -> None:
     assert jsbsim_direct.direct_access(nodes, tow.fdm.run) is None
 
 
+def test_a_release_not_checked_keeps_the_python_loop(monkeypatch: pytest.MonkeyPatch) -> None:
+    tow = JSBSimTowPoint()
+    tow.start(FORCE)
+    nodes = tow._flight.nodes
+    assert jsbsim_direct.direct_access(nodes, tow.fdm.run) is not None  # this release: checked
+    monkeypatch.setattr(jsbsim_direct.jsbsim, "__version__", "9.0.0")
+    assert jsbsim_direct.direct_access(nodes, tow.fdm.run) is None
+    assert jsbsim_direct.release("1.3.3") == "1.3"
+
+
 def test_the_measurement_layout_is_the_property_nodes_order() -> None:
     # autopilot_io reads access[MEASUREMENT + k] as PropertyNodes.MEASUREMENT[k]
     assert PropertyNodes.MEASUREMENT[0] == "velocities/vt-fps"

@@ -35,6 +35,7 @@ import struct
 import sys
 from collections.abc import Callable
 
+import jsbsim
 import numpy as np
 from llvmlite import ir
 from numba import njit, types
@@ -48,6 +49,11 @@ from towflight.towpoint.jsbsim_nodes import PropertyNodes
 #: double SGPropertyNode::getDoubleValue() const, bool SGPropertyNode::setDoubleValue(double)
 GET_DOUBLE = "_ZNK14SGPropertyNode14getDoubleValueEv"
 SET_DOUBLE = "_ZN14SGPropertyNode14setDoubleValueEd"
+#: the jsbsim releases (major.minor) whose wrapper layout and symbols were read and checked:
+#: the start-up check below compares values, but its first read through a wrongly laid out
+#: wrapper would already call into memory that is not a property node, so another release
+#: keeps the Python loop until its layout has been checked and added here
+CHECKED_RELEASES = ("1.3",)
 
 # ``access`` (uint64): the two accessors; Python's PyObject_CallNoArgs and Py_DecRef and the
 # model's bound ``run`` (JSBSim's step, called as Python calls it); then the nodes: the
@@ -229,6 +235,11 @@ def _accessors(module_file: str) -> tuple[int, int] | None:
     return ctypes.cast(getter, ctypes.c_void_p).value, ctypes.cast(setter, ctypes.c_void_p).value
 
 
+def release(version: str) -> str:
+    """A jsbsim version's release, major.minor ("1.3.3" -> "1.3")."""
+    return ".".join(version.split(".")[:2])
+
+
 def direct_access(nodes: PropertyNodes, run: Callable[[], bool]) -> np.ndarray | None:
     """The ``access`` array of ``fly_steps`` for these nodes and the model's ``run`` (the
     caller keeps ``run`` alive as long as the array), or None when this jsbsim build does
@@ -236,6 +247,8 @@ def direct_access(nodes: PropertyNodes, run: Callable[[], bool]) -> np.ndarray |
     accessors found, each node read through them equal to its Python read bit for bit, and
     each node written (the commands, the tow force) written through them (its value plus a
     quarter), read back through Python and given its value again."""
+    if release(jsbsim.__version__) not in CHECKED_RELEASES:
+        return None
     force = nodes.force[1:]  # x, y, z (the magnitude 1 written at the trim stays)
     bound = (*nodes.measurement, *nodes.surfaces, *force, *nodes.state, *nodes.throttles)
     wrappers = [method.__self__ for method in bound]
