@@ -21,6 +21,92 @@ from towflight.cable.box_scheme import node_table
 _NO_STRAIN = np.empty(0)
 
 
+class FlatLevels:
+    """Many levels' states joined for the compiled calls (one ``concatenate`` an array):
+    ``offsets`` (levels + 1,) where each level's nodes start, ``arc_lengths`` (nodes,),
+    ``unknowns`` (the levels' x one after the other, ``n_body`` of the body's first in
+    each), ``strains`` ((nodes,), read where ``damped``; empty if no level is damped),
+    ``damped`` (levels,), ``aircraft_positions`` (levels, 3)."""
+
+    __slots__ = (
+        "aircraft_positions",
+        "arc_lengths",
+        "counts",
+        "damped",
+        "n_body",
+        "offsets",
+        "strains",
+        "unknowns",
+    )
+
+    def __init__(
+        self,
+        arc_lengths: Sequence[np.ndarray],
+        unknowns: Sequence[np.ndarray],
+        n_body: int,
+        strains: Sequence[np.ndarray | None],
+        aircraft_positions: Sequence[np.ndarray] | np.ndarray,
+    ) -> None:
+        levels = len(arc_lengths)
+        self.counts = np.fromiter(map(len, arc_lengths), np.int64, levels)
+        self.offsets = np.zeros(levels + 1, dtype=np.int64)
+        np.cumsum(self.counts, out=self.offsets[1:])
+        self.n_body = int(n_body)
+        self.arc_lengths = np.concatenate(arc_lengths).astype(float, copy=False)
+        self.unknowns = np.concatenate(unknowns).astype(float, copy=False)
+        self.damped = np.fromiter((s is not None for s in strains), np.bool_, levels)
+        self.strains = _NO_STRAIN
+        if self.damped.any():
+            self.strains = np.concatenate(
+                [np.zeros(n) if s is None else s for s, n in zip(strains, self.counts, strict=True)]
+            ).astype(float, copy=False)
+        self.aircraft_positions = np.ascontiguousarray(aircraft_positions, dtype=float)
+        self._check()
+
+    @classmethod
+    def joined(  # noqa: PLR0913
+        cls,
+        counts: np.ndarray,
+        arc_lengths: np.ndarray,
+        states: np.ndarray,
+        strains: np.ndarray,
+        damped: np.ndarray,
+        aircraft_positions: np.ndarray,
+    ) -> FlatLevels:
+        """Levels whose arrays are joined already (a chunk file's): the node states only
+        (no body unknowns), ``strains`` empty when no level is damped."""
+        levels = cls.__new__(cls)
+        levels.counts = np.asarray(counts, dtype=np.int64)
+        levels.offsets = np.zeros(levels.counts.size + 1, dtype=np.int64)
+        np.cumsum(levels.counts, out=levels.offsets[1:])
+        levels.n_body = 0
+        levels.arc_lengths = np.ascontiguousarray(arc_lengths, dtype=float)
+        levels.unknowns = np.ascontiguousarray(states, dtype=float).reshape(-1)
+        levels.strains = np.ascontiguousarray(strains, dtype=float).reshape(-1)
+        levels.damped = np.ascontiguousarray(damped, dtype=np.bool_)
+        levels.aircraft_positions = np.ascontiguousarray(aircraft_positions, dtype=float)
+        levels._check()
+        return levels
+
+    def _check(self) -> None:
+        levels = self.counts.size
+        nodes = int(self.offsets[-1])
+        if (
+            self.unknowns.shape != (levels * self.n_body + 6 * nodes,)
+            or self.arc_lengths.shape != (nodes,)
+            or self.strains.shape not in ((0,), (nodes,))
+            or self.aircraft_positions.shape != (levels, 3)
+            or self.damped.shape != (levels,)
+            or (self.damped.any() and self.strains.shape != (nodes,))
+            or int(self.counts.min(initial=2)) < 2
+        ):  # no bounds checks in the compiled calls
+            raise ValueError(
+                f"{levels} levels of {self.counts.tolist()} nodes, {self.unknowns.shape} "
+                f"unknowns, {self.strains.shape} strains, {self.aircraft_positions.shape} "
+                "tow points"
+            )
+
+
 def node_tables(  # noqa: PLR0913
     arc_lengths: Sequence[np.ndarray],
     unknowns: Sequence[np.ndarray],
@@ -37,45 +123,61 @@ def node_tables(  # noqa: PLR0913
     node count. Level k: ``arc_lengths[k]`` (its ds their differences), ``unknowns[k]`` (x:
     ``n_body`` of the body, then the node states node-major), ``strains[k]`` or None for
     eT, ``aircraft_positions[k]``."""
-    levels = len(arc_lengths)
-    counts = np.fromiter(map(len, arc_lengths), np.int64, levels)
-    offsets = np.zeros(levels + 1, dtype=np.int64)
-    np.cumsum(counts, out=offsets[1:])
-    flat_unknowns = np.concatenate(unknowns)
-    damped = np.fromiter((s is not None for s in strains), np.bool_, levels)
-    flat_strains = _NO_STRAIN
-    if damped.any():
-        flat_strains = np.concatenate(
-            [np.zeros(n) if s is None else s for s, n in zip(strains, counts, strict=True)]
-        )
-    positions = np.ascontiguousarray(aircraft_positions, dtype=float)
+    flat_tables(
+        FlatLevels(arc_lengths, unknowns, n_body, strains, aircraft_positions),
+        compliance,
+        columns,
+        first,
+    )
+
+
+def flat_tables(
+    levels: FlatLevels, compliance: float, columns: tuple[np.ndarray, ...], first: int
+) -> None:
+    """``node_tables`` of levels already joined."""
     rows, width = columns[0].shape
+    count = levels.counts.size
     if (
-        flat_unknowns.shape != (levels * n_body + 6 * offsets[-1],)
-        or flat_strains.shape not in ((0,), (offsets[-1],))
-        or positions.shape != (levels, 3)
-        or first < 0
-        or first + levels > rows
-        or int(counts.max(initial=0)) > width
-        or int(counts.min(initial=2)) < 2
+        first < 0
+        or first + count > rows
+        or int(levels.counts.max(initial=0)) > width
         or any(c.shape[:2] != (rows, width) for c in columns)
     ):  # no bounds checks in the compiled call
         raise ValueError(
-            f"{levels} levels of {counts.tolist()} nodes, {flat_unknowns.shape} unknowns, rows "
-            f"{first}.. of {[c.shape for c in columns]}"
+            f"{count} levels of {levels.counts.tolist()} nodes, rows {first}.. of "
+            f"{[c.shape for c in columns]}"
         )
     shape_kernels.node_tables(
-        offsets,
-        np.concatenate(arc_lengths).astype(float, copy=False),
-        flat_unknowns.astype(float, copy=False),
-        int(n_body),
-        flat_strains,
-        damped,
+        levels.offsets,
+        levels.arc_lengths,
+        levels.unknowns,
+        levels.n_body,
+        levels.strains,
+        levels.damped,
         float(compliance),
-        positions,
+        levels.aircraft_positions,
         first,
         columns,
     )
+
+
+def flat_ends(levels: FlatLevels, compliance: float) -> np.ndarray:
+    """(levels, 6): each level's body-end position and velocity, its node table's row 0
+    (columns 1-3 and 10-12) bit for bit, without the rest of the table
+    (``shape_kernels.node_ends``)."""
+    ends = np.empty((levels.counts.size, 6))
+    shape_kernels.node_ends(
+        levels.offsets,
+        levels.arc_lengths,
+        levels.unknowns,
+        levels.n_body,
+        levels.strains,
+        levels.damped,
+        float(compliance),
+        levels.aircraft_positions,
+        ends,
+    )
+    return ends
 
 
 class LevelCable(Protocol):
@@ -109,6 +211,21 @@ class CableTables:
             np.asarray(state.aircraft_position, dtype=float),
             state.strain,
         )
+
+    def join(
+        self,
+        arc_lengths: Sequence[np.ndarray],
+        unknowns: Sequence[np.ndarray],
+        n_body: int,
+        strains: Sequence[np.ndarray | None],
+        aircraft_positions: Sequence[np.ndarray] | np.ndarray,
+    ) -> FlatLevels:
+        """Many levels' states joined (``FlatLevels``), for ``ends`` and the files."""
+        return FlatLevels(arc_lengths, unknowns, n_body, strains, aircraft_positions)
+
+    def ends(self, levels: FlatLevels) -> np.ndarray:
+        """(levels, 6): the body end's position and velocity of each level (``flat_ends``)."""
+        return flat_ends(levels, self.compliance)
 
     def into(  # noqa: PLR0913
         self,

@@ -174,3 +174,44 @@ def node_tables(  # noqa: PLR0913
                 position_out[row, j, a] = nan
                 tnb_out[row, j, a] = nan
                 velocity_out[row, j, a] = nan
+
+
+@njit(cache=True, nogil=True)
+def node_ends(  # noqa: PLR0913
+    offsets,  # noqa: ANN001
+    arc_lengths,  # noqa: ANN001
+    unknowns,  # noqa: ANN001
+    n_body,  # noqa: ANN001
+    strains,  # noqa: ANN001
+    damped,  # noqa: ANN001
+    compliance,  # noqa: ANN001
+    aircraft_positions,  # noqa: ANN001
+    ends,  # noqa: ANN001
+):  # noqa: ANN201
+    """The body end's row of each level's node table, position and velocity (``ends[k]``:
+    x, y, z, vx, vy, vz), without the rest of the table: what a row of timeseries.csv needs.
+    The levels as ``node_tables`` takes them; the values ``node_table``'s bit for bit: the
+    same ``_stretched_tangent`` at every node and the same running sum from the aircraft end
+    as ``_integrated`` (R_0 = R(L) + sum of ds_j <(1 + e) t>_j, j = N-2 ... 0), the same
+    ``_velocity`` at node 0."""
+    largest = 0
+    for k in range(offsets.shape[0] - 1):
+        largest = max(largest, offsets[k + 1] - offsets[k])
+    stretched = np.empty((3, largest))
+    for k in range(offsets.shape[0] - 1):
+        start, nodes = offsets[k], offsets[k + 1] - offsets[k]
+        arc = arc_lengths[start : start + nodes]
+        states = unknowns[(k + 1) * n_body + 6 * start : (k + 1) * n_body + 6 * (start + nodes)]
+        for j in range(nodes):
+            ct, st = math.cos(states[6 * j + 1]), math.sin(states[6 * j + 1])
+            cp, sp = math.cos(states[6 * j + 2]), math.sin(states[6 * j + 2])
+            strain_j = strains[start + j] if damped[k] else compliance * states[6 * j]
+            _stretched_tangent(1.0 + strain_j, ct, st, cp, sp, stretched, j)
+            if j == 0:
+                _velocity(states[3], states[4], states[5], ct, st, cp, sp, ends[k : k + 1, 3:], 0)
+        for a in range(3):
+            offset = 0.0
+            for j in range(nodes - 2, -1, -1):
+                increment = 0.5 * (arc[j + 1] - arc[j]) * (stretched[a, j + 1] + stretched[a, j])
+                offset = increment if j == nodes - 2 else offset + increment
+            ends[k, a] = aircraft_positions[k, a] + offset

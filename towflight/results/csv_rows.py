@@ -74,7 +74,9 @@ def format_rows(
     ``stacked``: the same levels' cable/ arrays (``writer.stack_records``, or views of the
     writer's tables), if made already: the time, node count, end tensions and the body end's
     velocity are read from them, and, when it has them (``deferred.Levels.row_values``, the
-    body's positions), the other per-level values."""
+    body's positions), the other per-level values; or, instead of the tables, the end
+    tensions and the body end's velocity and the body's position (``tension_body_end_N``,
+    ``tension_aircraft_end_N``, ``body_velocity_m_s``, ``body_position_m``)."""
     if not records:
         return b""
     nan = float("nan")
@@ -85,6 +87,13 @@ def format_rows(
         values[:, :3] = [(r.time, r.tension[-1], r.tension[0]) for r in records]
         values[:, 8:11] = [r.body_position for r in records]
         values[:, 14:17] = [r.velocity[0] for r in records]
+    elif "tension_body_end_N" in stacked:  # the ends' values only (writer._gather_states)
+        counts = np.asarray(stacked["node_count"], dtype=np.int64)
+        values[:, 0] = stacked["time_s"]
+        values[:, 1] = stacked["tension_aircraft_end_N"]
+        values[:, 2] = stacked["tension_body_end_N"]
+        values[:, 8:11] = stacked["body_position_m"]
+        values[:, 14:17] = stacked["body_velocity_m_s"]
     else:
         counts = np.asarray(stacked["node_count"], dtype=np.int64)
         tension = stacked["tension_N"]  # NaN-padded past each level's node count

@@ -64,13 +64,34 @@ RUN_FILES = ("timeseries.csv", "scenario.toml", "summary.json")
 CHECKPOINT_DIR = "checkpoint"
 
 
-def chunk_path(results_dir: Path | str, index: int) -> Path:
-    return Path(results_dir) / CABLE_DIR / f"chunk-{index:06d}.npz"
+#: the file names' endings of cable/'s chunk files and parts, by format: 1 the node tables in
+#: an .npz (towflight before round 7, and records made with their tables), 2 the node states
+#: (results/states.py)
+SUFFIXES = {1: ".npz", 2: ".bin"}
+
+
+def chunk_path(results_dir: Path | str, index: int, chunk_format: int = 1) -> Path:
+    return Path(results_dir) / CABLE_DIR / f"chunk-{index:06d}{SUFFIXES[chunk_format]}"
+
+
+def whole_chunk(results_dir: Path | str, index: int) -> Path | None:
+    """Chunk ``index``'s whole file, of either format, or None."""
+    for chunk_format in SUFFIXES:
+        path = chunk_path(results_dir, index, chunk_format)
+        if path.is_file():
+            return path
+    return None
+
+
+def chunk_format_of(path: Path) -> int:
+    """The format of a chunk file or part, by its name's ending."""
+    return 2 if path.suffix == SUFFIXES[2] else 1
 
 
 def chunk_paths(results_dir: Path | str) -> list[Path]:
     """The chunk files of a results folder, in time order."""
-    return sorted((Path(results_dir) / CABLE_DIR).glob("chunk-[0-9]*.npz"))
+    folder = Path(results_dir) / CABLE_DIR
+    return sorted(p for suffix in SUFFIXES.values() for p in folder.glob(f"chunk-[0-9]*{suffix}"))
 
 
 #: the folder (inside cable/) of the open chunk's parts: each flush adds the levels new since
@@ -78,14 +99,18 @@ def chunk_paths(results_dir: Path | str) -> list[Path]:
 OPEN_DIR = "open"
 
 
-def part_path(results_dir: Path | str, index: int, start: int) -> Path:
+def part_path(results_dir: Path | str, index: int, start: int, chunk_format: int = 1) -> Path:
     """The part of chunk ``index`` that starts at the chunk's level ``start``."""
-    return Path(results_dir) / CABLE_DIR / OPEN_DIR / f"chunk-{index:06d}-{start:06d}.npz"
+    name = f"chunk-{index:06d}-{start:06d}{SUFFIXES[chunk_format]}"
+    return Path(results_dir) / CABLE_DIR / OPEN_DIR / name
 
 
 def part_paths(results_dir: Path | str) -> list[Path]:
     """The open chunks' parts of a results folder, in time order."""
-    return sorted((Path(results_dir) / CABLE_DIR / OPEN_DIR).glob("chunk-[0-9]*-[0-9]*.npz"))
+    folder = Path(results_dir) / CABLE_DIR / OPEN_DIR
+    return sorted(
+        p for suffix in SUFFIXES.values() for p in folder.glob(f"chunk-[0-9]*-[0-9]*{suffix}")
+    )
 
 
 def part_position(path: Path) -> tuple[int, int]:

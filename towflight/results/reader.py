@@ -21,15 +21,21 @@ from towflight.results.layout import (
     CABLE_ARRAYS,
     CABLE_DIR,
     VECTOR_ARRAYS,
-    chunk_path,
+    chunk_format_of,
     part_paths,
     part_position,
+    whole_chunk,
 )
 from towflight.results.records import ATTITUDE, RunData
+from towflight.results.states import read_tables
 
 
 def read_chunk(path: Path) -> dict[str, np.ndarray]:
-    """One chunk file (or part): time_s, node_count and the per-node arrays of its levels."""
+    """One chunk file (or part): time_s, node_count and the per-node arrays of its levels,
+    of either format (1: the arrays themselves in an .npz; 2: derived from the levels'
+    states, results/states.py, the same values bit for bit)."""
+    if chunk_format_of(Path(path)) == 2:
+        return read_tables(path)
     with np.load(path, allow_pickle=False) as chunk:
         return {name: chunk[name] for name in chunk.files}
 
@@ -75,8 +81,8 @@ def join_parts(parts: list[tuple[int, dict[str, np.ndarray]]]) -> dict[str, np.n
 def read_chunk_levels(results_dir: Path | str, index: int) -> dict[str, np.ndarray] | None:
     """Chunk ``index``: its file once whole, else its parts (the open chunk) joined; None if
     the run has not reached it."""
-    whole = chunk_path(results_dir, index)
-    if whole.is_file():
+    whole = whole_chunk(results_dir, index)
+    if whole is not None:
         return read_chunk(whole)
     try:
         parts = [
@@ -87,7 +93,8 @@ def read_chunk_levels(results_dir: Path | str, index: int) -> dict[str, np.ndarr
     except FileNotFoundError:
         parts = []  # the writer closed the chunk meanwhile: its whole file is there now
     if not parts:
-        return read_chunk(whole) if whole.is_file() else None
+        whole = whole_chunk(results_dir, index)
+        return read_chunk(whole) if whole is not None else None
     return join_parts(parts)
 
 

@@ -47,14 +47,18 @@ from towflight.results.layout import (
     OPEN_DIR,
     RUN_FILES,
     VECTOR_ARRAYS,
+    chunk_format_of,
     chunk_path,
     chunk_paths,
     part_path,
     part_paths,
     part_position,
+    whole_chunk,
 )
 from towflight.results.reader import read_chunk_levels
 from towflight.results.records import NODE_COLUMNS, VALUES_PER_NODE, StepRecord
+from towflight.results.states import StatesBlock, read_states, write_states
+from towflight.results.states import join_parts as join_state_parts
 
 #: wall time between flushes, s
 FLUSH_SECONDS = 1.0
@@ -167,8 +171,13 @@ class ResultsWriter:
         self._scratch = np.empty(0)  # the node tables of a flush, stacked
         self._time = np.empty(self.chunk_levels)
         self._counts = np.zeros(self.chunk_levels, dtype=np.int64)
-        self._filled = 0  # levels of the open chunk in its arrays
+        self._filled = 0  # levels of the open chunk in its arrays (or its blocks)
         self._written = 0  # of them, on disk (in its parts)
+        # the open chunk's format: 2 (the node states, results/states.py) for the loop's
+        # records, 1 (the node tables) for records made with their tables and for a chunk a
+        # folder of format 1 left open (resumed); None until its first levels
+        self._format: int | None = None
+        self._blocks: list[StatesBlock] = []  # the open chunk's levels in format 2
         self._last_flush = time.monotonic()
         self._worker = FileWorker() if background else None
 
@@ -194,22 +203,14 @@ class ResultsWriter:
         self.csv_bytes, self.levels, self.columns = csv_bytes, levels, columns
         index, kept = divmod(levels, self.chunk_levels)
         if kept:
-            chunk = read_chunk_levels(self.out, index)
-            assert chunk is not None and chunk["time_s"].size >= kept, "checkpoint past cable/"
-            # the kept levels, as wide as they need (parts a kill left may hold wider levels
-            # after the checkpoint)
-            width = int(chunk["node_count"][:kept].max())
-            self._widen(width)
-            for name in CABLE_ARRAYS:
-                self._arrays[name][:kept, :width] = chunk[name][:kept, :width]
-            self._time[:kept] = chunk["time_s"][:kept]
-            self._counts[:kept] = chunk["node_count"][:kept]
-            self._filled = kept
-            whole = chunk_path(self.out, index)
-            if whole.is_file():  # closed by the failed run's end, or filled after the checkpoint
-                # first: a kill in between keeps the whole file
-                self._write_block(part_path(self.out, index, 0), self._block(0, kept))
-                whole.unlink()
+            whole = whole_chunk(self.out, index)
+            parts = [p for p in part_paths(self.out) if part_position(p)[0] == index]
+            found = whole or (parts[0] if parts else None)
+            assert found is not None, "checkpoint past cable/"
+            if chunk_format_of(found) == 2:
+                self._resume_states(index, kept, whole, parts)
+            else:
+                self._resume_tables(index, kept, whole)
             self._written = kept
         for path in chunk_paths(self.out):
             if int(path.stem.split("-")[1]) >= index:
@@ -218,6 +219,41 @@ class ResultsWriter:
             number, start = part_position(path)
             if number != index or start >= kept:
                 path.unlink()  # after the checkpoint, or left by a kill as its chunk closed
+
+    def _resume_states(self, index: int, kept: int, whole: Path | None, parts: list[Path]) -> None:
+        """The open chunk's first ``kept`` levels back as a block of format 2."""
+        if whole is not None:
+            block = read_states(whole)
+        else:
+            block = join_state_parts([(part_position(p)[1], read_states(p)) for p in parts])
+        assert block is not None and block.levels >= kept, "checkpoint past cable/"
+        block = block.levels_between(0, kept)
+        if whole is not None:  # closed by the failed run's end, or filled after the checkpoint
+            # first: a kill in between keeps the whole file
+            path = part_path(self.out, index, 0, 2)
+            path.parent.mkdir(exist_ok=True)
+            write_states(path, [block])
+            whole.unlink()
+        self._blocks, self._filled, self._format = [block], kept, 2
+
+    def _resume_tables(self, index: int, kept: int, whole: Path | None) -> None:
+        """The open chunk's first ``kept`` levels back into its arrays (format 1: a folder
+        written before round 7, or of records made with their tables)."""
+        chunk = read_chunk_levels(self.out, index)
+        assert chunk is not None and chunk["time_s"].size >= kept, "checkpoint past cable/"
+        # the kept levels, as wide as they need (parts a kill left may hold wider levels
+        # after the checkpoint)
+        width = int(chunk["node_count"][:kept].max())
+        self._widen(width)
+        for name in CABLE_ARRAYS:
+            self._arrays[name][:kept, :width] = chunk[name][:kept, :width]
+        self._time[:kept] = chunk["time_s"][:kept]
+        self._counts[:kept] = chunk["node_count"][:kept]
+        self._filled, self._format = kept, 1
+        if whole is not None:  # closed by the failed run's end, or filled after the checkpoint
+            # first: a kill in between keeps the whole file
+            self._write_block(part_path(self.out, index, 0), self._block(0, kept))
+            whole.unlink()
 
     # --- the observer -------------------------------------------------------------------
     def __call__(self, record: StepRecord) -> None:
@@ -249,24 +285,81 @@ class ResultsWriter:
 
     def _write_levels(self, records: list[StepRecord], first: int, close: bool) -> None:
         """(The writing side.) ``records``, levels ``first``..., into the open chunk's arrays
-        and their rows; then the part, or the whole chunk."""
+        (format 1) or blocks (format 2) and their rows; then the part, or the whole chunk."""
         index, start = divmod(first, self.chunk_levels)
+        block = None
         if records:
             assert start == self._filled, "levels handed over out of order"
             assert self.columns is not None
-            rows = self._gather(records)
-            block = self._block(self._written, self._filled)
-            stacked = {**block, **rows}
-            self._rows.append(format_rows(records, self.columns[FIXED_COLUMNS:], stacked))
+            levels = Levels.of(records)
+            if self._format is None:
+                self._format = 1 if levels is None else 2
+            if self._format == 2:
+                assert levels is not None, "records of both kinds in one chunk"
+                block, rows = self._gather_states(levels, records)
+                self._blocks.append(block)
+                self._filled += block.levels
+            else:
+                rows = self._gather(records, levels)
+                block = self._block(self._written, self._filled)
+                rows = {**block, **rows}
+            self._rows.append(format_rows(records, self.columns[FIXED_COLUMNS:], rows))
         if close:
-            write_npz(chunk_path(self.out, index), self._block(0, self._filled))
+            if self._format == 2:
+                write_states(chunk_path(self.out, index, 2), self._blocks)
+            else:
+                write_npz(chunk_path(self.out, index), self._block(0, self._filled))
             for path in part_paths(self.out):  # after the whole file: a kill keeps one or other
                 if part_position(path)[0] == index:
                     path.unlink()
             self._filled = self._written = 0
-        elif records:
-            self._write_block(part_path(self.out, index, self._written), block)
+            self._format, self._blocks = None, []
+        elif block is not None:
+            path = part_path(self.out, index, self._written, self._format or 1)
+            path.parent.mkdir(exist_ok=True)
+            if self._format == 2:
+                write_states(path, [block])
+            else:
+                write_npz(path, block)
             self._written = self._filled
+
+    def _gather_states(
+        self, levels: Levels, records: list[StepRecord]
+    ) -> tuple[StatesBlock, dict[str, np.ndarray]]:
+        """The levels as a block of format 2 (their states joined: one copy) and their rows'
+        values: the body end's position and velocity from one compiled call over the levels
+        (``CableTables.ends``, the node tables' row 0 bit for bit), the rest from the
+        states and the records' pass (``Levels.row_values``)."""
+        context = levels.context
+        tables = context.tables
+        n_body = context.n_body
+        unknowns = levels.unknowns if n_body == 0 else [x[n_body:] for x in levels.unknowns]
+        flat = tables.join(levels.arc_lengths, unknowns, 0, levels.strains,
+                           levels.aircraft_positions)  # fmt: skip
+        ends = tables.ends(flat)
+        rows = levels.row_values()
+        block = StatesBlock(
+            rows["time_s"],
+            flat.counts,
+            flat.aircraft_positions,
+            flat.damped,
+            flat.arc_lengths,
+            flat.unknowns,
+            flat.strains,
+            tables.compliance,
+        )
+        tension = flat.unknowns[::6]
+        rows["node_count"] = flat.counts
+        rows["tension_body_end_N"] = tension[flat.offsets[:-1]]
+        rows["tension_aircraft_end_N"] = tension[flat.offsets[1:] - 1]
+        rows["body_velocity_m_s"] = ends[:, 3:]
+        if context.body_at_end:  # a point body: its centre is the end node
+            rows["body_position_m"] = ends[:, :3]
+        else:
+            rows["body_position_m"] = np.array(
+                [r.body_position_at(e) for r, e in zip(records, ends[:, :3], strict=True)]
+            )
+        return block, rows
 
     def _append_rows(self, header: bytes) -> None:
         """(The writing side.) The pending rows appended to timeseries.csv (one write, whole
@@ -282,14 +375,13 @@ class ResultsWriter:
         checkpoint of a flush: csv_bytes, timeseries.csv's length then)."""
         self._submit(lambda: action(self.csv_bytes))
 
-    def _gather(self, records: list[StepRecord]) -> dict[str, np.ndarray]:
+    def _gather(self, records: list[StepRecord], levels: Levels | None) -> dict[str, np.ndarray]:
         """Put the node tables of ``records`` into the open chunk's arrays, with their times
         and node counts: derived all at once from the levels' states when the records are the
         loop's (deferred.py: one pass over the records, one compiled call), else the records'
         tables joined by one ``np.concatenate`` and split (one copy an array). Returns the
         rows' other values when derived with them (``Levels.row_values``), else {}."""
         start, stop = self._filled, self._filled + len(records)
-        levels = Levels.of(records)
         if levels is None:
             counts = np.fromiter(map(attrgetter("node_count"), records), np.int64, stop - start)
         else:
