@@ -20,8 +20,12 @@ from towflight import scenario as scenario_io
 from towflight.cable.box_scheme import node_table
 from towflight.cable.node_tables import node_tables
 from towflight.results import load_run, load_timeseries
+from towflight.errors import TowflightError
 from towflight.results.deferred import DeferredRecord, Levels
+from towflight.results.layout import CABLE_ARRAYS
+from towflight.results.reader import read_chunk
 from towflight.results.records import NODE_COLUMNS, RunData
+from towflight.results.states import StatesBlock, write_states
 from towflight.results.writer import write_npz
 from towflight.runner import run_scenario
 from towflight.simulation import simulate
@@ -195,3 +199,58 @@ def test_npz_members_are_numpys_own_bytes(tmp_path):
     with np.load(tmp_path / "ours.npz") as loaded:
         for name, value in arrays.items():
             assert np.array_equal(loaded[name], np.ascontiguousarray(value))
+
+
+@pytest.mark.parametrize("case", sorted(CASES))
+def test_the_ends_rows_and_the_states_files_tables_are_the_levels_own(case, tmp_path):
+    """Format 2 (results/states.py): the writer derives only the body end's row of each
+    level (``node_ends``, for timeseries.csv), the reader the whole tables from the states
+    in the file; both are the per-level ``node_table``'s bit for bit (payout: counts
+    changing within a block; the damped strain; the module's body unknowns before the
+    cable's)."""
+    _, records = _records(case)
+    levels = Levels(records)
+    tables, n_body = levels.context.tables, levels.context.n_body
+    unknowns = [x[n_body:] for x in levels.unknowns]
+    flat = tables.join(levels.arc_lengths, unknowns, 0, levels.strains, levels.aircraft_positions)
+    # the ends, also from the unknowns whole (the body's first): the kernel skips them
+    whole = tables.join(
+        levels.arc_lengths, levels.unknowns, n_body, levels.strains, levels.aircraft_positions
+    )
+    eager = [_eager_table(r) for r in records]
+    for ends in (tables.ends(flat), tables.ends(whole)):
+        for k, table in enumerate(eager):
+            assert np.array_equal(ends[k, :3], table[0, 1:4]), k
+            assert np.array_equal(ends[k, 3:], table[0, 10:13]), k
+    # a block written in three pieces (writev of each) and read back
+    block = StatesBlock(
+        levels.row_values()["time_s"], flat.counts, flat.aircraft_positions, flat.damped,
+        flat.arc_lengths, flat.unknowns, flat.strains, tables.compliance,
+    )  # fmt: skip
+    third = block.levels // 3
+    pieces = [block.levels_between(0, third), block.levels_between(third, 2 * third),
+              block.levels_between(2 * third, block.levels)]  # fmt: skip
+    write_states(tmp_path / "chunk.bin", pieces)
+    read = read_chunk(tmp_path / "chunk.bin")
+    width = max(r.node_count for r in records)
+    assert read["tension_N"].shape == (len(records), width)
+    assert np.array_equal(read["time_s"], [r.time for r in records])
+    assert np.array_equal(read["node_count"], [r.node_count for r in records])
+    for k, (record, table) in enumerate(zip(records, eager, strict=True)):
+        count = record.node_count
+        for name, array in zip(COLUMNS, CABLE_ARRAYS, strict=True):
+            assert np.array_equal(read[array][k, :count], table[:, NODE_COLUMNS[name]]), (k, name)
+            assert np.isnan(read[array][k, count:]).all()
+    # the bytes a whole block gives are those of its pieces
+    write_states(tmp_path / "one.bin", [block])
+    assert (tmp_path / "one.bin").read_bytes() == (tmp_path / "chunk.bin").read_bytes()
+
+
+def test_a_states_file_of_another_format_is_refused(tmp_path):
+    path = tmp_path / "chunk-000000.bin"
+    path.write_bytes(b'{"format": 3, "arrays": {}}\n')
+    with pytest.raises(TowflightError, match="chunk format 3; this towflight reads formats 1 and 2"):
+        read_chunk(path)
+    path.write_bytes(b"PK\x03\x04 not a header")
+    with pytest.raises(TowflightError, match="not a cable/ chunk file"):
+        read_chunk(path)

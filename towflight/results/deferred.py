@@ -16,7 +16,7 @@ that reads ``position`` pays for that level's table then.
 from __future__ import annotations
 
 from collections.abc import Sequence
-from operator import attrgetter
+from operator import attrgetter, itemgetter
 from typing import Any, Protocol
 
 import numpy as np
@@ -220,24 +220,31 @@ class DeferredRecord(StepRecord):
 
 #: a deferred record's state, pulled out by one C-level call a record
 _STATE = attrgetter("context", "_arc_length", "_x", "_strain", "_tow", "_winch", "_iterations")
+#: a tow point state's values of a row, likewise
+_TOW = attrgetter("time", "position", "velocity")
+_PAYOUT = attrgetter("payout_speed")
 
 
 class Levels:
     """The states of many deferred records of one run, pulled out in one pass (what the
-    writer's flush reads instead of each record's fields; the same values)."""
+    writer's flush reads instead of each record's fields; the same values). Every pass over
+    the levels is a C-level one (``map`` of an ``attrgetter``, ``zip``, ``concatenate``): a
+    Python expression a level costs ~0.1 us each."""
 
     def __init__(self, records: Sequence[DeferredRecord]) -> None:
-        contexts, self.arc_lengths, self.unknowns, self.strains, self.tows, self.winches, its = zip(
+        contexts, self.arc_lengths, self.unknowns, self.strains, tows, self.winches, its = zip(
             *map(_STATE, records), strict=True
         )
         self.context: RunContext = contexts[0]
         if contexts.count(self.context) != len(contexts):
             raise TypeError("the levels of more than one run")
+        self.tows = tows
         self.iterations = its
         self.counts = np.fromiter(map(len, self.arc_lengths), np.int64, len(records))
+        self.times, positions, velocities = zip(*map(_TOW, tows), strict=True)
         #: (levels, 3) the tow point's positions (where each table starts) and velocities
-        self.aircraft_positions = _joined([t.position for t in self.tows])
-        self.aircraft_velocities = _joined([t.velocity for t in self.tows])
+        self.aircraft_positions = _joined(positions)
+        self.aircraft_velocities = _joined(velocities)
 
     @classmethod
     def of(cls, records: Sequence[StepRecord]) -> Levels | None:
@@ -260,21 +267,24 @@ class Levels:
             first,
         )
 
-    def row_values(self) -> dict[str, np.ndarray]:
+    def row_values(self, cable_length: np.ndarray | None = None) -> dict[str, np.ndarray]:
         """The per-level values of their rows of timeseries.csv besides the node tables', by
-        their columns' names (as ``DeferredRecord``'s fields give them)."""
-        levels, tows = len(self.tows), self.tows
+        their columns' names (as ``DeferredRecord``'s fields give them); ``cable_length``:
+        the meshes' last arc lengths, if read already."""
+        levels = len(self.tows)
+        if cable_length is None:
+            cable_length = np.fromiter(map(itemgetter(-1), self.arc_lengths), float, levels)
         return {
-            "time_s": np.fromiter((t.time for t in tows), float, levels),
-            "cable_length_m": np.fromiter((a[-1] for a in self.arc_lengths), float, levels),
-            "payout_speed_m_s": np.fromiter((w.payout_speed for w in self.winches), float, levels),
+            "time_s": np.fromiter(self.times, float, levels),
+            "cable_length_m": cable_length,
+            "payout_speed_m_s": np.fromiter(map(_PAYOUT, self.winches), float, levels),
             "solver_iterations": np.fromiter(self.iterations, float, levels),
             "aircraft_position_m": self.aircraft_positions,
             "aircraft_velocity_m_s": self.aircraft_velocities,
         }
 
 
-def _joined(vectors: list[np.ndarray]) -> np.ndarray:
+def _joined(vectors: Sequence[np.ndarray]) -> np.ndarray:
     """(levels, 3) float64 from ``levels`` vectors of 3 (one ``concatenate``: ``np.array``
     of a list of arrays costs ~1 us an array)."""
     return np.concatenate(vectors).astype(float, copy=False).reshape(len(vectors), 3)

@@ -337,7 +337,7 @@ class ResultsWriter:
         flat = tables.join(levels.arc_lengths, unknowns, 0, levels.strains,
                            levels.aircraft_positions)  # fmt: skip
         ends = tables.ends(flat)
-        rows = levels.row_values()
+        rows = levels.row_values(flat.arc_lengths[flat.offsets[1:] - 1])
         block = StatesBlock(
             rows["time_s"],
             flat.counts,
