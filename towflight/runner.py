@@ -142,7 +142,7 @@ def run_scenario(
 
     The files are streamed while the run goes and complete whether it completes or fails
     part-way (flushed every ``flush_seconds`` of wall time, default
-    ``results.writer.FLUSH_SECONDS``, and at every full chunk). ``keep_records`` also keeps
+    ``results.writer.FLUSH_SECONDS``, and at the first level). ``keep_records`` also keeps
     every output level in the outcome (memory grows with the run: for short runs only).
     ``resume`` continues the folder's last checkpoint. ``background`` (default
     ``results.writer.BACKGROUND``): the flushes' file work on a thread of its own

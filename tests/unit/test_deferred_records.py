@@ -19,8 +19,8 @@ from towflight import assemble
 from towflight import scenario as scenario_io
 from towflight.cable.box_scheme import node_table
 from towflight.cable.node_tables import node_tables
-from towflight.results import load_run, load_timeseries
 from towflight.errors import TowflightError
+from towflight.results import load_run, load_timeseries
 from towflight.results.deferred import DeferredRecord, Levels
 from towflight.results.layout import CABLE_ARRAYS
 from towflight.results.reader import read_chunk
@@ -249,7 +249,7 @@ def test_the_ends_rows_and_the_states_files_tables_are_the_levels_own(case, tmp_
 def test_a_states_file_of_another_format_is_refused(tmp_path):
     path = tmp_path / "chunk-000000.bin"
     path.write_bytes(b'{"format": 3, "arrays": {}}\n')
-    with pytest.raises(TowflightError, match="chunk format 3; this towflight reads formats 1 and 2"):
+    with pytest.raises(TowflightError, match="chunk format 3; this towflight reads formats 1, 2: "):
         read_chunk(path)
     path.write_bytes(b"PK\x03\x04 not a header")
     with pytest.raises(TowflightError, match="not a cable/ chunk file"):

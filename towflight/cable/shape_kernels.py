@@ -191,31 +191,34 @@ def node_ends(  # noqa: PLR0913
     """The body end's row of each level's node table, position and velocity (``ends[k]``:
     x, y, z, vx, vy, vz), without the rest of the table: what a row of timeseries.csv needs.
     The levels as ``node_tables`` takes them; the values ``node_table``'s bit for bit: the
-    same ``_stretched_tangent`` at every node and the same running sums from the aircraft
+    products of ``_stretched_tangent`` at every node and the same running sums from the aircraft
     end as ``_integrated`` (R_0 = R(L) + sum of ds_j <(1 + e) t>_j, j = N-2 ... 0, the
     same operations in the same order, one pass from the aircraft end instead of three),
     the same ``_velocity`` at node 0."""
-    stretched = np.empty((3, 2))  # node j's (1 + e) t in column j % 2, node j + 1's in the other
     for k in range(offsets.shape[0] - 1):
         start, nodes = offsets[k], offsets[k + 1] - offsets[k]
         arc = arc_lengths[start : start + nodes]
-        states = unknowns[(k + 1) * n_body + 6 * start : (k + 1) * n_body + 6 * (start + nodes)]
+        first = (k + 1) * n_body + 6 * start
+        states = unknowns[first : first + 6 * nodes]
         x = y = z = 0.0
+        # node j + 1's (1 + e) t, as _stretched_tangent makes it
+        after_x = after_y = after_z = 0.0
         for j in range(nodes - 1, -1, -1):
             ct, st = math.cos(states[6 * j + 1]), math.sin(states[6 * j + 1])
             cp, sp = math.cos(states[6 * j + 2]), math.sin(states[6 * j + 2])
-            strain_j = strains[start + j] if damped[k] else compliance * states[6 * j]
-            here, there = j % 2, (j + 1) % 2
-            _stretched_tangent(1.0 + strain_j, ct, st, cp, sp, stretched, here)
+            stretch = 1.0 + (strains[start + j] if damped[k] else compliance * states[6 * j])
+            # _stretched_tangent's products, in its order
+            here_x, here_y, here_z = stretch * (-ct * cp), stretch * (-st * cp), stretch * sp
             if j < nodes - 1:
                 half_ds = 0.5 * (arc[j + 1] - arc[j])
-                dx = half_ds * (stretched[0, there] + stretched[0, here])
-                dy = half_ds * (stretched[1, there] + stretched[1, here])
-                dz = half_ds * (stretched[2, there] + stretched[2, here])
+                dx = half_ds * (after_x + here_x)
+                dy = half_ds * (after_y + here_y)
+                dz = half_ds * (after_z + here_z)
                 if j == nodes - 2:  # the first term as it is (0.0 + -0.0 would be +0.0)
                     x, y, z = dx, dy, dz
                 else:
                     x, y, z = x + dx, y + dy, z + dz
+            after_x, after_y, after_z = here_x, here_y, here_z
             if j == 0:
                 _velocity(states[3], states[4], states[5], ct, st, cp, sp, ends[k : k + 1, 3:], 0)
         ends[k, 0] = aircraft_positions[k, 0] + x

@@ -196,7 +196,7 @@ def read_states(path: Path) -> StatesBlock:
         raise TowflightError(f"{path}: not a cable/ chunk file ({exc})") from None
     if index is None:
         raise TowflightError(
-            f"{path}: cable/ chunk format {version!r}; this towflight reads formats 1 and "
+            f"{path}: cable/ chunk format {version!r}; this towflight reads formats 1, "
             f"{FORMAT}: read it with the towflight that wrote it"
         )
     arrays = {}

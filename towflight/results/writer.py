@@ -1,21 +1,24 @@
 """The results folder, written while the run goes (docs/results-format.md).
 
 ``ResultsWriter`` is the first observer of a run. It keeps each output level's record;
-every second of wall time, and whenever a chunk fills, it flushes: the node tables of the
-levels new since the last flush are split into the open chunk's arrays of ``cable/`` (one
-copy), their rows of ``timeseries.csv`` formatted at once, and they are written as one
-part, ``cable/open/chunk-K-S.npz`` (chunk K, from its level S on), atomically (a temporary
-file, then ``os.replace``); the pending rows are appended to ``timeseries.csv`` in one
-``write``, and then the checkpoint (checkpoint.py) is replaced atomically. A flush's cost is
-that of the levels it adds, not of the chunk so far. When a chunk fills (or the run ends)
-its levels are written once as the whole chunk file ``cable/chunk-K.npz`` and its parts
-removed (the reader takes a whole file over parts). Memory holds at most one chunk of
-levels, whatever the run's length.
+at the first level and then every second of wall time it flushes: the levels new since the
+last flush are written as one part of the open chunk, ``cable/open/chunk-K-S.bin`` (chunk
+K, from its level S on; format 2, results/states.py: the levels' node states joined, one
+copy), atomically (a temporary file, then ``os.replace``), their rows of
+``timeseries.csv`` formatted at once (the body end's values by one compiled call over the
+levels) and appended in one ``write``; then the checkpoint (checkpoint.py) is replaced
+atomically. A flush's cost is that of the levels it adds, not of the chunk so far. When a
+chunk fills (or the run ends) its levels are written once as the whole chunk file
+``cable/chunk-K.bin`` and its parts removed (the reader takes a whole file over parts); its
+rows go with the next flush. Memory holds at most one chunk of levels, whatever the run's
+length. Records made with their node tables (not the loop's), and a chunk of format 1 left
+open by an older towflight and resumed, are written as before: the tables split into the
+open chunk's arrays and written as .npz files.
 
 Chunk k holds levels ``[k * chunk_levels, (k + 1) * chunk_levels)``: the layout depends on the
 scenario only, never on the wall clock, so an interrupted and resumed run ends with the same
-files, byte for byte, as an uninterrupted one (the chunk files are zip archives written with a
-fixed timestamp).
+files, byte for byte, as an uninterrupted one (a chunk file's bytes are a function of its
+levels: the .npz files are zip archives written with a fixed timestamp).
 """
 
 from __future__ import annotations
@@ -444,12 +447,11 @@ class ResultsWriter:
         self._scratch = np.empty(self.chunk_levels * width * VALUES_PER_NODE)
 
     def due(self) -> bool:
-        """Is a flush due (a second since the last, a chunk just filled, or the first level)?"""
-        return (
-            time.monotonic() - self._last_flush >= self.flush_seconds
-            or self.levels % self.chunk_levels == 0
-            or self.levels == 1  # the start at once: a kill in the first second keeps it
-        )
+        """Is a flush due (a second since the last, or the first level)? A chunk that fills
+        is written whole at once (``__call__``); its rows and the checkpoint go with the
+        next flush, within the second (a flush and a checkpoint cost ~1.5 ms: at every
+        chunk they were a third of the flushes of a run at 81 nodes)."""
+        return self.levels == 1 or time.monotonic() - self._last_flush >= self.flush_seconds
 
     # --- flushing -----------------------------------------------------------------------
     def _block(self, start: int, stop: int) -> dict[str, np.ndarray]:
