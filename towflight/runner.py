@@ -175,7 +175,7 @@ def run_scenario(
     started = _now()
 
     def on_output(run: Run) -> None:
-        if not writer.due():
+        if not writer.flush_due:  # the writer has just been given the level
             return
         writer.flush()
         assert run.solver is not None

@@ -90,15 +90,15 @@ def test_a_stopped_run_keeps_its_levels_and_resumes_identically(sc, tmp_path, mo
 def test_a_failed_write_fails_the_run_says_why_and_the_folder_resumes(sc, tmp_path, monkeypatch):
     reference, broken = tmp_path / "reference", tmp_path / "broken"
     assert run_scenario(assemble.simulation(sc), sc, reference).status == "completed"
-    original, calls = results_writer.write_npz, []
+    original, calls = results_writer.write_states, []
 
-    def write_npz(path, arrays):
+    def write_states(path, blocks):
         calls.append(path)
         if len(calls) == 12:
             raise OSError(28, "No space left on device")
-        original(path, arrays)
+        original(path, blocks)
 
-    monkeypatch.setattr(results_writer, "write_npz", write_npz)
+    monkeypatch.setattr(results_writer, "write_states", write_states)
     outcome = run_scenario(assemble.simulation(sc), sc, broken, flush_seconds=0.0, background=True)
     assert outcome.status == "failed"
     assert "writing the results failed (OSError: [Errno 28] No space left on device)" in (
@@ -108,7 +108,7 @@ def test_a_failed_write_fails_the_run_says_why_and_the_folder_resumes(sc, tmp_pa
     assert summary["status"] == "failed" and summary["message"] == outcome.message
     assert outcome.steps < 60  # it stopped the run, not just its last flush
     assert not any(t.name == "towflight-writer" and t.is_alive() for t in threading.enumerate())
-    monkeypatch.setattr(results_writer, "write_npz", original)
+    monkeypatch.setattr(results_writer, "write_states", original)
     resumed = run_scenario(assemble.simulation(sc), sc, broken, resume=True)
     assert resumed.status == "completed", resumed.message
     assert folder_files(broken) == folder_files(reference)

@@ -210,6 +210,12 @@ def test_resume_refuses_another_scenario_and_a_completed_run(tmp_path, capsys):
     assert "the scenario differs" in err and "duration_s: 1.0 then, 2.0 now" in err
 
 
+#: simulated seconds of a run that must still be going a second of wall time in, at its
+#: first flush after the start (a run flushes every second, and since round 7 not at a full
+#: chunk: 150 s of the level turn take 0.7 s here)
+LONG_S = 600.0
+
+
 def _start_run(out: Path, duration: float) -> subprocess.Popen:
     env = {**os.environ, "PYTHONPATH": str(ROOT)}
     command = [sys.executable, "-m", "towflight.cli", "run", str(SCENARIOS / "level-turn.toml")]
@@ -233,7 +239,7 @@ def _wait_for_rows(out: Path, rows: int, process: subprocess.Popen) -> None:
 )
 def test_a_signal_stops_the_run_like_ctrl_c(tmp_path, name):
     out = tmp_path / name
-    process = _start_run(out, 150.0)
+    process = _start_run(out, LONG_S)
     _wait_for_rows(out, 20, process)
     process.send_signal(getattr(signal, name))
     _, err = process.communicate(timeout=60)
@@ -248,16 +254,16 @@ def test_a_signal_stops_the_run_like_ctrl_c(tmp_path, name):
 
 def test_kill_9_keeps_the_flushed_rows_and_resumes_identically(tmp_path):
     """The run must still be going when the kill lands: the first flush after the start comes
-    a second of wall time in, so the run is made several seconds long (150 s simulated)."""
+    a second of wall time in, so the run is made several seconds long (``LONG_S``)."""
     reference, killed = tmp_path / "reference", tmp_path / "killed"
     assert (
         main(
             ["run", str(SCENARIOS / "level-turn.toml"), "--out", str(reference), "--quiet"]
-            + ["--set", "duration_s=150"]
+            + ["--set", f"duration_s={LONG_S}"]
         )
         == 0
     )
-    process = _start_run(killed, 150.0)
+    process = _start_run(killed, LONG_S)
     _wait_for_rows(killed, 30, process)
     process.kill()
     process.communicate(timeout=60)
@@ -267,7 +273,7 @@ def test_kill_9_keeps_the_flushed_rows_and_resumes_identically(tmp_path):
     assert load_cable(killed, rows["time_s"].size)["time_s"].size >= 1
     code = main(
         ["run", str(SCENARIOS / "level-turn.toml"), "--out", str(killed), "--quiet"]
-        + ["--set", "duration_s=150", "--resume"]
+        + ["--set", f"duration_s={LONG_S}", "--resume"]
     )
     assert code == 0
     assert folder_files(killed) == folder_files(reference)

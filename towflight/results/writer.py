@@ -183,6 +183,8 @@ class ResultsWriter:
         self._blocks: list[StatesBlock] = []  # the open chunk's levels in format 2
         self._last_flush = time.monotonic()
         self._worker = FileWorker() if background else None
+        #: a flush is due (``due``), as of the last level given
+        self.flush_due = False
 
     # --- starting -----------------------------------------------------------------------
     def start_fresh(self, scenario: dict[str, Any], summary: dict[str, Any]) -> None:
@@ -271,6 +273,10 @@ class ResultsWriter:
         self.levels += 1
         if self.levels % self.chunk_levels == 0:
             self._hand_over(close=True)
+        # what ``due`` says, for the runner's hook at the same level (no call a level)
+        self.flush_due = (
+            self.levels == 1 or time.monotonic() - self._last_flush >= self.flush_seconds
+        )
 
     # --- handing the levels over: the rest runs in order, here or on the worker's thread --
     def _submit(self, job: Callable[[], None]) -> None:
@@ -450,7 +456,8 @@ class ResultsWriter:
         """Is a flush due (a second since the last, or the first level)? A chunk that fills
         is written whole at once (``__call__``); its rows and the checkpoint go with the
         next flush, within the second (a flush and a checkpoint cost ~1.5 ms: at every
-        chunk they were a third of the flushes of a run at 81 nodes)."""
+        chunk they were a third of the flushes of a run at 81 nodes). ``flush_due`` holds
+        the answer as of the last level."""
         return self.levels == 1 or time.monotonic() - self._last_flush >= self.flush_seconds
 
     # --- flushing -----------------------------------------------------------------------
@@ -476,6 +483,7 @@ class ResultsWriter:
         header, self._header = self._header, b""
         self._submit(partial(self._append_rows, header))
         self._last_flush = time.monotonic()
+        self.flush_due = False
 
     def write_summary(self, summary: dict[str, Any]) -> None:
         atomic_write_bytes(
