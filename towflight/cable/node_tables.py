@@ -10,6 +10,8 @@ bit (tests/unit/test_node_tables.py).
 from __future__ import annotations
 
 from collections.abc import Sequence
+from itertools import repeat
+from operator import attrgetter, is_not
 from typing import Protocol
 
 import numpy as np
@@ -19,6 +21,23 @@ from towflight.cable.box_scheme import node_table
 
 #: no strain array: the paper's cable, strain eT
 _NO_STRAIN = np.empty(0)
+
+
+_FLOAT64 = np.dtype(np.float64)
+_DTYPE = attrgetter("dtype")
+
+
+def joined_floats(arrays: Sequence[np.ndarray]) -> np.ndarray:
+    """``np.concatenate(arrays)`` as float64 (read-only when joined fast): for float64
+    arrays, the bytes joined by ``bytes.join`` (a memcpy an array, ~0.06 us, against
+    concatenate's ~0.3 us an array, which a flush pays for every level), else by
+    ``concatenate``; the same values either way."""
+    if all(map(_FLOAT64.__eq__, map(_DTYPE, arrays))):
+        try:
+            return np.frombuffer(b"".join(arrays), dtype=np.float64)
+        except (BufferError, TypeError, ValueError):  # a view that is not contiguous
+            pass
+    return np.concatenate(arrays).astype(float, copy=False)
 
 
 class FlatLevels:
@@ -52,14 +71,14 @@ class FlatLevels:
         self.offsets = np.zeros(levels + 1, dtype=np.int64)
         np.cumsum(self.counts, out=self.offsets[1:])
         self.n_body = int(n_body)
-        self.arc_lengths = np.concatenate(arc_lengths).astype(float, copy=False)
-        self.unknowns = np.concatenate(unknowns).astype(float, copy=False)
-        self.damped = np.fromiter((s is not None for s in strains), np.bool_, levels)
+        self.arc_lengths = joined_floats(arc_lengths)
+        self.unknowns = joined_floats(unknowns)
+        self.damped = np.fromiter(map(is_not, strains, repeat(None)), np.bool_, levels)
         self.strains = _NO_STRAIN
         if self.damped.any():
-            self.strains = np.concatenate(
+            self.strains = joined_floats(
                 [np.zeros(n) if s is None else s for s, n in zip(strains, self.counts, strict=True)]
-            ).astype(float, copy=False)
+            )
         self.aircraft_positions = np.ascontiguousarray(aircraft_positions, dtype=float)
         self._check()
 

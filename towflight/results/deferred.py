@@ -21,6 +21,7 @@ from typing import Any, Protocol
 
 import numpy as np
 
+from towflight.cable.node_tables import joined_floats
 from towflight.results.records import StepRecord
 
 
@@ -285,6 +286,6 @@ class Levels:
 
 
 def _joined(vectors: Sequence[np.ndarray]) -> np.ndarray:
-    """(levels, 3) float64 from ``levels`` vectors of 3 (one ``concatenate``: ``np.array``
-    of a list of arrays costs ~1 us an array)."""
-    return np.concatenate(vectors).astype(float, copy=False).reshape(len(vectors), 3)
+    """(levels, 3) float64 from ``levels`` vectors of 3 (``joined_floats``: ``np.array``
+    of a list of arrays costs ~1 us an array, ``concatenate`` ~0.3 us)."""
+    return joined_floats(vectors).reshape(len(vectors), 3)
