@@ -24,7 +24,8 @@ user sees it, but noisy (the machine's speed drifts between two runs of the same
 10-30 % at a load of 2); **the timed share**, steadier: the CPU spent inside the record and the
 writer's calls (``WriterClock``: ``Run._record``, the observer call, the flush-and-checkpoint
 hook, the start and the finish; with the thread, the thread's own CPU, printed apart, added)
-against that run's CPU, the clock's own cost ("clock s", measured) taken out of both; the
+against that run's CPU, the clock's own cost taken out of both (what the clock counts of
+itself from the timed CPU, its whole cost, "clock s", from the run's: ``overhead``); the
 record's and the rest's cost a level, the flushes and the CPU of one (on the loop's thread);
 and the solves' CPU in the timed bare and the timed folder runs, and their difference as a
 share of the folder run: what writing costs the solves indirectly (the caches its work evicts,
@@ -150,15 +151,21 @@ class WriterClock:
         return wrapper
 
     @staticmethod
-    def overhead(calls: int = 20000) -> float:
-        """CPU s a timed call costs by itself (the wrapper and its two ``process_time``),
-        measured hot on an empty function: subtracted from the timed figures (a cold call in
-        the run costs more, so the share printed stays on the high side)."""
-        timed = WriterClock().timed(lambda: None)
+    def overhead(calls: int = 20000) -> tuple[float, float]:
+        """CPU s a timed call costs by itself, measured hot on an empty function: (inside,
+        full). ``inside``: what the clock counts of it (the end of the first
+        ``process_time``, the wrapper's lines between, the start of the second: ~2.3 us
+        here), subtracted from the timed figures; ``full``: what the run pays for it (both
+        calls whole, the wrapper: ~5 us), subtracted from the run's CPU. Until round 7 the
+        full cost was taken from both, which took ~2.8 us a call too much from the timed
+        figures (~1.5 points of the share at 4500 calls). A cold call in the run costs
+        more, so the share printed stays on the high side."""
+        clock = WriterClock()
+        timed = clock.timed(lambda: None)
         started = time.process_time()
         for _ in range(calls):
             timed()
-        return (time.process_time() - started) / calls
+        return clock.cpu / calls, (time.process_time() - started) / calls
 
     def __enter__(self) -> WriterClock:
         clock = self
@@ -248,7 +255,7 @@ def to_folder_timed(sc: dict, folder: Path, background: bool) -> tuple[float, ..
     figures without the clock's own cost (``WriterClock.overhead``), which the run's CPU
     keeps. With ``background`` the timed CPU includes the writer's thread's."""
     sim = assemble.simulation(sc)
-    overhead = WriterClock.overhead()
+    inside, overhead = WriterClock.overhead()
     workers = []
     original_init = ResultsWriter.__init__
 
@@ -268,8 +275,8 @@ def to_folder_timed(sc: dict, folder: Path, background: bool) -> tuple[float, ..
     levels = outcome.steps // max(int(sim.output_every), 1) + 1
     own = clock.calls * overhead
     thread = sum(w.cpu for w in workers if w is not None)
-    timed = clock.cpu - own + thread
-    record = clock.record - clock.record_calls * overhead
+    timed = clock.cpu - clock.calls * inside + thread
+    record = clock.record - clock.record_calls * inside
     per_flush = clock.flush_cpu / max(clock.flushes, 1)
     return cpu - own, timed, record, clock.flushes, levels, own, per_flush, thread, solve.cpu
 
