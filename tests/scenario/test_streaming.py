@@ -82,12 +82,46 @@ def small_chunks(monkeypatch):
     return results_writer.chunk_levels_for(31)
 
 
-@pytest.mark.parametrize("flush_seconds", [0.0, 1e9], ids=["every-level", "at-full-chunks"])
+@pytest.mark.parametrize("flush_seconds", [0.0, 1e9], ids=["every-level", "first-level-only"])
 def test_prescribed_run_with_payout_resumes_identically(tmp_path, small_chunks, flush_seconds):
-    """Checkpoints at every level, or only at full chunks (then the levels written after the
-    last checkpoint are dropped and computed again); the payout inserts nodes meanwhile."""
+    """Checkpoints at every level, or only at the first (no flush at a full chunk since
+    round 7: the levels written after the checkpoint, whole chunk files among them, are
+    dropped and computed again); the payout inserts nodes meanwhile."""
     sc = _scenario("paper-1-circle-payout", PAYOUT)
     _interrupt_and_resume(sc, tmp_path, 2 * small_chunks + 3, flush_seconds)
+
+
+def test_a_folder_of_format_1_reads_and_resumes(tmp_path, small_chunks, monkeypatch):
+    """A folder an older towflight left (cable/ of format 1: the node tables in .npz files,
+    here written by the writer's path for records made with their tables) reads the same as
+    one of format 2, and resumes: its open chunk goes on in format 1, the chunks after it
+    in format 2, and the whole reads bit for bit as an uninterrupted run of today."""
+    sc = _scenario("paper-1-circle-payout", PAYOUT)
+    reference, old = tmp_path / "reference", tmp_path / "old"
+    assert run_scenario(assemble.simulation(sc), sc, reference).status == "completed"
+    assert {p.suffix for p in chunk_paths(reference)} == {".bin"}
+    with monkeypatch.context() as patch:  # the records' own tables, into .npz files
+        patch.setattr(results_writer.Levels, "of", classmethod(lambda cls, records: None))
+        first = run_scenario(
+            assemble.simulation(sc), sc, old, [stop_at(small_chunks + 3)], flush_seconds=0.0
+        )
+    assert first.status == "failed"
+    assert {p.suffix for p in chunk_paths(old)} == {".npz"}
+    before, expected = load_cable(old), load_cable(reference)
+    levels, width = before["tension_N"].shape
+    assert np.array_equal(
+        before["position_m"], expected["position_m"][:levels, :width], equal_nan=True
+    )
+    outcome = run_scenario(assemble.simulation(sc), sc, old, resume=True)
+    assert outcome.status == "completed", outcome.message
+    suffixes = [p.suffix for p in chunk_paths(old)]
+    assert suffixes[:2] == [".npz", ".npz"] and set(suffixes[2:]) == {".bin"}, suffixes
+    assert (old / "timeseries.csv").read_bytes() == (reference / "timeseries.csv").read_bytes()
+    cable = load_cable(old)
+    assert cable.keys() == expected.keys()
+    for name, values in expected.items():
+        assert values.dtype == cable[name].dtype
+        assert values.tobytes() == cable[name].tobytes(), name
 
 
 def test_damped_generalised_alpha_run_with_payout_resumes_identically(tmp_path, small_chunks):
