@@ -6,7 +6,8 @@
   when read);
 - ``writer``: ``ResultsWriter``, which streams the levels into a results folder (its file work
   optionally on a thread: ``background``);
-- ``reader``: ``load_timeseries``, ``load_cable``, ``load_run``, ``iter_run``;
+- ``reader``: ``load_timeseries``, ``load_cable``, ``load_run``, ``iter_run``, ``read_chunk``;
+- ``states``: cable/'s chunk files of format 2 (the node states; the tables derived on load);
 - ``layout``: the names of the folder's files and columns (docs/results-format.md).
 """
 

@@ -1,14 +1,15 @@
 """The results writer's file work on a thread of its own, in order, failures carried back.
 
-A flush's work after the loop has handed its levels over (their node tables derived by one
-compiled call that releases the GIL, the CRCs and the writes of the .npz files and of
-timeseries.csv, the checkpoint) needs nothing from the loop but the levels, which are never
-changed once made. ``FileWorker`` runs these jobs one at a time, in the order they were
-handed over, on one thread, so the files pass through exactly the states they pass through
-when written inline (a part, then its rows, then the checkpoint that counts them): a kill at
-any moment leaves a folder that ``--resume`` continues, as before. The loop goes on with the
-next steps meanwhile; on a machine with a free core the time of the compiled call, the CRCs
-and the writes leaves the run's wall time (the GIL-bound Python of a flush does not).
+A flush's work after the loop has handed its levels over (their states joined, the body
+end's values derived by one compiled call that releases the GIL, the writes of the chunk
+files and of timeseries.csv, the checkpoint) needs nothing from the loop but the levels,
+which are never changed once made. ``FileWorker`` runs these jobs one at a time, in the
+order they were handed over, on one thread, so the files pass through exactly the states
+they pass through when written inline (a part, then its rows, then the checkpoint that
+counts them): a kill at any moment leaves a folder that ``--resume`` continues, as before.
+The loop goes on with the next steps meanwhile; on a machine with a free core the time of
+the compiled call and the writes leaves the run's wall time (the GIL-bound Python of a
+flush does not).
 
 At most ``MAX_JOBS`` jobs wait: a loop faster than its disk waits for it, and memory stays
 bounded. The first job that fails stops the worker: every later hand-off, and ``close``,
