@@ -5,6 +5,7 @@
     python benchmarks/writer_share.py --nodes 1000 --duration 10 --ratio-map
     python benchmarks/writer_share.py --profile             # cProfile of one run to a folder
     python benchmarks/writer_share.py --replay              # the writer alone, on real levels
+    python benchmarks/writer_share.py --parts --nodes 31 81 # the writer's parts in the run
 
 The case is benchmarks/vs_moordyn.toml (150 s, a turn entered over 5 s, dt = 0.1 s: 1501
 output levels) at the given node count. Per node count and repeat, alternately:
@@ -35,7 +36,9 @@ the memory the kept levels hold), which the difference holds and the timed share
 against ``Run.run``'s. ``--replay``: the levels of one run recorded in memory, then fed to a
 ``ResultsWriter`` alone with a given number of flushes (CPU, median of the repeats; no
 checkpoints): the writer's cost without the loop's noise, and from the flush counts a fit of
-its cost a level and a flush.
+its cost a level and a flush. ``--parts``: runs to a folder with the flush's parts each timed
+(``process_time`` around it, ~2.3 us counted a call: the parts run a few times a run, so it
+does not matter; the per-level calls are not timed here), medians over the repeats.
 """
 
 from __future__ import annotations
@@ -415,6 +418,70 @@ def replay(sc: dict, repeats: int, flush_counts: list[int]) -> None:
         print(f"fit: {1e6 * per_level:.1f} us a level, {1e3 * slope.slope:.2f} ms a flush")
 
 
+#: the parts of a flush timed by ``--parts`` (owner, attribute, label)
+PARTS = (
+    ("towflight.results.deferred", "Levels.__init__", "the records' pass (Levels)"),
+    ("towflight.cable.node_tables", "CableTables.join", "the states joined"),
+    ("towflight.cable.node_tables", "CableTables.ends", "the body end's values (kernel)"),
+    ("towflight.results.deferred", "Levels.row_values", "the rows' other values"),
+    ("towflight.results.writer", "format_rows", "the rows' text (format_rows)"),
+    ("towflight.results.writer", "write_states", "the chunk files and parts"),
+    ("towflight.results.writer", "ResultsWriter._append_rows", "timeseries.csv's append"),
+    ("towflight.checkpoint", "Checkpointer.save", "the checkpoints"),
+    ("towflight.results.writer", "ResultsWriter.start_fresh", "the start (scenario.toml)"),
+    ("towflight.results.writer", "ResultsWriter._write_levels", "all of the levels' writing"),
+)
+
+
+def parts(sc: dict, repeats: int) -> None:
+    """The CPU of each part of the writer's flushes in runs to a folder, medians."""
+    import importlib
+
+    saved, spent = [], {}
+    for module, attribute, label in PARTS:
+        owner = importlib.import_module(module)
+        *path, name = attribute.split(".")
+        for step in path:
+            owner = getattr(owner, step)
+        original = getattr(owner, name)
+
+        def timed(*args, _original=original, _label=label, **kwargs):
+            started = time.process_time()
+            try:
+                return _original(*args, **kwargs)
+            finally:
+                spent[_label] = spent.get(_label, 0.0) + time.process_time() - started
+
+        saved.append((owner, name, original))
+        setattr(owner, name, timed)
+    runs = []
+    try:
+        with tempfile.TemporaryDirectory(prefix="writer-parts-") as tmp:
+            bare(sc)
+            for k in range(repeats + 1):  # the first warms the caches
+                spent.clear()
+                sim = assemble.simulation(sc)
+                cpu = time.process_time()
+                outcome = run_scenario(sim, sc, Path(tmp) / f"run{k}", quiet=True)
+                cpu = time.process_time() - cpu
+                assert outcome.status == "completed", outcome.message
+                if k:
+                    runs.append((cpu, dict(spent)))
+    finally:
+        for owner, name, original in reversed(saved):
+            setattr(owner, name, original)
+    levels = outcome.steps // max(int(sim.output_every), 1) + 1
+    cpu = statistics.median(r[0] for r in runs)
+    nodes = sc["cable"]["nodes"]
+    print(
+        f"{nodes} nodes: run to a folder {cpu:.3f} s of CPU (median of {repeats}), {levels} levels"
+    )
+    for _module, _attribute, label in PARTS:
+        value = statistics.median(r[1].get(label, 0.0) for r in runs)
+        print(f"  {label:<32} {1e3 * value:7.2f} ms {1e6 * value / levels:6.2f} us/level "
+              f"{100 * value / cpu:5.2f} %")  # fmt: skip
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--nodes", type=int, nargs="+", default=[31])
@@ -428,6 +495,7 @@ def main() -> None:
     )
     parser.add_argument("--profile", action="store_true")
     parser.add_argument("--replay", action="store_true")
+    parser.add_argument("--parts", action="store_true")
     parser.add_argument("--flushes", type=int, nargs="+", default=[3, 10, 44])
     args = parser.parse_args()
     print(f"{platform.processor() or platform.machine()}, load {os.getloadavg()[0]:.1f}")
@@ -437,6 +505,8 @@ def main() -> None:
             profile(sc)
         elif args.replay:
             replay(sc, args.repeats, args.flushes)
+        elif args.parts:
+            parts(sc, args.repeats)
         else:
             if nodes == args.nodes[0]:
                 print(HEADER)

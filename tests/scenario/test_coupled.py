@@ -149,7 +149,7 @@ def test_compare_end_to_end(tmp_path, measured, capsys):
     assert str(out) in capsys.readouterr().out
     all_modes = [*MODES, UNTOWED_REPLAY]
     for mode in all_modes:
-        for name in ("timeseries.csv", "cable/chunk-000000.npz", "scenario.toml", "summary.json"):
+        for name in ("timeseries.csv", "cable/chunk-000000.bin", "scenario.toml", "summary.json"):
             assert (out / mode / name).is_file(), (mode, name)
     assert 'mode = "replay"' in (out / "replay" / "scenario.toml").read_text()
     table = pd.read_csv(out / "comparison.csv")
