@@ -91,6 +91,10 @@ def test_prescribed_run_with_payout_resumes_identically(tmp_path, small_chunks, 
     _interrupt_and_resume(sc, tmp_path, 2 * small_chunks + 3, flush_seconds)
 
 
+def _not_the_loops(record):
+    raise AttributeError("a record made with its tables")
+
+
 def test_a_folder_of_format_1_reads_and_resumes(tmp_path, small_chunks, monkeypatch):
     """A folder an older towflight left (cable/ of format 1: the node tables in .npz files,
     here written by the writer's path for records made with their tables) reads the same as
@@ -101,7 +105,7 @@ def test_a_folder_of_format_1_reads_and_resumes(tmp_path, small_chunks, monkeypa
     assert run_scenario(assemble.simulation(sc), sc, reference).status == "completed"
     assert {p.suffix for p in chunk_paths(reference)} == {".bin"}
     with monkeypatch.context() as patch:  # the records' own tables, into .npz files
-        patch.setattr(results_writer.Levels, "of", classmethod(lambda cls, records: None))
+        patch.setattr(results_writer.Levels, "pull", _not_the_loops)
         first = run_scenario(
             assemble.simulation(sc), sc, old, [stop_at(small_chunks + 3)], flush_seconds=0.0
         )

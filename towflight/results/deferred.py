@@ -232,20 +232,37 @@ class Levels:
     the levels is a C-level one (``map`` of an ``attrgetter``, ``zip``, ``concatenate``): a
     Python expression a level costs ~0.1 us each."""
 
-    def __init__(self, records: Sequence[DeferredRecord]) -> None:
+    def __init__(
+        self,
+        records: Sequence[DeferredRecord],
+        pulled: tuple[Sequence[tuple], Sequence[tuple]] | None = None,
+    ) -> None:
+        """``pulled``: the records' ``pull``s, if taken already (as each record came: its
+        objects still in the caches then), else taken now."""
+        states, tow_values = pulled or (
+            list(map(_STATE, records)),
+            list(map(_TOW, map(attrgetter("_tow"), records))),
+        )
         contexts, self.arc_lengths, self.unknowns, self.strains, tows, self.winches, its = zip(
-            *map(_STATE, records), strict=True
+            *states, strict=True
         )
         self.context: RunContext = contexts[0]
         if contexts.count(self.context) != len(contexts):
             raise TypeError("the levels of more than one run")
         self.tows = tows
         self.iterations = its
-        self.counts = np.fromiter(map(len, self.arc_lengths), np.int64, len(records))
-        self.times, positions, velocities = zip(*map(_TOW, tows), strict=True)
+        self.counts = np.fromiter(map(len, self.arc_lengths), np.int64, len(states))
+        self.times, positions, velocities = zip(*tow_values, strict=True)
         #: (levels, 3) the tow point's positions (where each table starts) and velocities
         self.aircraft_positions = _joined(positions)
         self.aircraft_velocities = _joined(velocities)
+
+    @staticmethod
+    def pull(record: StepRecord) -> tuple[tuple, tuple]:
+        """What ``Levels`` reads of a deferred record (its state, its tow point's time,
+        position and velocity): two C-level calls; AttributeError for another record."""
+        state = _STATE(record)
+        return state, _TOW(state[4])
 
     @classmethod
     def of(cls, records: Sequence[StepRecord]) -> Levels | None:

@@ -165,6 +165,10 @@ class ResultsWriter:
         self._header = b""  # the header line, until the first flush writes it
         self._rows: list[bytes] = []  # rows of levels in a part or chunk, not yet in the csv
         self._unwritten: list[StepRecord] = []  # levels of the open chunk in no part yet
+        # their states and tow point values (``Levels.pull``), taken as each came (its
+        # objects in the caches then: at the flush, a chunk of levels later, each read
+        # missed them); None once a record is not the loop's
+        self._pulled: tuple[list[tuple], list[tuple]] | None = ([], [])
         # the open chunk's levels as cable/'s arrays, (chunk levels, width[, 3]) each: a
         # level's node table is split into them once, at the flush that writes it (NaN past
         # its node count); its parts and its whole file are written from them, without a copy
@@ -270,6 +274,14 @@ class ResultsWriter:
             self.columns = row_columns(record)
             self._header = (",".join(self.columns) + "\n").encode()
         self._unwritten.append(record)
+        if self._pulled is not None:
+            try:
+                state, tow = Levels.pull(record)
+            except AttributeError:  # a record made with its tables
+                self._pulled = None
+            else:
+                self._pulled[0].append(state)
+                self._pulled[1].append(tow)
         self.levels += 1
         if self.levels % self.chunk_levels == 0:
             self._hand_over(close=True)
@@ -289,18 +301,30 @@ class ResultsWriter:
         """The levels in no part yet to be written: as a part of the open chunk, or with
         ``close`` the chunk whole (its parts then removed)."""
         records, first = self._unwritten, self.levels - len(self._unwritten)
-        self._submit(partial(self._write_levels, records, first, close))
-        self._unwritten = []
+        self._submit(partial(self._write_levels, records, first, close, self._pulled))
+        self._unwritten, self._pulled = [], ([], [])
 
-    def _write_levels(self, records: list[StepRecord], first: int, close: bool) -> None:
+    def _write_levels(
+        self,
+        records: list[StepRecord],
+        first: int,
+        close: bool,
+        pulled: tuple[list[tuple], list[tuple]] | None = None,
+    ) -> None:
         """(The writing side.) ``records``, levels ``first``..., into the open chunk's arrays
-        (format 1) or blocks (format 2) and their rows; then the part, or the whole chunk."""
+        (format 1) or blocks (format 2) and their rows; then the part, or the whole chunk.
+        ``pulled``: their ``Levels.pull``s (None: not all the loop's records)."""
         index, start = divmod(first, self.chunk_levels)
         block = None
         if records:
             assert start == self._filled, "levels handed over out of order"
             assert self.columns is not None
-            levels = Levels.of(records)
+            levels = None
+            if pulled is not None:
+                try:
+                    levels = Levels(records, pulled)  # type: ignore[arg-type]
+                except TypeError:  # the levels of more than one run
+                    levels = None
             if self._format is None:
                 self._format = 1 if levels is None else 2
             if self._format == 2:
