@@ -9,9 +9,9 @@ with the same kernel, so ``load_cable`` gives the values of format 1 (the tables
 themselves, in an .npz) bit for bit, and the writer neither derives the tables nor pays
 the zip's CRC-32 for them (docs/results-format.md, docs/performance.md's round 7).
 
-The file: one line of JSON, ``{"format": 2, "arrays": {name: [dtype, shape, offset]}}``
-(offsets from the end of that line, each a multiple of 8, little-endian, C order), then the
-arrays' bytes:
+The file: one line of JSON, ``{"format": 2, "arrays": {name: [dtype, shape, offset]}}``,
+padded with spaces to a multiple of 8 bytes (offsets from the end of that line, each a
+multiple of 8, little-endian, C order), then the arrays' bytes:
 
 - ``time_s`` (L,), ``node_count`` (L,) int64, ``aircraft_position_m`` (L, 3), ``damped``
   (L,) bool: the levels whose strain is stored (a damped cable);
@@ -150,7 +150,10 @@ def write_states(path: Path, blocks: Sequence[StatesBlock]) -> None:
             if piece.nbytes:
                 buffers.append(memoryview(piece.reshape(-1)).cast("B"))
                 offset += piece.nbytes
-    line = json.dumps({"format": FORMAT, "arrays": index}).encode() + b"\n"
+    line = json.dumps({"format": FORMAT, "arrays": index}).encode()
+    # padded to a multiple of 8 bytes: the arrays lie aligned in the file, and so in the
+    # reader's buffer (an unaligned array would be a kernel specialization of its own)
+    line += b" " * (-(len(line) + 1) % 8) + b"\n"
     tmp = path.with_name(path.name + ".tmp")
     fd = os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_TRUNC, 0o644)
     try:
