@@ -41,7 +41,7 @@ def joined_floats(arrays: Sequence[np.ndarray]) -> np.ndarray:
 
 
 class FlatLevels:
-    """Many levels' states joined for the compiled calls (one ``concatenate`` an array):
+    """Many levels' states joined for the compiled calls (``joined_floats``, an array each):
     ``offsets`` (levels + 1,) where each level's nodes start, ``arc_lengths`` (nodes,),
     ``unknowns`` (the levels' x one after the other, ``n_body`` of the body's first in
     each), ``strains`` ((nodes,), read where ``damped``; empty if no level is damped),
