@@ -82,12 +82,50 @@ def small_chunks(monkeypatch):
     return results_writer.chunk_levels_for(31)
 
 
-@pytest.mark.parametrize("flush_seconds", [0.0, 1e9], ids=["every-level", "at-full-chunks"])
+@pytest.mark.parametrize("flush_seconds", [0.0, 1e9], ids=["every-level", "first-level-only"])
 def test_prescribed_run_with_payout_resumes_identically(tmp_path, small_chunks, flush_seconds):
-    """Checkpoints at every level, or only at full chunks (then the levels written after the
-    last checkpoint are dropped and computed again); the payout inserts nodes meanwhile."""
+    """Checkpoints at every level, or only at the first (no flush at a full chunk since
+    round 7: the levels written after the checkpoint, whole chunk files among them, are
+    dropped and computed again); the payout inserts nodes meanwhile."""
     sc = _scenario("paper-1-circle-payout", PAYOUT)
     _interrupt_and_resume(sc, tmp_path, 2 * small_chunks + 3, flush_seconds)
+
+
+def _not_the_loops(record):
+    raise AttributeError("a record made with its tables")
+
+
+def test_a_folder_of_format_1_reads_and_resumes(tmp_path, small_chunks, monkeypatch):
+    """A folder an older towflight left (cable/ of format 1: the node tables in .npz files,
+    here written by the writer's path for records made with their tables) reads the same as
+    one of format 2, and resumes: its open chunk goes on in format 1, the chunks after it
+    in format 2, and the whole reads bit for bit as an uninterrupted run of today."""
+    sc = _scenario("paper-1-circle-payout", PAYOUT)
+    reference, old = tmp_path / "reference", tmp_path / "old"
+    assert run_scenario(assemble.simulation(sc), sc, reference).status == "completed"
+    assert {p.suffix for p in chunk_paths(reference)} == {".bin"}
+    with monkeypatch.context() as patch:  # the records' own tables, into .npz files
+        patch.setattr(results_writer.Levels, "pull", _not_the_loops)
+        first = run_scenario(
+            assemble.simulation(sc), sc, old, [stop_at(small_chunks + 3)], flush_seconds=0.0
+        )
+    assert first.status == "failed"
+    assert {p.suffix for p in chunk_paths(old)} == {".npz"}
+    before, expected = load_cable(old), load_cable(reference)
+    levels, width = before["tension_N"].shape
+    assert np.array_equal(
+        before["position_m"], expected["position_m"][:levels, :width], equal_nan=True
+    )
+    outcome = run_scenario(assemble.simulation(sc), sc, old, resume=True)
+    assert outcome.status == "completed", outcome.message
+    suffixes = [p.suffix for p in chunk_paths(old)]
+    assert suffixes[:2] == [".npz", ".npz"] and set(suffixes[2:]) == {".bin"}, suffixes
+    assert (old / "timeseries.csv").read_bytes() == (reference / "timeseries.csv").read_bytes()
+    cable = load_cable(old)
+    assert cable.keys() == expected.keys()
+    for name, values in expected.items():
+        assert values.dtype == cable[name].dtype
+        assert values.tobytes() == cable[name].tobytes(), name
 
 
 def test_damped_generalised_alpha_run_with_payout_resumes_identically(tmp_path, small_chunks):
@@ -210,6 +248,12 @@ def test_resume_refuses_another_scenario_and_a_completed_run(tmp_path, capsys):
     assert "the scenario differs" in err and "duration_s: 1.0 then, 2.0 now" in err
 
 
+#: simulated seconds of a run that must still be going a second of wall time in, at its
+#: first flush after the start (a run flushes every second, and since round 7 not at a full
+#: chunk: 150 s of the level turn take 0.7 s here)
+LONG_S = 600.0
+
+
 def _start_run(out: Path, duration: float) -> subprocess.Popen:
     env = {**os.environ, "PYTHONPATH": str(ROOT)}
     command = [sys.executable, "-m", "towflight.cli", "run", str(SCENARIOS / "level-turn.toml")]
@@ -233,7 +277,7 @@ def _wait_for_rows(out: Path, rows: int, process: subprocess.Popen) -> None:
 )
 def test_a_signal_stops_the_run_like_ctrl_c(tmp_path, name):
     out = tmp_path / name
-    process = _start_run(out, 150.0)
+    process = _start_run(out, LONG_S)
     _wait_for_rows(out, 20, process)
     process.send_signal(getattr(signal, name))
     _, err = process.communicate(timeout=60)
@@ -248,16 +292,16 @@ def test_a_signal_stops_the_run_like_ctrl_c(tmp_path, name):
 
 def test_kill_9_keeps_the_flushed_rows_and_resumes_identically(tmp_path):
     """The run must still be going when the kill lands: the first flush after the start comes
-    a second of wall time in, so the run is made several seconds long (150 s simulated)."""
+    a second of wall time in, so the run is made several seconds long (``LONG_S``)."""
     reference, killed = tmp_path / "reference", tmp_path / "killed"
     assert (
         main(
             ["run", str(SCENARIOS / "level-turn.toml"), "--out", str(reference), "--quiet"]
-            + ["--set", "duration_s=150"]
+            + ["--set", f"duration_s={LONG_S}"]
         )
         == 0
     )
-    process = _start_run(killed, 150.0)
+    process = _start_run(killed, LONG_S)
     _wait_for_rows(killed, 30, process)
     process.kill()
     process.communicate(timeout=60)
@@ -267,7 +311,7 @@ def test_kill_9_keeps_the_flushed_rows_and_resumes_identically(tmp_path):
     assert load_cable(killed, rows["time_s"].size)["time_s"].size >= 1
     code = main(
         ["run", str(SCENARIOS / "level-turn.toml"), "--out", str(killed), "--quiet"]
-        + ["--set", "duration_s=150", "--resume"]
+        + ["--set", f"duration_s={LONG_S}", "--resume"]
     )
     assert code == 0
     assert folder_files(killed) == folder_files(reference)

@@ -1,21 +1,24 @@
 """The results folder, written while the run goes (docs/results-format.md).
 
 ``ResultsWriter`` is the first observer of a run. It keeps each output level's record;
-every second of wall time, and whenever a chunk fills, it flushes: the node tables of the
-levels new since the last flush are split into the open chunk's arrays of ``cable/`` (one
-copy), their rows of ``timeseries.csv`` formatted at once, and they are written as one
-part, ``cable/open/chunk-K-S.npz`` (chunk K, from its level S on), atomically (a temporary
-file, then ``os.replace``); the pending rows are appended to ``timeseries.csv`` in one
-``write``, and then the checkpoint (checkpoint.py) is replaced atomically. A flush's cost is
-that of the levels it adds, not of the chunk so far. When a chunk fills (or the run ends)
-its levels are written once as the whole chunk file ``cable/chunk-K.npz`` and its parts
-removed (the reader takes a whole file over parts). Memory holds at most one chunk of
-levels, whatever the run's length.
+at the first level and then every second of wall time it flushes: the levels new since the
+last flush are written as one part of the open chunk, ``cable/open/chunk-K-S.bin`` (chunk
+K, from its level S on; format 2, results/states.py: the levels' node states joined, one
+copy), atomically (a temporary file, then ``os.replace``), their rows of
+``timeseries.csv`` formatted at once (the body end's values by one compiled call over the
+levels) and appended in one ``write``; then the checkpoint (checkpoint.py) is replaced
+atomically. A flush's cost is that of the levels it adds, not of the chunk so far. When a
+chunk fills (or the run ends) its levels are written once as the whole chunk file
+``cable/chunk-K.bin`` and its parts removed (the reader takes a whole file over parts); its
+rows go with the next flush. Memory holds at most one chunk of levels, whatever the run's
+length. Records made with their node tables (not the loop's), and a chunk of format 1 left
+open by an older towflight and resumed, are written as before: the tables split into the
+open chunk's arrays and written as .npz files.
 
 Chunk k holds levels ``[k * chunk_levels, (k + 1) * chunk_levels)``: the layout depends on the
 scenario only, never on the wall clock, so an interrupted and resumed run ends with the same
-files, byte for byte, as an uninterrupted one (the chunk files are zip archives written with a
-fixed timestamp).
+files, byte for byte, as an uninterrupted one (a chunk file's bytes are a function of its
+levels: the .npz files are zip archives written with a fixed timestamp).
 """
 
 from __future__ import annotations
@@ -47,14 +50,18 @@ from towflight.results.layout import (
     OPEN_DIR,
     RUN_FILES,
     VECTOR_ARRAYS,
+    chunk_format_of,
     chunk_path,
     chunk_paths,
     part_path,
     part_paths,
     part_position,
+    whole_chunk,
 )
 from towflight.results.reader import read_chunk_levels
 from towflight.results.records import NODE_COLUMNS, VALUES_PER_NODE, StepRecord
+from towflight.results.states import StatesBlock, read_states, write_states
+from towflight.results.states import join_parts as join_state_parts
 
 #: wall time between flushes, s
 FLUSH_SECONDS = 1.0
@@ -158,6 +165,10 @@ class ResultsWriter:
         self._header = b""  # the header line, until the first flush writes it
         self._rows: list[bytes] = []  # rows of levels in a part or chunk, not yet in the csv
         self._unwritten: list[StepRecord] = []  # levels of the open chunk in no part yet
+        # their states and tow point values (``Levels.pull``), taken as each came (its
+        # objects in the caches then: at the flush, a chunk of levels later, each read
+        # missed them); None once a record is not the loop's
+        self._pulled: tuple[list[tuple], list[tuple]] | None = ([], [])
         # the open chunk's levels as cable/'s arrays, (chunk levels, width[, 3]) each: a
         # level's node table is split into them once, at the flush that writes it (NaN past
         # its node count); its parts and its whole file are written from them, without a copy
@@ -167,10 +178,17 @@ class ResultsWriter:
         self._scratch = np.empty(0)  # the node tables of a flush, stacked
         self._time = np.empty(self.chunk_levels)
         self._counts = np.zeros(self.chunk_levels, dtype=np.int64)
-        self._filled = 0  # levels of the open chunk in its arrays
+        self._filled = 0  # levels of the open chunk in its arrays (or its blocks)
         self._written = 0  # of them, on disk (in its parts)
+        # the open chunk's format: 2 (the node states, results/states.py) for the loop's
+        # records, 1 (the node tables) for records made with their tables and for a chunk a
+        # folder of format 1 left open (resumed); None until its first levels
+        self._format: int | None = None
+        self._blocks: list[StatesBlock] = []  # the open chunk's levels in format 2
         self._last_flush = time.monotonic()
         self._worker = FileWorker() if background else None
+        #: a flush is due (``due``), as of the last level given
+        self.flush_due = False
 
     # --- starting -----------------------------------------------------------------------
     def start_fresh(self, scenario: dict[str, Any], summary: dict[str, Any]) -> None:
@@ -194,22 +212,14 @@ class ResultsWriter:
         self.csv_bytes, self.levels, self.columns = csv_bytes, levels, columns
         index, kept = divmod(levels, self.chunk_levels)
         if kept:
-            chunk = read_chunk_levels(self.out, index)
-            assert chunk is not None and chunk["time_s"].size >= kept, "checkpoint past cable/"
-            # the kept levels, as wide as they need (parts a kill left may hold wider levels
-            # after the checkpoint)
-            width = int(chunk["node_count"][:kept].max())
-            self._widen(width)
-            for name in CABLE_ARRAYS:
-                self._arrays[name][:kept, :width] = chunk[name][:kept, :width]
-            self._time[:kept] = chunk["time_s"][:kept]
-            self._counts[:kept] = chunk["node_count"][:kept]
-            self._filled = kept
-            whole = chunk_path(self.out, index)
-            if whole.is_file():  # closed by the failed run's end, or filled after the checkpoint
-                # first: a kill in between keeps the whole file
-                self._write_block(part_path(self.out, index, 0), self._block(0, kept))
-                whole.unlink()
+            whole = whole_chunk(self.out, index)
+            parts = [p for p in part_paths(self.out) if part_position(p)[0] == index]
+            found = whole or (parts[0] if parts else None)
+            assert found is not None, "checkpoint past cable/"
+            if chunk_format_of(found) == 2:
+                self._resume_states(index, kept, whole, parts)
+            else:
+                self._resume_tables(index, kept, whole)
             self._written = kept
         for path in chunk_paths(self.out):
             if int(path.stem.split("-")[1]) >= index:
@@ -218,6 +228,41 @@ class ResultsWriter:
             number, start = part_position(path)
             if number != index or start >= kept:
                 path.unlink()  # after the checkpoint, or left by a kill as its chunk closed
+
+    def _resume_states(self, index: int, kept: int, whole: Path | None, parts: list[Path]) -> None:
+        """The open chunk's first ``kept`` levels back as a block of format 2."""
+        if whole is not None:
+            block = read_states(whole)
+        else:
+            block = join_state_parts([(part_position(p)[1], read_states(p)) for p in parts])
+        assert block is not None and block.levels >= kept, "checkpoint past cable/"
+        block = block.levels_between(0, kept)
+        if whole is not None:  # closed by the failed run's end, or filled after the checkpoint
+            # first: a kill in between keeps the whole file
+            path = part_path(self.out, index, 0, 2)
+            path.parent.mkdir(exist_ok=True)
+            write_states(path, [block])
+            whole.unlink()
+        self._blocks, self._filled, self._format = [block], kept, 2
+
+    def _resume_tables(self, index: int, kept: int, whole: Path | None) -> None:
+        """The open chunk's first ``kept`` levels back into its arrays (format 1: a folder
+        written before round 7, or of records made with their tables)."""
+        chunk = read_chunk_levels(self.out, index)
+        assert chunk is not None and chunk["time_s"].size >= kept, "checkpoint past cable/"
+        # the kept levels, as wide as they need (parts a kill left may hold wider levels
+        # after the checkpoint)
+        width = int(chunk["node_count"][:kept].max())
+        self._widen(width)
+        for name in CABLE_ARRAYS:
+            self._arrays[name][:kept, :width] = chunk[name][:kept, :width]
+        self._time[:kept] = chunk["time_s"][:kept]
+        self._counts[:kept] = chunk["node_count"][:kept]
+        self._filled, self._format = kept, 1
+        if whole is not None:  # closed by the failed run's end, or filled after the checkpoint
+            # first: a kill in between keeps the whole file
+            self._write_block(part_path(self.out, index, 0), self._block(0, kept))
+            whole.unlink()
 
     # --- the observer -------------------------------------------------------------------
     def __call__(self, record: StepRecord) -> None:
@@ -229,9 +274,21 @@ class ResultsWriter:
             self.columns = row_columns(record)
             self._header = (",".join(self.columns) + "\n").encode()
         self._unwritten.append(record)
+        if self._pulled is not None:
+            try:
+                state, tow = Levels.pull(record)
+            except AttributeError:  # a record made with its tables
+                self._pulled = None
+            else:
+                self._pulled[0].append(state)
+                self._pulled[1].append(tow)
         self.levels += 1
         if self.levels % self.chunk_levels == 0:
             self._hand_over(close=True)
+        # what ``due`` says, for the runner's hook at the same level (no call a level)
+        self.flush_due = (
+            self.levels == 1 or time.monotonic() - self._last_flush >= self.flush_seconds
+        )
 
     # --- handing the levels over: the rest runs in order, here or on the worker's thread --
     def _submit(self, job: Callable[[], None]) -> None:
@@ -244,29 +301,98 @@ class ResultsWriter:
         """The levels in no part yet to be written: as a part of the open chunk, or with
         ``close`` the chunk whole (its parts then removed)."""
         records, first = self._unwritten, self.levels - len(self._unwritten)
-        self._submit(partial(self._write_levels, records, first, close))
-        self._unwritten = []
+        self._submit(partial(self._write_levels, records, first, close, self._pulled))
+        self._unwritten, self._pulled = [], ([], [])
 
-    def _write_levels(self, records: list[StepRecord], first: int, close: bool) -> None:
+    def _write_levels(
+        self,
+        records: list[StepRecord],
+        first: int,
+        close: bool,
+        pulled: tuple[list[tuple], list[tuple]] | None = None,
+    ) -> None:
         """(The writing side.) ``records``, levels ``first``..., into the open chunk's arrays
-        and their rows; then the part, or the whole chunk."""
+        (format 1) or blocks (format 2) and their rows; then the part, or the whole chunk.
+        ``pulled``: their ``Levels.pull``s (None: not all the loop's records)."""
         index, start = divmod(first, self.chunk_levels)
+        block = None
         if records:
             assert start == self._filled, "levels handed over out of order"
             assert self.columns is not None
-            rows = self._gather(records)
-            block = self._block(self._written, self._filled)
-            stacked = {**block, **rows}
-            self._rows.append(format_rows(records, self.columns[FIXED_COLUMNS:], stacked))
+            levels = None
+            if pulled is not None:
+                try:
+                    levels = Levels(records, pulled)  # type: ignore[arg-type]
+                except TypeError:  # the levels of more than one run
+                    levels = None
+            if self._format is None:
+                self._format = 1 if levels is None else 2
+            if self._format == 2:
+                assert levels is not None, "records of both kinds in one chunk"
+                block, rows = self._gather_states(levels, records)
+                self._blocks.append(block)
+                self._filled += block.levels
+            else:
+                rows = self._gather(records, levels)
+                block = self._block(self._written, self._filled)
+                rows = {**block, **rows}
+            self._rows.append(format_rows(records, self.columns[FIXED_COLUMNS:], rows))
         if close:
-            write_npz(chunk_path(self.out, index), self._block(0, self._filled))
+            if self._format == 2:
+                write_states(chunk_path(self.out, index, 2), self._blocks)
+            else:
+                write_npz(chunk_path(self.out, index), self._block(0, self._filled))
             for path in part_paths(self.out):  # after the whole file: a kill keeps one or other
                 if part_position(path)[0] == index:
                     path.unlink()
             self._filled = self._written = 0
-        elif records:
-            self._write_block(part_path(self.out, index, self._written), block)
+            self._format, self._blocks = None, []
+        elif block is not None:
+            path = part_path(self.out, index, self._written, self._format or 1)
+            path.parent.mkdir(exist_ok=True)
+            if self._format == 2:
+                write_states(path, [block])
+            else:
+                write_npz(path, block)
             self._written = self._filled
+
+    def _gather_states(
+        self, levels: Levels, records: list[StepRecord]
+    ) -> tuple[StatesBlock, dict[str, np.ndarray]]:
+        """The levels as a block of format 2 (their states joined: one copy) and their rows'
+        values: the body end's position and velocity from one compiled call over the levels
+        (``CableTables.ends``, the node tables' row 0 bit for bit), the rest from the
+        states and the records' pass (``Levels.row_values``)."""
+        context = levels.context
+        tables = context.tables
+        n_body = context.n_body
+        unknowns = levels.unknowns if n_body == 0 else [x[n_body:] for x in levels.unknowns]
+        flat = tables.join(levels.arc_lengths, unknowns, 0, levels.strains,
+                           levels.aircraft_positions)  # fmt: skip
+        ends = tables.ends(flat)
+        rows = levels.row_values(flat.arc_lengths[flat.offsets[1:] - 1])
+        block = StatesBlock(
+            rows["time_s"],
+            flat.counts,
+            flat.aircraft_positions,
+            flat.damped,
+            flat.arc_lengths,
+            flat.unknowns,
+            flat.strains,
+            tables.compliance,
+        )
+        tension = flat.unknowns[::6]
+        rows["node_count"] = flat.counts
+        rows["tension_body_end_N"] = tension[flat.offsets[:-1]]
+        rows["tension_aircraft_end_N"] = tension[flat.offsets[1:] - 1]
+        rows["body_velocity_m_s"] = ends[:, 3:]
+        if context.body_at_end:  # a point body: its centre is the end node
+            rows["body_position_m"] = ends[:, :3]
+        else:
+            rows["body_position_m"] = np.array(
+                [r.body_position_at(e) for r, e in zip(records, ends[:, :3], strict=True)]
+            )
+        return block, rows
 
     def _append_rows(self, header: bytes) -> None:
         """(The writing side.) The pending rows appended to timeseries.csv (one write, whole
@@ -282,14 +408,13 @@ class ResultsWriter:
         checkpoint of a flush: csv_bytes, timeseries.csv's length then)."""
         self._submit(lambda: action(self.csv_bytes))
 
-    def _gather(self, records: list[StepRecord]) -> dict[str, np.ndarray]:
+    def _gather(self, records: list[StepRecord], levels: Levels | None) -> dict[str, np.ndarray]:
         """Put the node tables of ``records`` into the open chunk's arrays, with their times
         and node counts: derived all at once from the levels' states when the records are the
         loop's (deferred.py: one pass over the records, one compiled call), else the records'
         tables joined by one ``np.concatenate`` and split (one copy an array). Returns the
         rows' other values when derived with them (``Levels.row_values``), else {}."""
         start, stop = self._filled, self._filled + len(records)
-        levels = Levels.of(records)
         if levels is None:
             counts = np.fromiter(map(attrgetter("node_count"), records), np.int64, stop - start)
         else:
@@ -352,12 +477,12 @@ class ResultsWriter:
         self._scratch = np.empty(self.chunk_levels * width * VALUES_PER_NODE)
 
     def due(self) -> bool:
-        """Is a flush due (a second since the last, a chunk just filled, or the first level)?"""
-        return (
-            time.monotonic() - self._last_flush >= self.flush_seconds
-            or self.levels % self.chunk_levels == 0
-            or self.levels == 1  # the start at once: a kill in the first second keeps it
-        )
+        """Is a flush due (a second since the last, or the first level)? A chunk that fills
+        is written whole at once (``__call__``); its rows and the checkpoint go with the
+        next flush, within the second (a flush and a checkpoint cost ~1.5 ms: at every
+        chunk they were a third of the flushes of a run at 81 nodes). ``flush_due`` holds
+        the answer as of the last level."""
+        return self.levels == 1 or time.monotonic() - self._last_flush >= self.flush_seconds
 
     # --- flushing -----------------------------------------------------------------------
     def _block(self, start: int, stop: int) -> dict[str, np.ndarray]:
@@ -382,6 +507,7 @@ class ResultsWriter:
         header, self._header = self._header, b""
         self._submit(partial(self._append_rows, header))
         self._last_flush = time.monotonic()
+        self.flush_due = False
 
     def write_summary(self, summary: dict[str, Any]) -> None:
         atomic_write_bytes(
