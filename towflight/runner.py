@@ -93,11 +93,20 @@ def _resume_point(
     if not recorded.is_file():
         raise TowflightError(f"{out}: no scenario.toml, not the folder of a run to resume")
     previous = _without_neutral_keys(load_scenario_file(out))
-    if tomli_w.dumps(previous) != tomli_w.dumps(_without_neutral_keys(scenario)):
+    now = _without_neutral_keys(scenario)
+    if tomli_w.dumps(previous) != tomli_w.dumps(now):
+        key, then, value_now = _first_difference(previous, now)
+        # a key left at its default differs when the default changed between versions
+        hint = (
+            f" (--set {key}={then!r})"
+            if key and then is not None and not isinstance(then, dict)
+            else ""
+        )
         raise TowflightError(
             f"--resume: the scenario differs from the one {out} was run with "
-            f"({_first_difference(previous, _without_neutral_keys(scenario))}); resume with the "
-            "same scenario and --set options, or start a new run without --resume"
+            f"({key or 'the scenario'}: {then!r} then, {value_now!r} now); resume with the "
+            f"scenario and --set options it was run with{hint}, or start a new run without "
+            "--resume"
         )
     state, forces, solver_state, files = checkpoint_io.load(out)
     writer.start_resumed(files["levels"], files["csv_bytes"], files["columns"])
@@ -119,12 +128,14 @@ def _without_neutral_keys(scenario: dict[str, Any]) -> dict[str, Any]:
     return kept
 
 
-def _first_difference(a: Any, b: Any, where: str = "") -> str:
+def _first_difference(a: Any, b: Any, where: str = "") -> tuple[str, Any, Any]:
+    """The dotted key of the first difference between two scenarios, its value in ``a`` and
+    in ``b`` ("" for the whole scenario)."""
     if isinstance(a, dict) and isinstance(b, dict):
         for key in sorted(set(a) | set(b)):
             if a.get(key) != b.get(key):
                 return _first_difference(a.get(key), b.get(key), f"{where}.{key}".lstrip("."))
-    return f"{where or 'the scenario'}: {a!r} then, {b!r} now"
+    return where, a, b
 
 
 def run_scenario(

@@ -246,6 +246,7 @@ def test_resume_refuses_another_scenario_and_a_completed_run(tmp_path, capsys):
     assert main([*base, "--set", "duration_s=2", "--resume"]) == 2
     err = capsys.readouterr().err
     assert "the scenario differs" in err and "duration_s: 1.0 then, 2.0 now" in err
+    assert "(--set duration_s=1.0)" in err  # what to add to resume it as it was run
 
 
 #: simulated seconds of a run that must still be going a second of wall time in, at its
