@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import struct
 
+import jsbsim
 import numpy as np
 import pytest
 
@@ -20,6 +21,15 @@ pytestmark = pytest.mark.integration
 
 #: a cable force of the 1 kN class that grows and swings sideways, so that every input moves
 FORCE = np.array([-900.0, 0.0, 450.0])
+
+
+#: the compiled access is on only for the jsbsim releases whose wrapper layout was checked
+#: (``jsbsim_direct.CHECKED_RELEASES``); on another the tests that compare it have nothing to fly
+needs_checked_release = pytest.mark.skipif(
+    jsbsim_direct.release(jsbsim.__version__) not in jsbsim_direct.CHECKED_RELEASES,
+    reason=f"jsbsim {jsbsim.__version__}: its wrapper layout is not checked "
+    "(jsbsim_direct.CHECKED_RELEASES), so the flight runs the Python loop",
+)
 
 
 def _flight(
@@ -50,6 +60,7 @@ def _flight(
     return states, tow
 
 
+@needs_checked_release
 def test_compiled_property_traffic_flies_bit_for_bit_as_the_python_loop() -> None:
     # a turn demanding more bank than the limit (the saturation log is written) and a climb
     turn = Schedule((1.0, 3.0), (0.0, 0.2), "cosine")
@@ -62,6 +73,7 @@ def test_compiled_property_traffic_flies_bit_for_bit_as_the_python_loop() -> Non
     assert any(s.limit == "bank" for s in direct_tow.saturations)  # the log was exercised
 
 
+@needs_checked_release
 def test_with_a_wind_field_too() -> None:
     # the wind is set from Python before each JSBSim step; each step's traffic is compiled
     gust = SpatialGust(8.0, (0.0, 0.6, -0.8), 300.0, 200.0)
@@ -73,6 +85,7 @@ def test_with_a_wind_field_too() -> None:
     assert _flight(True, turn, climb)[0] != direct  # and the gust was felt
 
 
+@needs_checked_release
 def test_a_node_read_and_written_through_the_accessors_is_the_bindings_node() -> None:
     tow = JSBSimTowPoint()
     tow.start(FORCE)
@@ -104,6 +117,7 @@ def test_wrappers_of_another_layout_are_refused() -> None:
     assert jsbsim_direct.direct_access(nodes, tow.fdm.run) is None
 
 
+@needs_checked_release
 def test_a_release_not_checked_keeps_the_python_loop(monkeypatch: pytest.MonkeyPatch) -> None:
     tow = JSBSimTowPoint()
     tow.start(FORCE)
@@ -127,6 +141,7 @@ class _JSBSimError(RuntimeError):
     """What a failing ``fdm.run()`` raises here."""
 
 
+@needs_checked_release
 def test_an_error_of_jsbsims_step_is_raised_as_such_with_the_steps_done_kept() -> None:
     # the compiled loop calls fdm.run() through Python: its exception arrives unchanged
     tow = JSBSimTowPoint()
@@ -149,6 +164,7 @@ def test_an_error_of_jsbsims_step_is_raised_as_such_with_the_steps_done_kept() -
     assert flight.steps == 17
 
 
+@needs_checked_release
 def test_the_tow_force_is_written_in_pounds_through_the_accessors() -> None:
     tow = JSBSimTowPoint()
     tow.start(FORCE)
