@@ -253,10 +253,12 @@ def direct_access(nodes: PropertyNodes, run: Callable[[], bool]) -> np.ndarray |
     bound = (*nodes.measurement, *nodes.surfaces, *force, *nodes.state, *nodes.throttles)
     wrappers = [method.__self__ for method in bound]
     pointers = [_node_pointer(wrapper) for wrapper in wrappers]
+    if None in pointers:  # before reading their method tables: only wrappers are that large
+        return None
     tables = {struct.unpack("P", ctypes.string_at(id(w) + 2 * _WORD, _WORD))[0] for w in wrappers}
     module = sys.modules.get(type(wrappers[0]).__module__)
     accessors = _accessors(getattr(module, "__file__", None) or "")
-    if None in pointers or len(tables) != 1 or accessors is None:
+    if len(tables) != 1 or accessors is None:
         return None
     python_api = (ctypes.pythonapi.PyObject_CallNoArgs, ctypes.pythonapi.Py_DecRef)
     calls = [ctypes.cast(function, ctypes.c_void_p).value for function in python_api]
